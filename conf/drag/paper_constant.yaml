@@ -1,0 +1,8 @@
+# The rotor-drag term exactly as printed in the paper: a constant body-frame x/y term.
+defaults:
+  - drag_schema
+  - _self_
+fuselage_cd: 0.0105   # kg/m
+rotor_form: constant
+rotor_k: 0.0          # kg/s   (unused by the constant form)
+rotor_cd: -0.1        # m/s^2  (D_rotor^B = [C_D,rotor, C_D,rotor, 0]; sign and size our choice)

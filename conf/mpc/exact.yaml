@@ -1,0 +1,5 @@
+# Accuracy reference: the exact NLP solved to convergence by ipopt (MUMPS; never HSL).
+defaults:
+  - mpc_schema
+  - solver: ipopt
+  - _self_

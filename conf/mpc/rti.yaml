@@ -1,0 +1,5 @@
+# Default: Gauss-Newton real-time iteration, Riccati QP (qrqp when a bound is active), -O3 JIT.
+defaults:
+  - mpc_schema
+  - solver: rti
+  - _self_

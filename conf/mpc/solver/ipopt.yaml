@@ -1,0 +1,4 @@
+defaults:
+  - nlp_schema
+  - _self_
+plugin: ipopt

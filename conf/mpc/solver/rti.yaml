@@ -1,0 +1,3 @@
+defaults:
+  - rti_schema
+  - _self_

@@ -1,0 +1,7 @@
+# Drag-free simulated plant (identical to the nominal model): a sanity baseline.
+defaults:
+  - plant_schema
+  - _self_
+_target_: knode_bench.plants.SimulatedPlant
+name: sim_nodrag
+drag: null

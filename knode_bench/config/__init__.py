@@ -1,0 +1,1 @@
+"""Dataclass schemas (ConfigStore), validation and the one-line-error command-line guard."""

@@ -1,0 +1,95 @@
+"""Command-line guard: compose and validate every job of a (multi)run before any work.
+
+Hydra's own composition errors span several lines; this turns each bad input into one
+line naming the key and the allowed values, exits with status 2 and touches no files.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from hydra import compose, initialize_config_dir
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.errors import HydraException, MissingConfigException
+from omegaconf import OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+from knode_bench.config.schema import register_configs
+from knode_bench.config.validation import ConfigError, validate
+
+CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
+
+
+def _group_options(group: str) -> list[str]:
+    from hydra.core.config_store import ConfigStore
+
+    opts = sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))
+    if not opts:
+        raise ConfigError(f"unknown config group '{group}'")
+    del ConfigStore  # schemas are not user-facing options
+    return opts
+
+
+def _expand(overrides: Sequence[str]) -> list[list[str]]:
+    """All jobs of a sweep (comma lists, range(), choice()), as plain override lists."""
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+
+    parsed = OverridesParser.create().parse_overrides(list(overrides))
+    return BasicSweeper.split_arguments(parsed, max_batch_size=None)[0]
+
+
+def _one_line(exc: Exception, overrides: Sequence[str]) -> str:
+    msg = str(exc)
+    if isinstance(exc, MissingConfigException) or "Could not find" in msg:
+        m = re.search(r"Could not (?:find|load) '([^']+)/([^']+)'", msg)
+        if m:
+            group, option = m.group(1), m.group(2)
+            return (f"{group}={option} is not an option; allowed: "
+                    f"{', '.join(_group_options(group))}")
+    m = re.search(r"Could not override '([^']+)'", msg) or re.search(r"Key '([^']+)'", msg)
+    if m:
+        key = m.group(1)
+        parent = key.rsplit(".", 1)[0] if "." in key else ""
+        try:
+            base = _compose([o for o in overrides if not o.lstrip("+~").startswith(key)])
+            node = OmegaConf.select(base, parent) if parent else base
+            keys = ", ".join(k for k in node.keys() if k != "hydra") if node is not None else "?"
+        except Exception:  # the rest of the overrides is broken too
+            keys = "see conf/"
+        where = f"in '{parent}'" if parent else "at the top level"
+        return f"unknown key '{key}'; allowed keys {where}: {keys}"
+    lines = [line.strip() for line in msg.splitlines() if line.strip()]
+    return ": ".join(lines[:2]) if lines else type(exc).__name__
+
+
+_CONFIG_NAME: list[str] = []
+
+
+def _compose(overrides: Sequence[str]):
+    return compose(config_name=_CONFIG_NAME[0], overrides=list(overrides))
+
+
+def preflight(config_name: str, argv: Sequence[str] | None = None) -> None:
+    """Check every job the command line asks for; on a bad input print one line, exit 2."""
+    register_configs()
+    args = list(sys.argv[1:] if argv is None else argv)
+    overrides = [a for a in args if not a.startswith("-") and not a.startswith("hydra")
+                 and not a.startswith("+hydra")]
+    _CONFIG_NAME[:] = [config_name]
+    try:
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+            for job in _expand(overrides):
+                try:
+                    cfg = _compose(job)
+                except (HydraException, OmegaConfBaseException, ValueError) as exc:
+                    raise ConfigError(_one_line(exc, job)) from exc
+                validate(cfg)
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
+    except (HydraException, OmegaConfBaseException) as exc:  # e.g. override syntax
+        print(f"error: {_one_line(exc, overrides)}", file=sys.stderr)
+        sys.exit(2)

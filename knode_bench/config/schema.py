@@ -1,0 +1,146 @@
+"""Structured-config schemas registered in Hydra's ConfigStore (BenchMARL style).
+
+Every option YAML in ``conf/<group>/`` starts from one of these schemas (its defaults list
+names ``<group>_schema`` or a more specific one), so a misspelt key fails at composition.
+``???`` marks choices with no sensible default.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+
+@dataclass
+class VehicleConf:
+    _target_: str = "knode_bench.physics.params.VehicleParams"
+    mass: float = MISSING  # kg
+    Jxx: float = MISSING  # kg*m^2
+    Jyy: float = MISSING  # kg*m^2
+    Jzz: float = MISSING  # kg*m^2
+    arm_length: float = MISSING  # m
+    k_thrust: float = MISSING  # N/(rad/s)^2
+    k_drag: float = MISSING  # N*m/(rad/s)^2
+    rotor_speed_min: float = 0.0  # rad/s
+    rotor_speed_max: float = MISSING  # rad/s
+    gravity: float = 9.81  # m/s^2
+
+
+@dataclass
+class DragConf:
+    _target_: str = "knode_bench.physics.params.DragParams"
+    fuselage_cd: float = MISSING  # kg/m
+    rotor_form: str = MISSING  # linear | constant
+    rotor_k: float = 0.0  # kg/s
+    rotor_cd: float = 0.0  # m/s^2
+
+
+@dataclass
+class PlantConf:
+    _target_: str = MISSING
+    name: str = MISSING
+    vehicle: Any = "${vehicle}"
+    drag: Any = None
+    sample_dt: float = 0.002  # s
+    rtol: float = 1e-8
+    atol: float = 1e-10
+
+
+@dataclass
+class NominalModelConf:
+    _target_: str = "knode_bench.models.NominalModel"
+    vehicle: Any = "${vehicle}"
+
+
+@dataclass
+class OracleModelConf:
+    _target_: str = "knode_bench.models.OracleModel"
+    vehicle: Any = "${vehicle}"
+    drag: Any = "${drag}"
+
+
+@dataclass
+class TrajConf:
+    _target_: str = MISSING
+    radius: float = "${radius}"  # type: ignore[assignment]  # m
+    speed: float = "${speed}"  # type: ignore[assignment]  # m/s along the path
+    height: float = 1.0  # m
+    phase: float = 0.0  # rad, start point on the curve
+    ramp_time: float = 2.0  # s, smooth start from hover
+
+
+@dataclass
+class WeightsConf:
+    _target_: str = "knode_bench.control.ocp.CostWeights"
+    pos: List[float] = field(default_factory=lambda: [20.0, 20.0, 20.0])
+    vel: List[float] = field(default_factory=lambda: [2.0, 2.0, 2.0])
+    euler: List[float] = field(default_factory=lambda: [1.0, 1.0, 1.0])
+    rates: List[float] = field(default_factory=lambda: [0.1, 0.1, 0.1])
+    thrust: float = 10.0
+    moments: List[float] = field(default_factory=lambda: [1e4, 1e4, 1e4])
+    terminal_scale: float = 5.0
+
+
+@dataclass
+class RTISolverConf:
+    _target_: str = "knode_bench.control.solvers.RTISolver"
+    qp_solver: str = "qrqp"
+    iterations: int = 1
+    jit: bool = True
+    riccati: bool = True
+    qp_options: Dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class NLPSolverConf:
+    _target_: str = "knode_bench.control.solvers.NLPSolver"
+    plugin: str = "ipopt"
+    options: Dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class MPCConf:
+    _target_: str = "knode_bench.control.mpc.MPC"
+    _partial_: bool = True  # the model and vehicle are passed in at run time
+    horizon: int = 20
+    dt: float = 0.05  # s
+    tilt_max_deg: Optional[float] = None  # deg
+    weights: WeightsConf = field(default_factory=WeightsConf)
+    solver: Any = MISSING
+
+
+@dataclass
+class ClosedLoopConf:
+    task: str = "closed_loop"
+    seed: int = 0
+    radius: float = 4.0  # m
+    speed: float = 1.0  # m/s
+    duration: float = 20.0  # s
+    dtw_dt: float = 0.01  # s, resampling interval of the DTW metric
+    rrd: bool = True  # write run.rrd
+    output_dir: Optional[str] = None  # default: Hydra's run directory
+    progress: bool = True
+    vehicle: Any = MISSING
+    drag: Any = MISSING
+    plant: Any = MISSING
+    model: Any = MISSING
+    traj: Any = MISSING
+    mpc: Any = MISSING
+
+
+def register_configs() -> None:
+    """Register every schema; idempotent (the store keys are fixed)."""
+    cs = ConfigStore.instance()
+    cs.store(name="closed_loop_schema", node=ClosedLoopConf)
+    cs.store(group="vehicle", name="vehicle_schema", node=VehicleConf)
+    cs.store(group="drag", name="drag_schema", node=DragConf)
+    cs.store(group="plant", name="plant_schema", node=PlantConf)
+    cs.store(group="model", name="nominal_schema", node=NominalModelConf)
+    cs.store(group="model", name="oracle_schema", node=OracleModelConf)
+    cs.store(group="traj", name="traj_schema", node=TrajConf)
+    cs.store(group="mpc", name="mpc_schema", node=MPCConf)
+    cs.store(group="mpc/solver", name="rti_schema", node=RTISolverConf)
+    cs.store(group="mpc/solver", name="nlp_schema", node=NLPSolverConf)

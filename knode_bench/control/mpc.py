@@ -1,0 +1,105 @@
+"""Receding-horizon controller: warm start by shifting, failure fallback, per-step records."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Optional, Protocol
+
+import numpy as np
+
+from knode_bench.control.ocp import OCP, CostWeights, build_ocp
+from knode_bench.control.solvers import SolveOutcome
+from knode_bench.models.base import DynamicsModel
+from knode_bench.physics import layout
+from knode_bench.physics.params import VehicleParams
+
+
+class OCPSolver(Protocol):
+    name: str
+
+    def prepare(self, ocp: OCP) -> None: ...
+
+    def solve(self, w0: np.ndarray, p: np.ndarray,
+              lam_g0: Optional[np.ndarray]) -> SolveOutcome: ...
+
+
+@dataclass(frozen=True)
+class MPCStep:
+    """What one control step applied and how the solve went (solve_time in s)."""
+
+    u: np.ndarray
+    plan: np.ndarray
+    success: bool
+    status: str
+    iterations: int
+    solve_time: float
+    fallback: bool
+
+
+class MPC:
+    """Nonlinear MPC of Eq. 6 around any DynamicsModel.
+
+    Args:
+        model: the prediction model (nominal, oracle, GP, KNODE ...).
+        vehicle: rotor limits and the hover input.
+        solver: an OCPSolver (RTISolver or NLPSolver), chosen by config.
+        horizon: N, number of shooting intervals.
+        dt: MPC sampling interval, s (also the control update period).
+        weights: stage/terminal/input weights.
+        tilt_max_deg: optional bound on the tilt angle, deg.
+    """
+
+    def __init__(self, model: DynamicsModel, vehicle: VehicleParams, solver: OCPSolver,
+                 horizon: int = 20, dt: float = 0.05, weights: Optional[CostWeights] = None,
+                 tilt_max_deg: Optional[float] = None) -> None:
+        self.model, self.vehicle, self.solver = model, vehicle, solver
+        self.horizon, self.dt = int(horizon), float(dt)
+        self.weights = weights if weights is not None else CostWeights()
+        self.ocp = build_ocp(model, vehicle, self.horizon, self.dt, self.weights, tilt_max_deg)
+        self.solver.prepare(self.ocp)
+        self._hover_forces = np.linalg.solve(vehicle.mixing, vehicle.hover_input)
+        self._w: Optional[np.ndarray] = None
+        self._lam: Optional[np.ndarray] = None
+        self.failures = 0
+
+    def reset(self, x0: np.ndarray, xref: Optional[np.ndarray] = None) -> None:
+        """Initial guess: states along the reference (or held at x0), motors at hover."""
+        xs = np.repeat(np.asarray(x0, dtype=float)[None], self.horizon + 1, axis=0)
+        if xref is not None:
+            xs = np.array(xref, dtype=float)
+            xs[0] = x0
+        forces = np.repeat(self._hover_forces[None], self.horizon, axis=0)
+        self._w, self._lam, self.failures = self.ocp.pack(xs, forces), None, 0
+
+    def _shift(self, w: np.ndarray) -> np.ndarray:
+        xs, forces = self.ocp.unpack(w)
+        xs = np.vstack([xs[1:], xs[-1:]])
+        forces = np.vstack([forces[1:], forces[-1:]])
+        return self.ocp.pack(xs, forces)
+
+    def step(self, x: np.ndarray, xref: np.ndarray) -> MPCStep:
+        """Solve at state x (12,) for the reference xref (N+1, 12) and return the input."""
+        if xref.shape != (self.horizon + 1, layout.NX):
+            raise ValueError(f"xref must have shape {(self.horizon + 1, layout.NX)}, got {xref.shape}")
+        if self._w is None:
+            self.reset(x, xref)
+        xs, forces = self.ocp.unpack(self._w)
+        xs[0] = x
+        w0 = self.ocp.pack(xs, forces)
+        p = self.ocp.params(x, xref, self.vehicle.hover_input)
+        t0 = time.perf_counter()
+        out = self.solver.solve(w0, p, self._lam)
+        elapsed = time.perf_counter() - t0
+        if out.success:
+            w, fallback = out.w, False
+            self._lam = out.lam_g
+        else:  # apply the shifted previous plan; never crash the run
+            self.failures += 1
+            w, fallback = w0, True
+            self._lam = None
+        xs_plan, forces_plan = self.ocp.unpack(w)
+        u = self.vehicle.mixing @ forces_plan[0]
+        self._w = self._shift(w)
+        return MPCStep(u=u, plan=xs_plan, success=out.success, status=out.status,
+                       iterations=out.iterations, solve_time=elapsed, fallback=fallback)

@@ -1,0 +1,134 @@
+"""The MPC problem of Eq. 6 as a multiple-shooting NLP, for any DynamicsModel.
+
+Decision variables, interleaved per stage:  w = [x_0, F_0, x_1, F_1, ..., F_{N-1}, x_N],
+with F_k the four motor forces (N), so the rotor limits are simple bounds, and the model
+input u_k = A F_k (A the mixing matrix of Eq. 3). Parameters p = [x(k), Xref (N+1 x 12),
+u_hover]. Cost: sum_k |x_k - xref_k|_Q^2 + |u_k - u_hover|_R^2 + |x_N - xref_N|_P^2.
+Constraints: x_0 = x(k); x_{k+1} = RK4(model, x_k, u_k, dt) (gaps); optionally the tilt
+bound cos(phi) cos(theta) >= cos(tilt_max) at every predicted state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional, Sequence
+
+import casadi as ca
+import numpy as np
+
+from knode_bench.integrators import rk4_step
+from knode_bench.models.base import DynamicsModel
+from knode_bench.physics import layout
+from knode_bench.physics.params import VehicleParams
+
+
+@dataclass(frozen=True)
+class CostWeights:
+    """Diagonal weights; units are 1/(unit of the component)^2 so the cost is dimensionless."""
+
+    pos: Sequence[float] = (20.0, 20.0, 20.0)  # 1/m^2
+    vel: Sequence[float] = (2.0, 2.0, 2.0)  # 1/(m/s)^2
+    euler: Sequence[float] = (1.0, 1.0, 1.0)  # 1/rad^2
+    rates: Sequence[float] = (0.1, 0.1, 0.1)  # 1/(rad/s)^2
+    thrust: float = 10.0  # 1/N^2
+    moments: Sequence[float] = (1e4, 1e4, 1e4)  # 1/(N*m)^2
+    terminal_scale: float = 5.0  # P = terminal_scale * Q
+
+    def q(self) -> np.ndarray:
+        return np.diag(np.concatenate([self.pos, self.vel, self.euler, self.rates]).astype(float))
+
+    def r(self) -> np.ndarray:
+        return np.diag(np.concatenate([[self.thrust], self.moments]).astype(float))
+
+
+@dataclass
+class OCP:
+    """Symbolic multiple-shooting problem; solvers read its pieces."""
+
+    horizon: int
+    dt: float
+    w: ca.MX
+    p: ca.MX
+    cost: ca.MX
+    g: ca.MX
+    lbg: np.ndarray
+    ubg: np.ndarray
+    lbw: np.ndarray
+    ubw: np.ndarray
+    mixing: np.ndarray
+    n_eq: int
+    # x_{k+1} = stage_step(x_k, F_k); hessians = (d2J/dx_k^2, d2J/dF_k^2, d2J/dx_N^2)
+    stage_step: ca.Function
+    hessians: tuple
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def n_stage(self) -> int:
+        return layout.NX + layout.NU
+
+    def unpack(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """States (N+1, 12) and motor forces (N, 4) from a flat w."""
+        w = np.asarray(w, dtype=float).ravel()
+        body = w[: self.horizon * self.n_stage].reshape(self.horizon, self.n_stage)
+        xs = np.vstack([body[:, : layout.NX], w[-layout.NX:]])
+        return xs, body[:, layout.NX:]
+
+    def pack(self, xs: np.ndarray, forces: np.ndarray) -> np.ndarray:
+        body = np.hstack([xs[:-1], forces]).ravel()
+        return np.concatenate([body, xs[-1]])
+
+    def params(self, x0: np.ndarray, xref: np.ndarray, u_ref: np.ndarray) -> np.ndarray:
+        return np.concatenate([np.ravel(x0), np.ravel(xref), np.ravel(u_ref)])
+
+
+def build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: float,
+              weights: CostWeights, tilt_max_deg: Optional[float] = None) -> OCP:
+    """Build the NLP of Eq. 6 for ``model`` with an explicit-RK4 discretisation."""
+    if horizon < 1:
+        raise ValueError(f"mpc.horizon must be an integer >= 1, got {horizon}")
+    if not dt > 0:
+        raise ValueError(f"mpc.dt must be > 0 s, got {dt}")
+    nx, nu, n = layout.NX, layout.NU, horizon
+    mixing = vehicle.mixing
+    f = model.casadi_function()
+    xs, fs = ca.SX.sym("x", nx), ca.SX.sym("F", nu)
+    step = ca.Function("rk4_step", [xs, fs],
+                       [rk4_step(lambda x, F: f(x, ca.mtimes(ca.DM(mixing), F)), xs, fs, dt)])
+    stages = step.map(n)
+
+    w = ca.MX.sym("w", n * (nx + nu) + nx)
+    p = ca.MX.sym("p", nx + nx * (n + 1) + nu)
+    body = ca.reshape(w[: n * (nx + nu)], nx + nu, n)
+    X = ca.horzcat(body[:nx, :], w[n * (nx + nu):])
+    Fm = body[nx:, :]
+    x0 = p[:nx]
+    Xref = ca.reshape(p[nx: nx + nx * (n + 1)], nx, n + 1)
+    u_ref = p[nx + nx * (n + 1):]
+
+    Q, R = weights.q(), weights.r()
+    P = weights.terminal_scale * Q
+    U = ca.mtimes(ca.DM(mixing), Fm)
+    E = X - Xref
+    cost = (ca.sum2(ca.sum1(E[:, :n] * ca.mtimes(ca.DM(Q), E[:, :n])))
+            + ca.sum2(ca.sum1((U - u_ref) * ca.mtimes(ca.DM(R), U - u_ref)))
+            + ca.dot(E[:, n], ca.mtimes(ca.DM(P), E[:, n])))
+
+    gaps = stages(X[:, :n], Fm) - X[:, 1:]
+    g_parts = [X[:, 0] - x0, ca.vec(gaps)]
+    lbg, ubg = [np.zeros(nx * (n + 1))], [np.zeros(nx * (n + 1))]
+    if tilt_max_deg is not None:
+        phi, theta = X[layout.EULER.start, 1:], X[layout.EULER.start + 1, 1:]
+        g_parts.append(ca.vec(ca.cos(phi) * ca.cos(theta)))
+        lbg.append(np.full(n, np.cos(np.deg2rad(tilt_max_deg))))
+        ubg.append(np.full(n, np.inf))
+
+    lbw = np.full(w.shape[0], -np.inf)
+    ubw = np.full(w.shape[0], np.inf)
+    for k in range(n):
+        sl = slice(k * (nx + nu) + nx, (k + 1) * (nx + nu))
+        lbw[sl], ubw[sl] = vehicle.motor_force_min, vehicle.motor_force_max
+    return OCP(horizon=n, dt=dt, w=w, p=p, cost=cost, g=ca.vertcat(*g_parts),
+               lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), lbw=lbw, ubw=ubw,
+               mixing=mixing, n_eq=nx * (n + 1), stage_step=step,
+               hessians=(2 * Q, 2 * mixing.T @ R @ mixing, 2 * P),
+               meta={"model": model.name, "tilt_max_deg": tilt_max_deg})

@@ -1,0 +1,153 @@
+"""Solvers for the OCP: real-time iteration (fast default) and the exact NLP (reference).
+
+Both take a warm start w (and multipliers) and the parameters p and return a SolveOutcome;
+neither raises on a failed solve: the MPC decides what to apply.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import casadi as ca
+import numpy as np
+
+from knode_bench.control.codegen import compiled
+from knode_bench.control.ocp import OCP
+from knode_bench.control.riccati import riccati_step_function
+
+
+@dataclass(frozen=True)
+class SolveOutcome:
+    """w: new primal guess; lam_g: constraint multipliers; success, status, iterations."""
+
+    w: np.ndarray
+    lam_g: Optional[np.ndarray]
+    success: bool
+    status: str
+    iterations: int
+
+
+def _maybe_compiled(fn: ca.Function, jit: bool) -> ca.Function:
+    return compiled(fn) if jit else fn
+
+
+class RTISolver:
+    """Gauss-Newton real-time iteration (Diehl et al. 2005) on the multiple-shooting OCP.
+
+    One QP per control step, linearised at the shifted previous solution. The cost is a
+    linear least-squares cost, so its Hessian is exact and constant (Gauss-Newton = Newton
+    on the cost); only the dynamics are linearised. The QP data (gaps, their Jacobians
+    mapped over the horizon) is one code-generated, -O3 compiled CasADi function; the QP is
+    solved by CasADi's sparse active-set solver ``qrqp`` (or any conic plugin named in
+    ``qp_solver``). ``iterations`` > 1 turns it into a full Gauss-Newton SQP.
+    """
+
+    def __init__(self, qp_solver: str = "qrqp", iterations: int = 1, jit: bool = True,
+                 riccati: bool = True, qp_options: Optional[dict] = None) -> None:
+        if iterations < 1:
+            raise ValueError(f"mpc.solver.iterations must be >= 1, got {iterations}")
+        if not ca.has_conic(qp_solver):
+            raise ValueError(f"mpc.solver.qp_solver={qp_solver!r} is not a CasADi conic plugin"
+                             " here; try qrqp, osqp or qpoases")
+        self.qp_solver, self.iterations, self.jit = qp_solver, iterations, jit
+        self.riccati = riccati
+        self.qp_fallbacks = 0  # steps where an active inequality needed the general QP
+        self.qp_options = dict(qp_options or {})
+        self.name = "rti" if iterations == 1 else f"gn-sqp{iterations}"
+
+    def prepare(self, ocp: OCP) -> None:
+        w, p = ocp.w, ocp.p
+        hess = ca.hessian(ocp.cost, w)[0]
+        grad = ca.gradient(ocp.cost, w)
+        jac = ca.jacobian(ocp.g, w)
+        # the general-QP data is only needed when an inequality is active: compile it only
+        # when it is the main path (no Riccati)
+        self._data = _maybe_compiled(
+            ca.Function("qp_data", [w, p], [grad, ocp.g, jac, hess]), self.jit and not self.riccati)
+        opts = {"error_on_fail": False}
+        if self.qp_solver == "qrqp":
+            opts.update(print_iter=False, print_header=False, print_info=False)
+        elif self.qp_solver == "osqp":
+            opts.update(osqp={"verbose": False, "eps_abs": 1e-8, "eps_rel": 1e-8})
+        elif self.qp_solver == "qpoases":
+            opts.update(printLevel="none")
+        opts.update(self.qp_options)
+        self._qp = ca.conic("qp", self.qp_solver, {"h": hess.sparsity(), "a": jac.sparsity()},
+                            opts)
+        self._ocp = ocp
+        self._riccati = (_maybe_compiled(riccati_step_function(ocp), self.jit)
+                         if self.riccati else None)
+
+    def solve(self, w0: np.ndarray, p: np.ndarray, lam_g0: Optional[np.ndarray]) -> SolveOutcome:
+        ocp = self._ocp
+        w = np.asarray(w0, dtype=float).copy()
+        lam = lam_g0
+        success, status, iters = True, "ok", 0
+        for _ in range(self.iterations):
+            if self._riccati is not None:
+                dw, viol = self._riccati(w, p)
+                dw = np.asarray(dw).ravel()
+                if float(viol) <= 1e-9 and np.all(np.isfinite(dw)):
+                    w, iters, lam = w + dw, iters + 1, None
+                    continue
+                self.qp_fallbacks += 1
+            grad, g, jac, hess = self._data(w, p)
+            g = np.asarray(g).ravel()
+            args = dict(h=hess, g=grad, a=jac, lba=ocp.lbg - g, uba=ocp.ubg - g,
+                        lbx=ocp.lbw - w, ubx=ocp.ubw - w)
+            if lam is not None:
+                args["lam_a0"] = lam
+            sol = self._qp(**args)
+            stats = self._qp.stats()
+            iters += int(stats.get("iter_count", 1))
+            dw = np.asarray(sol["x"]).ravel()
+            if not stats.get("success", True) or not np.all(np.isfinite(dw)):
+                success, status = False, str(stats.get("return_status", "qp_failed"))
+                break
+            w = w + dw
+            lam = np.asarray(sol["lam_a"]).ravel()
+        return SolveOutcome(w=w, lam_g=lam, success=success, status=status, iterations=iters)
+
+
+class NLPSolver:
+    """The exact NLP solved to convergence by a CasADi nlpsol plugin (default ipopt + MUMPS).
+
+    This is the accuracy reference for the real-time scheme. HSL linear solvers are never
+    requested (a later solver in the same process segfaults after ma27/ma97 here).
+    """
+
+    def __init__(self, plugin: str = "ipopt", options: Optional[dict] = None) -> None:
+        if not ca.has_nlpsol(plugin):
+            raise ValueError(f"mpc.solver.plugin={plugin!r} is not a CasADi nlpsol plugin here")
+        self.plugin = plugin
+        self.options = dict(options or {})
+        self.name = f"exact-{plugin}"
+
+    def prepare(self, ocp: OCP) -> None:
+        opts: dict = {"print_time": False, "error_on_fail": False}
+        if self.plugin == "ipopt":
+            opts["ipopt"] = {"print_level": 0, "sb": "yes", "tol": 1e-8,
+                             "linear_solver": "mumps", "max_iter": 200,
+                             "warm_start_init_point": "yes"}
+        for key, val in self.options.items():
+            if isinstance(val, dict) and isinstance(opts.get(key), dict):
+                opts[key].update(val)
+            else:
+                opts[key] = val
+        nlp = {"x": ocp.w, "p": ocp.p, "f": ocp.cost, "g": ocp.g}
+        self._solver = ca.nlpsol("mpc", self.plugin, nlp, opts)
+        self._ocp = ocp
+
+    def solve(self, w0: np.ndarray, p: np.ndarray, lam_g0: Optional[np.ndarray]) -> SolveOutcome:
+        ocp = self._ocp
+        args = dict(x0=w0, p=p, lbx=ocp.lbw, ubx=ocp.ubw, lbg=ocp.lbg, ubg=ocp.ubg)
+        if lam_g0 is not None:
+            args["lam_g0"] = lam_g0
+        sol = self._solver(**args)
+        stats = self._solver.stats()
+        w = np.asarray(sol["x"]).ravel()
+        ok = bool(stats.get("success", False)) and bool(np.all(np.isfinite(w)))
+        return SolveOutcome(w=w, lam_g=np.asarray(sol["lam_g"]).ravel(), success=ok,
+                            status=str(stats.get("return_status", "unknown")),
+                            iterations=int(stats.get("iter_count", -1)))

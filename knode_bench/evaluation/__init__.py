@@ -1,0 +1,1 @@
+"""Rollouts (closed loop, open loop) and metrics as pure functions."""

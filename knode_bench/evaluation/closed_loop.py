@@ -1,0 +1,97 @@
+"""Closed-loop flight: MPC at its rate over the plant at its sampling interval (ZOH)."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import numpy as np
+
+from knode_bench.control.mpc import MPC
+from knode_bench.control.reference import reference_states
+from knode_bench.physics import layout
+from knode_bench.plants.sim import SimulatedPlant
+from knode_bench.trajectories.base import Reference
+
+
+@dataclass
+class Flight:
+    """One closed-loop flight.
+
+    Control-step arrays (K = number of MPC updates): t (K,), x (K, 12) measured state,
+    xref (K, 12), u (K, 4), solve_time (K,) s, iterations (K,), status (K,) str,
+    success (K,) bool, fallback (K,) bool. Dense plant samples: t_dense (M,), x_dense (M, 12)
+    and their reference positions pos_ref_dense (M, 3). wall_time: s for the whole flight.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    xref: np.ndarray
+    u: np.ndarray
+    solve_time: np.ndarray
+    iterations: np.ndarray
+    status: np.ndarray
+    success: np.ndarray
+    fallback: np.ndarray
+    t_dense: np.ndarray
+    x_dense: np.ndarray
+    pos_ref_dense: np.ndarray
+    wall_time: float
+    diverged: bool = False
+
+
+def hover_state(reference: Reference) -> np.ndarray:
+    """Hover at the reference's start point: the initial state of every flight."""
+    x0 = np.zeros(layout.NX)
+    x0[layout.POS] = reference.sample(np.array([0.0])).pos[0]
+    return x0
+
+
+def fly(plant: SimulatedPlant, mpc: MPC, reference: Reference, duration: float,
+        x0: Optional[np.ndarray] = None,
+        progress: Optional[Callable[[int, int], None]] = None,
+        divergence_m: float = 10.0) -> Flight:
+    """Fly ``reference`` for ``duration`` s; the MPC sees the exact state at each update.
+
+    A flight whose position error exceeds ``divergence_m`` is stopped and marked diverged.
+    """
+    if not duration > 0:
+        raise ValueError(f"duration must be > 0 s, got {duration}")
+    n_steps = int(round(duration / mpc.dt))
+    g = mpc.vehicle.gravity
+    x = hover_state(reference) if x0 is None else np.asarray(x0, dtype=float)
+    horizon_t = mpc.dt * np.arange(mpc.horizon + 1)
+    rec = {k: [] for k in ("t", "x", "xref", "u", "solve_time", "iterations", "status",
+                           "success", "fallback")}
+    dense_t, dense_x = [np.array([0.0])], [x[None]]
+    start = time.perf_counter()
+    mpc.reset(x, reference_states(reference.sample(horizon_t), g))
+    diverged = False
+    for k in range(n_steps):
+        t = k * mpc.dt
+        xref = reference_states(reference.sample(t + horizon_t), g)
+        step = mpc.step(x, xref)
+        for key, val in (("t", t), ("x", x), ("xref", xref[0]), ("u", step.u),
+                         ("solve_time", step.solve_time), ("iterations", step.iterations),
+                         ("status", step.status), ("success", step.success),
+                         ("fallback", step.fallback)):
+            rec[key].append(val)
+        seg = plant.advance(t, x, step.u, mpc.dt)
+        dense_t.append(seg.t)
+        dense_x.append(seg.x)
+        x = seg.x[-1]
+        if progress is not None:
+            progress(k + 1, n_steps)
+        if not np.all(np.isfinite(x)) or np.linalg.norm(x[layout.POS] - xref[1, layout.POS]) > divergence_m:
+            diverged = True
+            break
+    t_dense = np.concatenate(dense_t)
+    return Flight(
+        t=np.array(rec["t"]), x=np.array(rec["x"]), xref=np.array(rec["xref"]),
+        u=np.array(rec["u"]), solve_time=np.array(rec["solve_time"]),
+        iterations=np.array(rec["iterations"]), status=np.array(rec["status"], dtype=object),
+        success=np.array(rec["success"]), fallback=np.array(rec["fallback"]),
+        t_dense=t_dense, x_dense=np.vstack(dense_x),
+        pos_ref_dense=reference.sample(t_dense).pos,
+        wall_time=time.perf_counter() - start, diverged=diverged)

@@ -1,0 +1,38 @@
+"""The model interface the MPC, open-loop prediction and training all use.
+
+A model is ``xdot = model.xdot(x, u)`` on numpy, torch or CasADi arguments (the backend
+follows the argument type) plus ``model.casadi_function()``, a CasADi ``Function``
+(x[12], u[4]) -> xdot[12] that the MPC embeds; the MPC never asks which model it has.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Optional
+
+import casadi as ca
+
+from knode_bench.physics import layout
+from knode_bench.physics.layout import QUADROTOR_LAYOUT, Layout
+from knode_bench.physics.ops import Array, Ops
+
+
+class DynamicsModel(ABC):
+    """Continuous-time model of the quadrotor, xdot = f_model(x, u)."""
+
+    name: str = "model"
+    layout: Layout = QUADROTOR_LAYOUT
+
+    @abstractmethod
+    def xdot(self, x: Array, u: Array, ops: Optional[Ops] = None) -> Array:
+        """State derivative (..., 12) for x (..., 12) and u (..., 4) in any backend."""
+
+    def casadi_function(self) -> ca.Function:
+        """CasADi Function f(x[12], u[4]) -> xdot[12], built from :meth:`xdot` on SX symbols."""
+        x = ca.SX.sym("x", layout.NX)
+        u = ca.SX.sym("u", layout.NU)
+        return ca.Function(f"{self.name}_xdot", [x, u], [self.xdot(x, u)], ["x", "u"], ["xdot"])
+
+    def describe(self) -> dict:
+        """Metadata recorded with every run."""
+        return {"model": self.name, "layout": self.layout.as_dict()}

@@ -1,0 +1,1 @@
+"""Quadrotor physics written once over an array-ops namespace (numpy | casadi | torch)."""

@@ -1,0 +1,93 @@
+"""Vehicle and drag parameters: plain dataclasses with a unit on every field.
+
+The values live in ``conf/vehicle/*.yaml`` and ``conf/drag/*.yaml``; these classes only give
+them types, units and derived quantities (motor mixing, thrust limits).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """Rigid-body and rotor parameters (defaults: Crazyflie 2.x, as in the paper)."""
+
+    mass: float = 0.03  # kg
+    Jxx: float = 1.43e-5  # kg*m^2
+    Jyy: float = 1.43e-5  # kg*m^2
+    Jzz: float = 2.89e-5  # kg*m^2
+    arm_length: float = 0.046  # m, rotor centre to body centre (L in Eq. 3)
+    k_thrust: float = 2.3e-8  # N/(rad/s)^2, rotor thrust coefficient
+    k_drag: float = 7.8e-11  # N*m/(rad/s)^2, rotor drag-torque coefficient
+    rotor_speed_min: float = 0.0  # rad/s
+    rotor_speed_max: float = 2500.0  # rad/s
+    gravity: float = 9.81  # m/s^2
+
+    def __post_init__(self) -> None:
+        for name in ("mass", "Jxx", "Jyy", "Jzz", "arm_length", "k_thrust", "gravity"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"vehicle.{name} must be > 0, got {getattr(self, name)}")
+        if not 0 <= self.rotor_speed_min < self.rotor_speed_max:
+            raise ValueError("vehicle.rotor_speed_min must be in [0, rotor_speed_max)")
+
+    @property
+    def gamma(self) -> float:
+        """Moment/thrust ratio gamma = k_drag / k_thrust, in m (Eq. 3)."""
+        return self.k_drag / self.k_thrust
+
+    @property
+    def motor_force_min(self) -> float:
+        """Per-motor thrust lower limit, N."""
+        return self.k_thrust * self.rotor_speed_min**2
+
+    @property
+    def motor_force_max(self) -> float:
+        """Per-motor thrust upper limit, N."""
+        return self.k_thrust * self.rotor_speed_max**2
+
+    @property
+    def hover_thrust(self) -> float:
+        """Total thrust that balances gravity, N."""
+        return self.mass * self.gravity
+
+    @property
+    def mixing(self) -> np.ndarray:
+        """(4, 4) matrix A with u = A @ F, F the motor forces in N (Eq. 3 plus u1 = sum F)."""
+        L, g = self.arm_length, self.gamma
+        return np.array([
+            [1.0, 1.0, 1.0, 1.0],
+            [0.0, L, 0.0, -L],
+            [-L, 0.0, L, 0.0],
+            [g, -g, g, -g],
+        ])
+
+    @property
+    def hover_input(self) -> np.ndarray:
+        """(4,) input u at hover: [m g, 0, 0, 0]."""
+        return np.array([self.hover_thrust, 0.0, 0.0, 0.0])
+
+
+@dataclass(frozen=True)
+class DragParams:
+    """Translational aerodynamic drag of the true plant (paper Sec. IV-A).
+
+    D_total^B = D_rotor^B + D_fuselage^B (body-frame acceleration, m/s^2), with
+    D_fuselage^B = -C_D * sign(v_B) * v_B^2 / m and, by ``rotor_form``:
+      * "linear":   D_rotor^B = -k_rotor * [v_Bx, v_By, 0] / m  (Torrente et al. 2021)
+      * "constant": D_rotor^B = [C_D_rotor, C_D_rotor, 0]       (as printed in the paper)
+    """
+
+    fuselage_cd: float = 0.0105  # kg/m, C_D (quadratic fuselage drag)
+    rotor_form: str = "linear"  # "linear" | "constant"
+    rotor_k: float = 0.0075  # kg/s, k_rotor (linear rotor drag, x/y body axes)
+    rotor_cd: float = 0.0  # m/s^2, C_D,rotor (constant body-frame term, "constant" form)
+
+    def __post_init__(self) -> None:
+        if self.rotor_form not in ("linear", "constant"):
+            raise ValueError(
+                f"drag.rotor_form must be one of linear, constant; got {self.rotor_form!r}")
+        if self.fuselage_cd < 0 or self.rotor_k < 0:
+            raise ValueError("drag.fuselage_cd and drag.rotor_k must be >= 0")

@@ -1,0 +1,1 @@
+"""Run records: long-form parquet tables (atomic), rerun recordings, provenance."""

@@ -1,0 +1,52 @@
+"""Provenance of a run: resolved config, its content hash, git commit, seed, versions."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import platform
+import subprocess
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+
+def config_hash(cfg: DictConfig) -> str:
+    """sha256 (first 16 hex digits) of the resolved config as sorted JSON."""
+    data = OmegaConf.to_container(cfg, resolve=True)
+    blob = json.dumps(data, sort_keys=True, default=str).encode()
+    return hashlib.sha256(blob).hexdigest()[:16]
+
+
+def git_commit(cwd: Path | None = None) -> str:
+    """Current commit (with '-dirty' if the tree has changes), or 'unknown' outside git."""
+    try:
+        root = Path(cwd or Path(__file__).resolve().parent)
+        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True,
+                             text=True, check=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=root, capture_output=True, text=True, timeout=10).stdout
+        return sha + ("-dirty" if dirty.strip() else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def write_provenance(out_dir: Path, cfg: DictConfig, extra: dict[str, Any]) -> dict[str, Any]:
+    """Write config.yaml (resolved) and provenance.json into out_dir; returns the record."""
+    import casadi
+    import numpy
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    record = {
+        "config_hash": config_hash(cfg),
+        "git_commit": git_commit(),
+        "seed": int(cfg.seed),
+        "python": platform.python_version(),
+        "numpy": numpy.__version__,
+        "casadi": casadi.__version__,
+        **extra,
+    }
+    (out_dir / "provenance.json").write_text(json.dumps(record, indent=2, default=str))
+    return record

@@ -1,0 +1,20 @@
+"""python -m tasks.closed_loop model=nominal traj=lemniscate radius=5 speed=1.0"""
+
+import hydra
+from omegaconf import DictConfig
+
+from knode_bench.config.cli import preflight
+from knode_bench.config.schema import register_configs
+from knode_bench.experiments.closed_loop import run_closed_loop
+
+register_configs()
+
+
+@hydra.main(version_base="1.3", config_path="../conf", config_name="closed_loop")
+def main(cfg: DictConfig) -> None:
+    run_closed_loop(cfg)
+
+
+if __name__ == "__main__":
+    preflight("closed_loop")
+    main()

@@ -1,0 +1,40 @@
+"""Shared fixtures: composed configs (Hydra compose API) and small physical objects."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hydra import compose, initialize_config_dir
+
+from knode_bench.config.schema import register_configs
+from knode_bench.physics.params import DragParams, VehicleParams
+
+ROOT = Path(__file__).resolve().parents[1]
+CONF = ROOT / "conf"
+
+os.environ.setdefault("KNODE_BENCH_CACHE", str(ROOT / ".cache" / "knode_bench"))
+
+
+def compose_cfg(config_name: str = "closed_loop", overrides: list[str] | None = None):
+    """The config a command line with these overrides would get."""
+    register_configs()
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        return compose(config_name=config_name, overrides=list(overrides or []))
+
+
+@pytest.fixture
+def vehicle() -> VehicleParams:
+    return VehicleParams()
+
+
+@pytest.fixture
+def drag() -> DragParams:
+    return DragParams()
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(1234)

@@ -1,0 +1,78 @@
+"""Every config option composes and instantiates; bad input is one line, exit 2, no work."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra.utils import instantiate
+
+from knode_bench.config.cli import preflight
+from knode_bench.control.mpc import MPC
+from tests.conftest import CONF, ROOT, compose_cfg
+
+GROUPS = ["vehicle", "drag", "plant", "model", "traj", "mpc"]
+
+
+def options(group: str) -> list[str]:
+    return sorted(p.stem for p in (CONF / group).glob("*.yaml"))
+
+
+@pytest.mark.parametrize("group,option", [(g, o) for g in GROUPS for o in options(g)])
+def test_every_option_composes_and_instantiates(group, option):
+    cfg = compose_cfg(overrides=[f"{group}={option}"])
+    assert cfg[group]["_target_"]
+    obj = instantiate(cfg[group], _convert_="all")
+    if group == "mpc":
+        vehicle = instantiate(cfg.vehicle)
+        model = instantiate(cfg.model, _convert_="all")
+        obj = obj(model=model, vehicle=vehicle)
+        assert isinstance(obj, MPC) and obj.horizon == cfg.mpc.horizon
+    assert obj is not None
+
+
+def test_short_keys_reach_the_trajectory():
+    cfg = compose_cfg(overrides=["traj=lemniscate", "radius=5", "speed=1.25"])
+    traj = instantiate(cfg.traj)
+    assert traj.radius == 5.0 and traj.speed == 1.25 and traj.name == "lemniscate"
+
+
+BAD = [
+    (["traj=foo"], "traj=foo is not an option; allowed: circle, lemniscate"),
+    (["mpc=fast"], "mpc=fast is not an option; allowed: exact, rti, sqp"),
+    (["radius=-1"], "radius=-1.0 is invalid; allowed: a number > 0 (m)"),
+    (["radius=0"], "radius=0.0 is invalid"),
+    (["speed=0"], "speed=0.0 is invalid; allowed: a number > 0 (m/s)"),
+    (["mpc.horizon=0"], "mpc.horizon=0 is invalid; allowed: an integer >= 1"),
+    (["raduis=3"], "unknown key 'raduis'; allowed keys at the top level: task, seed, radius"),
+    (["traj.radus=3"], "unknown key 'traj.radus'; allowed keys in 'traj': _target_, radius"),
+    (["mpc.dt=0.051"], "mpc.dt=0.051 is invalid; allowed: a multiple of plant.sample_dt"),
+    (["radius=abc"], "radius=abc"),
+    (["-m", "radius=2,-3"], "radius=-3.0 is invalid"),  # every sweep job is checked first
+]
+
+
+@pytest.mark.parametrize("argv,expected", BAD)
+def test_bad_input_is_one_line(argv, expected, capsys):
+    with pytest.raises(SystemExit) as exc:
+        preflight("closed_loop", argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith("error: ")
+    assert expected in err
+
+
+def test_good_input_passes_preflight():
+    preflight("closed_loop", ["-m", "traj=circle,lemniscate", "radius=2,4"])
+
+
+def test_command_line_error_writes_nothing(tmp_path: Path):
+    run_dir = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-m", "tasks.closed_loop", "speed=0",
+                           f"hydra.run.dir={run_dir}"], cwd=ROOT, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == "error: speed=0.0 is invalid; allowed: a number > 0 (m/s)"
+    assert not run_dir.exists()

@@ -1,0 +1,90 @@
+"""MPC: golden steps, Riccati QP == general QP, bounds, RTI vs exact, failure fallback."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from knode_bench.control.mpc import MPC
+from knode_bench.control.solvers import NLPSolver, RTISolver, SolveOutcome
+from knode_bench.evaluation.closed_loop import fly
+from knode_bench.models import NominalModel
+from knode_bench.physics.params import DragParams, VehicleParams
+from knode_bench.plants import SimulatedPlant
+from knode_bench.trajectories import Circle
+
+# First three inputs [N, N*m] of nominal RTI-MPC (default weights, N=20, dt=0.05) flying the
+# default drag plant from hover at the start of a 4 m circle at 1 m/s. Recorded once from
+# this implementation and cross-checked against the general QP (qrqp) path and ipopt.
+GOLDEN_U = np.array([
+    [2.942555632769e-01, -4.636043624292e-05, 5.261689199503e-07, 1.044154127614e-08],
+    [2.943057633078e-01, 3.635580957669e-06, -2.508744267053e-07, -1.112847262193e-08],
+    [2.943547263354e-01, 3.416252816293e-06, -2.275721553736e-07, 1.464838600570e-09],
+])
+
+
+def short_flight(solver, duration=0.15, x0=None, plant_drag=DragParams()):
+    v = VehicleParams()
+    mpc = MPC(NominalModel(v), v, solver)
+    return fly(SimulatedPlant(v, plant_drag), mpc, Circle(4.0, 1.0), duration, x0=x0), mpc
+
+
+def test_golden_first_steps():
+    flight, _ = short_flight(RTISolver())
+    np.testing.assert_allclose(flight.u, GOLDEN_U, rtol=1e-6, atol=1e-12)
+    assert flight.success.all() and (flight.iterations == 1).all()
+
+
+def test_riccati_equals_general_qp_and_vm_equals_compiled():
+    a, _ = short_flight(RTISolver(riccati=True))
+    b, _ = short_flight(RTISolver(riccati=False))
+    c, _ = short_flight(RTISolver(jit=False))
+    np.testing.assert_allclose(a.u, b.u, rtol=1e-8, atol=1e-13)
+    np.testing.assert_allclose(a.u, c.u, rtol=1e-8, atol=1e-13)
+
+
+def test_exact_nlp_close_to_rti():
+    a, _ = short_flight(RTISolver())
+    b, _ = short_flight(NLPSolver())
+    np.testing.assert_allclose(b.u[:, 0], a.u[:, 0], rtol=1e-4)
+    assert b.success.all()
+
+
+def test_rotor_limits_hold_when_active():
+    """Start 1.5 m below the reference: the motors saturate and the general QP takes over."""
+    x0 = np.zeros(12)
+    x0[:3] = [4.0, 0.0, -0.5]
+    flight, mpc = short_flight(RTISolver(), duration=1.0, x0=x0)
+    v = VehicleParams()
+    forces = np.linalg.solve(v.mixing, flight.u.T).T
+    assert forces.max() <= v.motor_force_max + 1e-9 and forces.min() >= v.motor_force_min - 1e-9
+    assert forces.max() > 0.99 * v.motor_force_max  # a bound was active
+    assert mpc.solver.qp_fallbacks > 0 and flight.success.all()
+
+
+class FlakySolver(RTISolver):
+    """Fails every other solve, as a diverging solver would."""
+
+    def __init__(self):
+        super().__init__(jit=False)
+        self.calls = 0
+
+    def solve(self, w0, p, lam_g0):
+        self.calls += 1
+        if self.calls % 2 == 0:
+            return SolveOutcome(w=np.full_like(w0, np.nan), lam_g=None, success=False,
+                                status="synthetic_failure", iterations=0)
+        return super().solve(w0, p, lam_g0)
+
+
+def test_failed_solve_applies_shifted_plan_and_is_counted():
+    flight, mpc = short_flight(FlakySolver(), duration=0.5)
+    assert mpc.failures == 5 and flight.fallback.sum() == 5
+    assert np.all(np.isfinite(flight.u)) and np.all(np.isfinite(flight.x))
+    assert "synthetic_failure" in set(flight.status)
+
+
+def test_bad_horizon():
+    v = VehicleParams()
+    with pytest.raises(ValueError, match="mpc.horizon"):
+        MPC(NominalModel(v), v, RTISolver(jit=False), horizon=0)

@@ -1,0 +1,43 @@
+"""Tables are written atomically and in long form; metrics are pure functions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+from tslearn.metrics import dtw
+
+from knode_bench.evaluation.metrics import dtw_distance, tracking_metrics
+from knode_bench.records.tables import metrics_frame, write_parquet
+
+
+def test_atomic_write_replaces_and_leaves_no_temp(tmp_path):
+    path = tmp_path / "t.parquet"
+    write_parquet(pd.DataFrame({"a": [1]}), path)
+    write_parquet(pd.DataFrame({"a": [2, 3]}), path)
+    assert pd.read_parquet(path).a.tolist() == [2, 3]
+    assert [p.name for p in tmp_path.iterdir()] == ["t.parquet"]
+
+
+def test_metrics_frame_needs_identity():
+    ids = dict(run_id="r", task="t", model="m", traj="c", radius=1.0, speed=1.0, plant="p", seed=0)
+    df = metrics_frame(ids, {"a": 1.0, "b": 2.0})
+    assert len(df) == 2 and set(df.metric) == {"a", "b"}
+    with pytest.raises(ValueError, match="seed"):
+        metrics_frame({k: v for k, v in ids.items() if k != "seed"}, {"a": 1.0})
+
+
+def test_dtw_equals_tslearn(rng):
+    for n, m in [(1, 1), (3, 9), (40, 25), (200, 260)]:
+        a, b = rng.normal(size=(n, 3)), rng.normal(size=(m, 3))
+        assert dtw_distance(a, b) == pytest.approx(dtw(a, b), rel=1e-12)
+
+
+def test_tracking_metrics_of_a_shifted_path():
+    t = np.linspace(0, 10, 5001)
+    ref = np.column_stack([np.cos(t), np.sin(t), np.ones_like(t)])
+    flown = ref + np.array([0.0, 0.0, 0.1])
+    m = tracking_metrics(t, flown, ref, dtw_dt=0.01)
+    assert m["rmse"] == pytest.approx(0.1) and m["max_error"] == pytest.approx(0.1)
+    assert m["dtw_planar"] == pytest.approx(0.0, abs=1e-12)
+    assert m["dtw_3d"] == pytest.approx(0.1 * np.sqrt(1001), rel=1e-6)
