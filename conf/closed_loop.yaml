@@ -18,6 +18,9 @@ duration: 20.0   # s
 hydra:
   job:
     chdir: false
+  callbacks:
+    sweep_summary:
+      _target_: knode_bench.records.callbacks.SweepSummary
   run:
     dir: outputs/${task}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:

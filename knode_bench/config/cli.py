@@ -24,12 +24,10 @@ CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
 
 def _group_options(group: str) -> list[str]:
-    from hydra.core.config_store import ConfigStore
-
+    """User-facing options of a group: its YAML files (the *_schema nodes are not options)."""
     opts = sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))
     if not opts:
         raise ConfigError(f"unknown config group '{group}'")
-    del ConfigStore  # schemas are not user-facing options
     return opts
 
 
@@ -41,7 +39,7 @@ def _expand(overrides: Sequence[str]) -> list[list[str]]:
     return BasicSweeper.split_arguments(parsed, max_batch_size=None)[0]
 
 
-def _one_line(exc: Exception, overrides: Sequence[str]) -> str:
+def _one_line(exc: Exception, config_name: str, overrides: Sequence[str]) -> str:
     msg = str(exc)
     if isinstance(exc, MissingConfigException) or "Could not find" in msg:
         m = re.search(r"Could not (?:find|load) '([^']+)/([^']+)'", msg)
@@ -54,7 +52,8 @@ def _one_line(exc: Exception, overrides: Sequence[str]) -> str:
         key = m.group(1)
         parent = key.rsplit(".", 1)[0] if "." in key else ""
         try:
-            base = _compose([o for o in overrides if not o.lstrip("+~").startswith(key)])
+            base = compose(config_name=config_name,
+                           overrides=[o for o in overrides if not o.lstrip("+~").startswith(key)])
             node = OmegaConf.select(base, parent) if parent else base
             keys = ", ".join(k for k in node.keys() if k != "hydra") if node is not None else "?"
         except Exception:  # the rest of the overrides is broken too
@@ -65,31 +64,23 @@ def _one_line(exc: Exception, overrides: Sequence[str]) -> str:
     return ": ".join(lines[:2]) if lines else type(exc).__name__
 
 
-_CONFIG_NAME: list[str] = []
-
-
-def _compose(overrides: Sequence[str]):
-    return compose(config_name=_CONFIG_NAME[0], overrides=list(overrides))
-
-
 def preflight(config_name: str, argv: Sequence[str] | None = None) -> None:
     """Check every job the command line asks for; on a bad input print one line, exit 2."""
     register_configs()
     args = list(sys.argv[1:] if argv is None else argv)
     overrides = [a for a in args if not a.startswith("-") and not a.startswith("hydra")
                  and not a.startswith("+hydra")]
-    _CONFIG_NAME[:] = [config_name]
     try:
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
             for job in _expand(overrides):
                 try:
-                    cfg = _compose(job)
+                    cfg = compose(config_name=config_name, overrides=list(job))
                 except (HydraException, OmegaConfBaseException, ValueError) as exc:
-                    raise ConfigError(_one_line(exc, job)) from exc
+                    raise ConfigError(_one_line(exc, config_name, job)) from exc
                 validate(cfg)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
     except (HydraException, OmegaConfBaseException) as exc:  # e.g. override syntax
-        print(f"error: {_one_line(exc, overrides)}", file=sys.stderr)
+        print(f"error: {_one_line(exc, config_name, overrides)}", file=sys.stderr)
         sys.exit(2)

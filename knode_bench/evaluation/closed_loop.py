@@ -54,7 +54,8 @@ def fly(plant: SimulatedPlant, mpc: MPC, reference: Reference, duration: float,
         divergence_m: float = 10.0) -> Flight:
     """Fly ``reference`` for ``duration`` s; the MPC sees the exact state at each update.
 
-    A flight whose position error exceeds ``divergence_m`` is stopped and marked diverged.
+    A flight whose position error exceeds ``divergence_m``, or whose plant integration
+    fails, is stopped and marked diverged (recorded, never raised).
     """
     if not duration > 0:
         raise ValueError(f"duration must be > 0 s, got {duration}")
@@ -77,7 +78,11 @@ def fly(plant: SimulatedPlant, mpc: MPC, reference: Reference, duration: float,
                          ("status", step.status), ("success", step.success),
                          ("fallback", step.fallback)):
             rec[key].append(val)
-        seg = plant.advance(t, x, step.u, mpc.dt)
+        try:
+            seg = plant.advance(t, x, step.u, mpc.dt)
+        except RuntimeError:  # the plant blew up (e.g. a non-finite input): record, stop
+            diverged = True
+            break
         dense_t.append(seg.t)
         dense_x.append(seg.x)
         x = seg.x[-1]

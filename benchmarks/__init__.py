@@ -1,0 +1,1 @@
+"""Performance benchmarks (make bench): figures and ratios, never timed unit tests."""

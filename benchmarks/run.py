@@ -1,0 +1,82 @@
+"""make bench: MPC solve time per step and closed-loop speed, with the targets they answer.
+
+Flies the default 20 s closed-loop case (4 m circle, 1 m/s, drag plant, nominal model)
+with each solver scheme and prints median/p99 solve time, the real-time factor and the
+tracking error, next to the exact NLP (ipopt) as the accuracy reference.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+
+import numpy as np
+from hydra import compose, initialize_config_dir
+from hydra.utils import instantiate
+
+from knode_bench.config.cli import CONF_DIR
+from knode_bench.config.schema import register_configs
+from knode_bench.evaluation.closed_loop import fly
+from knode_bench.evaluation.metrics import tracking_metrics
+
+SCHEMES = [
+    ("rti (Riccati, compiled)", ["mpc=rti"]),
+    ("rti (qrqp QP, compiled)", ["mpc=rti", "mpc.solver.riccati=false"]),
+    ("rti (Riccati, CasADi VM)", ["mpc=rti", "mpc.solver.jit=false"]),
+    ("gauss-newton sqp x5", ["mpc=sqp"]),
+    ("exact NLP (ipopt)", ["mpc=exact"]),
+]
+
+TORRENTE_GP_MPC_MS = 1.49  # Torrente et al. 2021, 10 nodes (issue text)
+
+
+def bench_case(overrides: list[str], duration: float) -> dict:
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose(config_name="closed_loop", overrides=overrides)
+    vehicle = instantiate(cfg.vehicle)
+    model = instantiate(cfg.model, _convert_="all")
+    mpc = instantiate(cfg.mpc, _convert_="all")(model=model, vehicle=vehicle)
+    flight = fly(instantiate(cfg.plant, _convert_="all"), mpc,
+                 instantiate(cfg.traj, _convert_="all"), duration)
+    m = tracking_metrics(flight.t_dense, flight.x_dense[:, :3], flight.pos_ref_dense)
+    ms = 1e3 * flight.solve_time
+    return {"median": float(np.median(ms)), "p99": float(np.percentile(ms, 99)),
+            "rt": flight.t_dense[-1] / flight.wall_time, "dtw": m["dtw_3d"], "rmse": m["rmse"],
+            "failed": int((~flight.success).sum())}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--duration", type=float, default=20.0, help="flight length, s")
+    parser.add_argument("--quick", action="store_true", help="skip the slow exact NLP")
+    args = parser.parse_args()
+    register_configs()
+    print(f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}")
+    print(f"case: nominal MPC, N=20, dt=0.05 s, 4 m circle at 1 m/s, drag plant, {args.duration:.0f} s\n")
+    rows = {}
+    for name, overrides in SCHEMES:
+        if args.quick and "exact" in name:
+            continue
+        rows[name] = bench_case(overrides, args.duration)
+    ref = rows.get("exact NLP (ipopt)")
+    print(f"{'scheme':28s} {'median ms':>9s} {'p99 ms':>8s} {'x real time':>11s} "
+          f"{'DTW 3-D':>8s} {'RMSE m':>8s} {'RMSE vs exact':>13s} {'failed':>6s}")
+    for name, r in rows.items():
+        rel = f"{100 * (r['rmse'] / ref['rmse'] - 1):+.2f} %" if ref else "n/a"
+        print(f"{name:28s} {r['median']:9.3f} {r['p99']:8.3f} {r['rt']:11.1f} "
+              f"{r['dtw']:8.4f} {r['rmse']:8.4f} {rel:>13s} {r['failed']:6d}")
+    fast = rows["rti (Riccati, compiled)"]
+    print("\ntargets")
+    print(f"  nominal MPC median solve <= 1 ms: {fast['median']:.3f} ms "
+          f"({'PASS' if fast['median'] <= 1.0 else 'FAIL'}); "
+          f"{TORRENTE_GP_MPC_MS / fast['median']:.1f}x faster than the 1.49 ms reference")
+    print(f"  20 s flight >= 10x real time: {fast['rt']:.1f}x "
+          f"({'PASS' if fast['rt'] >= 10 else 'FAIL'})")
+    if ref:
+        print(f"  exact NLP / RTI solve-time ratio: {ref['median'] / fast['median']:.0f}x; "
+              f"tracking given up by RTI: {100 * (fast['rmse'] / ref['rmse'] - 1):+.2f} % RMSE, "
+              f"{100 * (fast['dtw'] / ref['dtw'] - 1):+.2f} % DTW")
+
+
+if __name__ == "__main__":
+    main()
