@@ -88,3 +88,24 @@ def test_bad_horizon():
     v = VehicleParams()
     with pytest.raises(ValueError, match="mpc.horizon"):
         MPC(NominalModel(v), v, RTISolver(jit=False), horizon=0)
+
+
+def test_tilt_bound_is_respected():
+    v = VehicleParams()
+    mpc = MPC(NominalModel(v), v, RTISolver(), tilt_max_deg=8.0)
+    flight = fly(SimulatedPlant(v, DragParams()), mpc, Circle(2.0, 1.75), 3.0)
+    roll_pitch = np.degrees(np.abs(flight.x[:, 6:8]))
+    assert flight.success.all()
+    assert roll_pitch.max() < 8.0 + 0.3  # bounds hold on the plan; the drag plant overshoots a little
+    free = fly(SimulatedPlant(v, DragParams()), MPC(NominalModel(v), v, RTISolver()),
+               Circle(2.0, 1.75), 3.0)
+    assert np.degrees(np.abs(free.x[:, 6:8])).max() > 9.0
+
+
+def test_divergence_is_recorded_not_raised():
+    v = VehicleParams()
+    mpc = MPC(NominalModel(v), v, RTISolver())
+    x0 = np.zeros(12)
+    x0[:3] = [40.0, 0.0, 1.0]  # far outside the divergence radius
+    flight = fly(SimulatedPlant(v, DragParams()), mpc, Circle(4.0, 1.0), 1.0, x0=x0)
+    assert flight.diverged and len(flight.t) == 1

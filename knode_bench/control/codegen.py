@@ -14,6 +14,7 @@ import platform
 import shutil
 import subprocess
 import tempfile
+import warnings
 from pathlib import Path
 
 import casadi as ca
@@ -43,8 +44,12 @@ def compiled(fn: ca.Function) -> ca.Function:
         if not target.exists():
             target.parent.mkdir(parents=True, exist_ok=True)
             tmp_so = Path(tmp) / f"{name}.so"
-            subprocess.run([compiler, *FLAGS, str(src_path), "-o", str(tmp_so), "-lm"],
-                           check=True, capture_output=True)
+            proc = subprocess.run([compiler, *FLAGS, str(src_path), "-o", str(tmp_so), "-lm"],
+                                  capture_output=True, text=True)
+            if proc.returncode != 0:
+                warnings.warn(f"compiling {name} failed ({proc.stderr.strip()[:200]}); "
+                              "using CasADi's virtual machine instead", RuntimeWarning)
+                return fn
             staged = target.with_suffix(f".{os.getpid()}.tmp")
             shutil.copyfile(tmp_so, staged)
             os.replace(staged, target)  # atomic: concurrent builders never see half a file

@@ -47,7 +47,7 @@ class MPC:
         horizon: N, number of shooting intervals.
         dt: MPC sampling interval, s (also the control update period).
         weights: stage/terminal/input weights.
-        tilt_max_deg: optional bound on the tilt angle, deg.
+        tilt_max_deg: optional bound on |roll| and |pitch| of the predicted states, deg.
     """
 
     def __init__(self, model: DynamicsModel, vehicle: VehicleParams, solver: OCPSolver,

@@ -5,7 +5,8 @@ with F_k the four motor forces (N), so the rotor limits are simple bounds, and t
 input u_k = A F_k (A the mixing matrix of Eq. 3). Parameters p = [x(k), Xref (N+1 x 12),
 u_hover]. Cost: sum_k |x_k - xref_k|_Q^2 + |u_k - u_hover|_R^2 + |x_N - xref_N|_P^2.
 Constraints: x_0 = x(k); x_{k+1} = RK4(model, x_k, u_k, dt) (gaps); optionally the tilt
-bound cos(phi) cos(theta) >= cos(tilt_max) at every predicted state.
+bound |phi|, |theta| <= tilt_max on every predicted state x_1..x_N: simple bounds, linear
+in the decision variables, so every real-time-iteration QP honours them exactly.
 """
 
 from __future__ import annotations
@@ -116,17 +117,18 @@ def build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: fl
     gaps = stages(X[:, :n], Fm) - X[:, 1:]
     g_parts = [X[:, 0] - x0, ca.vec(gaps)]
     lbg, ubg = [np.zeros(nx * (n + 1))], [np.zeros(nx * (n + 1))]
-    if tilt_max_deg is not None:
-        phi, theta = X[layout.EULER.start, 1:], X[layout.EULER.start + 1, 1:]
-        g_parts.append(ca.vec(ca.cos(phi) * ca.cos(theta)))
-        lbg.append(np.full(n, np.cos(np.deg2rad(tilt_max_deg))))
-        ubg.append(np.full(n, np.inf))
-
     lbw = np.full(w.shape[0], -np.inf)
     ubw = np.full(w.shape[0], np.inf)
     for k in range(n):
         sl = slice(k * (nx + nu) + nx, (k + 1) * (nx + nu))
         lbw[sl], ubw[sl] = vehicle.motor_force_min, vehicle.motor_force_max
+    if tilt_max_deg is not None:  # roll/pitch bounds on the predicted states x_1..x_N
+        if not 0 < tilt_max_deg < 90:
+            raise ValueError(f"mpc.tilt_max_deg must be in (0, 90) deg, got {tilt_max_deg}")
+        tilt = np.deg2rad(tilt_max_deg)
+        for k in range(1, n + 1):
+            start = k * (nx + nu) + layout.EULER.start
+            lbw[start:start + 2], ubw[start:start + 2] = -tilt, tilt
     return OCP(horizon=n, dt=dt, w=w, p=p, cost=cost, g=ca.vertcat(*g_parts),
                lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), lbw=lbw, ubw=ubw,
                mixing=mixing, n_eq=nx * (n + 1), stage_step=step,

@@ -4,7 +4,7 @@ For the linearised multiple-shooting QP (in increments dx_k, dF_k around the gue
     min  sum_k 1/2 [dx;dF]' diag(Qk, Rk) [dx;dF] + q_k' dx + r_k' dF + terminal
     s.t. dx_{k+1} = A_k dx_k + B_k dF_k + c_k,   dx_0 = x(k) - xbar_0
 the backward Riccati recursion and a forward sweep give the exact minimiser in
-O(N nx^3). Inequalities (rotor limits, tilt) are not handled here: the caller checks the
+O(N nx^3). Bounds (rotor limits, tilt) are not handled here: the caller checks the
 result against them and falls back to a general QP solver when one is active, so the
 answer is always the exact QP solution.
 """
@@ -20,8 +20,8 @@ from knode_bench.physics import layout
 def riccati_step_function(ocp: OCP) -> ca.Function:
     """Function (w, p) -> (dw, lin_viol) for the RTI QP linearised at w.
 
-    Outputs: dw (equality-constrained QP step), lin_viol (max violation of the linearised
-    bounds and tilt constraints by w + dw; <= 0 means dw solves the full QP).
+    Outputs: dw (equality-constrained QP step), viol (max violation of the simple bounds
+    (rotor limits, tilt) by w + dw; <= 0 means dw solves the full QP).
     """
     nx, nu, n = layout.NX, layout.NU, ocp.horizon
     w, p = ocp.w, ocp.p
@@ -67,10 +67,6 @@ def riccati_step_function(ocp: OCP) -> ca.Function:
     parts.append(dx)
     dw = ca.vertcat(*parts)
     w_new = w + dw
-    viol = [ca.mmax(ca.fmax(ocp.lbw - w_new, w_new - ocp.ubw))]
-    if ocp.meta.get("tilt_max_deg") is not None:
-        gi = ca.jacobian(ocp.g, w)
-        g_lin = ocp.g + ca.mtimes(gi, dw)
-        viol.append(ca.mmax(ocp.lbg[ocp.n_eq:] - g_lin[ocp.n_eq:]))
+    viol = ca.mmax(ca.fmax(ocp.lbw - w_new, w_new - ocp.ubw))
     name = f"riccati_rti_{ocp.meta['model']}"
-    return ca.Function(name, [w, p], [dw, ca.mmax(ca.vertcat(*viol))])
+    return ca.Function(name, [w, p], [dw, viol])

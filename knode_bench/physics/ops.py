@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable, Sequence
 
+import functools
 import math
 
 import casadi as ca
@@ -65,6 +66,7 @@ CASADI = Ops("casadi", ca.sin, ca.cos, ca.tan, ca.fabs, ca.sqrt, _ca_split,
              lambda parts: ca.vertcat(*parts))
 
 
+@functools.lru_cache(maxsize=1)
 def torch_ops() -> Ops:
     """The torch namespace (imported lazily: torch is heavy and only training needs it)."""
     import torch
