@@ -45,10 +45,62 @@ def bench_case(overrides: list[str], duration: float) -> dict:
             "failed": int((~flight.success).sum())}
 
 
+LEARNED = ["nominal", "knode", "knode_xu", "knode_paper", "gp"]
+
+
+def bench_learned(duration: float) -> None:
+    """Solve time of MPC with each model (default RTI scheme) and the ratio to nominal's."""
+    rows = {m: bench_case([f"model={m}"], duration) for m in LEARNED}
+    nom = rows["nominal"]["median"]
+    print(f"\n{'model in the MPC':18s} {'median ms':>9s} {'p99 ms':>8s} {'x nominal':>9s} "
+          f"{'DTW 3-D':>8s} {'DTW/nominal':>11s} {'failed':>6s}")
+    for m, r in rows.items():
+        print(f"{m:18s} {r['median']:9.3f} {r['p99']:8.3f} {r['median'] / nom:9.2f} "
+              f"{r['dtw']:8.4f} {r['dtw'] / rows['nominal']['dtw']:11.3f} {r['failed']:6d}")
+    k, g = rows["knode"]["median"], rows["gp"]["median"]
+    print("targets")
+    print(f"  KNODE-MPC median <= 2 ms and <= 1.5x nominal: {k:.3f} ms, {k / nom:.2f}x "
+          f"({'PASS' if k <= 2.0 and k / nom <= 1.5 else 'FAIL'})")
+    print(f"  GP-MPC median <= 3x nominal: {g:.3f} ms, {g / nom:.2f}x "
+          f"({'PASS' if g / nom <= 3.0 else 'FAIL'})")
+
+
+def bench_training(factor: int) -> None:
+    """KNODE training time on the full dataset, and its validation loss against a run
+    ``factor`` times longer (same everything else)."""
+    import dataclasses
+
+    from knode_bench.training.data import load_or_generate
+    from knode_bench.training.knode import train_knode
+
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose(config_name="train", overrides=["model=knode"])
+    ds = load_or_generate(cfg.model.data)
+    vehicle, arch = instantiate(cfg.vehicle), cfg.model.architecture
+    base = instantiate(cfg.model.training)
+    out = {}
+    for mult in (1, factor):
+        tcfg = dataclasses.replace(base, epochs=base.epochs * mult, val_every=base.val_every * mult)
+        res = train_knode(ds, vehicle, list(arch.inputs), list(arch.outputs), list(arch.hidden),
+                          arch.activation, tcfg, seed=0)
+        out[mult] = res
+        print(f"  {tcfg.epochs:5d} epochs on {len(ds.frame[ds.frame.split == 'train'])} samples: "
+              f"{res.seconds:6.1f} s, best validation loss {res.best_val:.4e}")
+    short, long_ = out[1], out[factor]
+    ratio = short.best_val / long_.best_val
+    print("targets")
+    print(f"  KNODE training <= 30 s: {short.seconds:.1f} s ({'PASS' if short.seconds <= 30 else 'FAIL'}); "
+          f"paper Table I: 1890 s")
+    print(f"  validation loss within 5 % of a {factor}x longer run: {ratio:.3f}x "
+          f"({'PASS' if ratio <= 1.05 else 'FAIL'})")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--duration", type=float, default=20.0, help="flight length, s")
     parser.add_argument("--quick", action="store_true", help="skip the slow exact NLP")
+    parser.add_argument("--skip-training", action="store_true",
+                        help="skip the training benchmark (its 10x run takes minutes)")
     args = parser.parse_args()
     register_configs()
     print(f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}")
@@ -76,6 +128,10 @@ def main() -> None:
         print(f"  exact NLP / RTI solve-time ratio: {ref['median'] / fast['median']:.0f}x; "
               f"tracking given up by RTI: {100 * (fast['rmse'] / ref['rmse'] - 1):+.2f} % RMSE, "
               f"{100 * (fast['dtw'] / ref['dtw'] - 1):+.2f} % DTW")
+    bench_learned(args.duration)
+    if not args.skip_training:
+        print("\nKNODE training (model=knode, full dataset)")
+        bench_training(10)
 
 
 if __name__ == "__main__":

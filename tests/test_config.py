@@ -20,9 +20,21 @@ def options(group: str) -> list[str]:
     return sorted(p.stem for p in (CONF / group).glob("*.yaml"))
 
 
+TINY_LEARNED = ["model.data.duration=1.0", "model.data.train=[{radius:3.0,speed:1.0}]"]
+TINY_BY_TARGET = {
+    "knode_bench.training.build.knode_model": ["model.training.epochs=2",
+                                               "model.architecture.hidden=[4]"],
+    "knode_bench.training.build.gp_model": ["model.n_points=10", "model.restarts=0"],
+}
+
+
 @pytest.mark.parametrize("group,option", [(g, o) for g in GROUPS for o in options(g)])
-def test_every_option_composes_and_instantiates(group, option):
+def test_every_option_composes_and_instantiates(group, option, tmp_path, monkeypatch):
     cfg = compose_cfg(overrides=[f"{group}={option}"])
+    tiny = TINY_BY_TARGET.get(cfg[group]["_target_"]) if group == "model" else None
+    if tiny is not None:  # learned models: build a tiny one in a scratch cache
+        monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path))
+        cfg = compose_cfg(overrides=[f"{group}={option}", *TINY_LEARNED, *tiny])
     assert cfg[group]["_target_"]
     obj = instantiate(cfg[group], _convert_="all")
     if group == "mpc":

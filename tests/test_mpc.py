@@ -109,3 +109,23 @@ def test_divergence_is_recorded_not_raised():
     x0[:3] = [40.0, 0.0, 1.0]  # far outside the divergence radius
     flight = fly(SimulatedPlant(v, DragParams()), mpc, Circle(4.0, 1.0), 1.0, x0=x0)
     assert flight.diverged and len(flight.t) == 1
+
+
+def test_chain_rule_rk4_jacobians_equal_ad():
+    import casadi as ca
+
+    from knode_bench.control.ocp import CostWeights, build_ocp
+    from knode_bench.control.riccati import rk4_linearisation
+
+    v = VehicleParams()
+    ocp = build_ocp(NominalModel(v), v, 3, 0.05, CostWeights())
+    xs, fs = ca.SX.sym("x", 12), ca.SX.sym("F", 4)
+    xn = ocp.stage_step(xs, fs)
+    ad = ca.Function("ad", [xs, fs], [xn, ca.jacobian(xn, xs), ca.jacobian(xn, fs)])
+    ours = rk4_linearisation(ocp.continuous, ocp.dt)  # exact chain rule == AD
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        x = rng.normal(size=12) * 0.3
+        F = rng.uniform(0.05, 0.1, 4)
+        for a, b in zip(ad(x, F), ours(x, F)):
+            np.testing.assert_allclose(np.array(b), np.array(a), rtol=1e-10, atol=1e-12)

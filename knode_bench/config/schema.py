@@ -91,6 +91,7 @@ class RTISolverConf:
     iterations: int = 1
     jit: bool = True
     riccati: bool = True
+    hold_residual_jacobian: bool = True  # learned residual's Jacobian held over an RK4 step
     qp_options: Dict[str, Any] = field(default_factory=dict)
 
 
@@ -113,6 +114,82 @@ class MPCConf:
 
 
 @dataclass
+class FlightConf:
+    radius: float = MISSING  # m
+    speed: float = MISSING  # m/s
+    phase: float = 0.0  # rad, start point on the circle (sets which headings are flown)
+    duration: Optional[float] = None  # s; null = the dataset's duration
+
+
+@dataclass
+class DataTrajConf:
+    _target_: str = "knode_bench.trajectories.Circle"
+    height: float = 1.0  # m
+    phase: float = 0.0  # rad
+    ramp_time: float = 2.0  # s
+
+
+@dataclass
+class DataConf:
+    train: List[FlightConf] = MISSING
+    validation: List[FlightConf] = MISSING
+    duration: float = 8.0  # s per flight
+    traj: DataTrajConf = field(default_factory=DataTrajConf)
+    plant: Any = "${plant}"
+    vehicle: Any = "${vehicle}"
+    mpc: Any = MISSING
+
+
+@dataclass
+class ArchitectureConf:
+    inputs: List[str] = MISSING  # state/input names the residual sees
+    outputs: List[str] = MISSING  # state-derivative components it adds to
+    hidden: List[int] = field(default_factory=lambda: [64, 16])
+    activation: str = "tanh"
+
+
+@dataclass
+class KNODETrainingConf:
+    _target_: str = "knode_bench.training.knode.KNODETraining"
+    epochs: int = 100
+    lr: float = 3e-2
+    lr_final: float = 1e-5
+    batch_size: int = 1000  # 0 = full batch
+    val_every: int = 5
+    weight_decay: float = 0.0
+    last_layer_init: float = 0.1
+
+
+@dataclass
+class KNODEModelConf:
+    _target_: str = "knode_bench.training.build.knode_model"
+    _recursive_: bool = False
+    name: str = "knode"
+    vehicle: Any = "${vehicle}"
+    checkpoint: Optional[str] = None  # a model file; null = build (or reuse) from the config
+    seed: int = "${seed}"  # type: ignore[assignment]
+    data_fraction: float = 1.0  # of every training trajectory (sample-complexity study)
+    architecture: ArchitectureConf = field(default_factory=ArchitectureConf)
+    training: KNODETrainingConf = field(default_factory=KNODETrainingConf)
+    data: Any = MISSING
+
+
+@dataclass
+class GPModelConf:
+    _target_: str = "knode_bench.training.build.gp_model"
+    _recursive_: bool = False
+    name: str = "gp"
+    vehicle: Any = "${vehicle}"
+    checkpoint: Optional[str] = None
+    seed: int = "${seed}"  # type: ignore[assignment]
+    inputs: List[str] = MISSING
+    outputs: List[str] = MISSING
+    n_points: int = 80
+    restarts: int = 2
+    data: Any = MISSING
+
+
+@dataclass
 class ClosedLoopConf:
     task: str = "closed_loop"
     seed: int = 0
@@ -131,15 +208,51 @@ class ClosedLoopConf:
     mpc: Any = MISSING
 
 
+@dataclass
+class OpenLoopConf(ClosedLoopConf):
+    task: str = "open_loop"
+    window: Optional[float] = 1.0  # s, re-initialisation interval; null = the whole flight
+
+
+@dataclass
+class TrainConf:
+    task: str = "train"
+    seed: int = 0
+    output_dir: Optional[str] = None
+    progress: bool = True
+    vehicle: Any = MISSING
+    drag: Any = MISSING
+    plant: Any = MISSING
+    model: Any = MISSING
+
+
+@dataclass
+class GenerateDataConf:
+    task: str = "generate_data"
+    seed: int = 0
+    output_dir: Optional[str] = None
+    progress: bool = True
+    vehicle: Any = MISSING
+    drag: Any = MISSING
+    plant: Any = MISSING
+    data: Any = MISSING
+
+
 def register_configs() -> None:
     """Register every schema; idempotent (the store keys are fixed)."""
     cs = ConfigStore.instance()
     cs.store(name="closed_loop_schema", node=ClosedLoopConf)
+    cs.store(name="open_loop_schema", node=OpenLoopConf)
+    cs.store(name="train_schema", node=TrainConf)
+    cs.store(name="generate_data_schema", node=GenerateDataConf)
     cs.store(group="vehicle", name="vehicle_schema", node=VehicleConf)
     cs.store(group="drag", name="drag_schema", node=DragConf)
     cs.store(group="plant", name="plant_schema", node=PlantConf)
     cs.store(group="model", name="nominal_schema", node=NominalModelConf)
     cs.store(group="model", name="oracle_schema", node=OracleModelConf)
+    cs.store(group="model", name="knode_schema", node=KNODEModelConf)
+    cs.store(group="model", name="gp_schema", node=GPModelConf)
+    cs.store(group="data", name="data_schema", node=DataConf)
     cs.store(group="traj", name="traj_schema", node=TrajConf)
     cs.store(group="mpc", name="mpc_schema", node=MPCConf)
     cs.store(group="mpc/solver", name="rti_schema", node=RTISolverConf)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable
 
 from omegaconf import DictConfig, OmegaConf
@@ -27,6 +28,14 @@ def _int_at_least_1(v: Any) -> bool:
     return isinstance(v, int) and not isinstance(v, bool) and v >= 1
 
 
+def _model_file(v: Any) -> bool:
+    if v is None:
+        return True
+    stem = Path(str(v))
+    stem = stem.with_suffix("") if stem.suffix in (".npz", ".json") else stem
+    return stem.with_suffix(".npz").exists() and stem.with_suffix(".json").exists()
+
+
 CHECKS: tuple[Check, ...] = (
     Check("radius", _positive, "a number > 0 (m)"),
     Check("speed", _positive, "a number > 0 (m/s)"),
@@ -37,7 +46,19 @@ CHECKS: tuple[Check, ...] = (
     Check("plant.sample_dt", _positive, "a number > 0 (s)"),
     Check("traj.height", lambda v: isinstance(v, (int, float)), "a number (m)"),
     Check("traj.ramp_time", lambda v: isinstance(v, (int, float)) and v >= 0, "a number >= 0 (s)"),
+    Check("window", lambda v: v is None or _positive(v), "a number > 0 (s) or null"),
+    Check("model.n_points", _int_at_least_1, "an integer >= 1"),
+    Check("model.training.epochs", _int_at_least_1, "an integer >= 1"),
+    Check("model.checkpoint", _model_file, "null or an existing model file (.npz + .json "
+          "written by tasks.train)"),
+    Check("model.data_fraction", lambda v: _positive(v) and v <= 1, "a number in (0, 1]"),
 )
+
+
+def _present(cfg: DictConfig, key: str) -> bool:
+    parent, _, leaf = key.rpartition(".")
+    node = OmegaConf.select(cfg, parent) if parent else cfg
+    return isinstance(node, DictConfig) and leaf in node and node[leaf] is not None
 
 
 def validate(cfg: DictConfig) -> None:
@@ -47,7 +68,8 @@ def validate(cfg: DictConfig) -> None:
             value = OmegaConf.select(cfg, check.key, throw_on_missing=True)
         except Exception as exc:  # missing mandatory value
             raise ConfigError(f"{check.key} is not set; allowed: {check.allowed}") from exc
-        if value is None and OmegaConf.select(cfg, check.key.split(".")[0]) is None:
+        if value is None and (check.key in ("window", "model.checkpoint")
+                              or not _present(cfg, check.key)):
             continue
         if not check.ok(value):
             raise ConfigError(f"{check.key}={value} is invalid; allowed: {check.allowed}")

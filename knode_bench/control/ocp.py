@@ -58,8 +58,11 @@ class OCP:
     ubw: np.ndarray
     mixing: np.ndarray
     n_eq: int
-    # x_{k+1} = stage_step(x_k, F_k); hessians = (d2J/dx_k^2, d2J/dF_k^2, d2J/dx_N^2)
+    # x_{k+1} = stage_step(x_k, F_k), xdot = continuous(x, F);
+    # hessians = (d2J/dx_k^2, d2J/dF_k^2, d2J/dx_N^2)
     stage_step: ca.Function
+    continuous: ca.Function
+    split: tuple  # (physics part, learned residual or None) of `continuous`
     hessians: tuple
     meta: dict = field(default_factory=dict)
 
@@ -93,8 +96,12 @@ def build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: fl
     mixing = vehicle.mixing
     f = model.casadi_function()
     xs, fs = ca.SX.sym("x", nx), ca.SX.sym("F", nu)
-    step = ca.Function("rk4_step", [xs, fs],
-                       [rk4_step(lambda x, F: f(x, ca.mtimes(ca.DM(mixing), F)), xs, fs, dt)])
+    us = ca.mtimes(ca.DM(mixing), fs)
+    cont = ca.Function("xdot_F", [xs, fs], [f(xs, us)])
+    step = ca.Function("rk4_step", [xs, fs], [rk4_step(cont, xs, fs, dt)])
+    base, residual = model.casadi_split()
+    split = (ca.Function("base_F", [xs, fs], [base(xs, us)]),
+             None if residual is None else ca.Function("res_F", [xs, fs], [residual(xs, us)]))
     stages = step.map(n)
 
     w = ca.MX.sym("w", n * (nx + nu) + nx)
@@ -131,6 +138,6 @@ def build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: fl
             lbw[start:start + 2], ubw[start:start + 2] = -tilt, tilt
     return OCP(horizon=n, dt=dt, w=w, p=p, cost=cost, g=ca.vertcat(*g_parts),
                lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), lbw=lbw, ubw=ubw,
-               mixing=mixing, n_eq=nx * (n + 1), stage_step=step,
+               mixing=mixing, n_eq=nx * (n + 1), stage_step=step, continuous=cont, split=split,
                hessians=(2 * Q, 2 * mixing.T @ R @ mixing, 2 * P),
                meta={"model": model.name, "tilt_max_deg": tilt_max_deg})

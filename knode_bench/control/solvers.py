@@ -44,7 +44,8 @@ class RTISolver:
     """
 
     def __init__(self, qp_solver: str = "qrqp", iterations: int = 1, jit: bool = True,
-                 riccati: bool = True, qp_options: Optional[dict] = None) -> None:
+                 riccati: bool = True, hold_residual_jacobian: bool = False,
+                 qp_options: Optional[dict] = None) -> None:
         if iterations < 1:
             raise ValueError(f"mpc.solver.iterations must be >= 1, got {iterations}")
         if not ca.has_conic(qp_solver):
@@ -52,6 +53,7 @@ class RTISolver:
                              " here; try qrqp, osqp or qpoases")
         self.qp_solver, self.iterations, self.jit = qp_solver, iterations, jit
         self.riccati = riccati
+        self.hold_residual_jacobian = hold_residual_jacobian
         self.qp_fallbacks = 0  # steps where an active inequality needed the general QP
         self.qp_options = dict(qp_options or {})
         self.name = "rti" if iterations == 1 else f"gn-sqp{iterations}"
@@ -76,7 +78,8 @@ class RTISolver:
         self._qp = ca.conic("qp", self.qp_solver, {"h": hess.sparsity(), "a": jac.sparsity()},
                             opts)
         self._ocp = ocp
-        self._riccati = (_maybe_compiled(riccati_step_function(ocp), self.jit)
+        self._riccati = (_maybe_compiled(riccati_step_function(ocp, self.hold_residual_jacobian),
+                                         self.jit)
                          if self.riccati else None)
 
     def solve(self, w0: np.ndarray, p: np.ndarray, lam_g0: Optional[np.ndarray]) -> SolveOutcome:

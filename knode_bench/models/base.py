@@ -33,6 +33,14 @@ class DynamicsModel(ABC):
         u = ca.SX.sym("u", layout.NU)
         return ca.Function(f"{self.name}_xdot", [x, u], [self.xdot(x, u)], ["x", "u"], ["xdot"])
 
+    def casadi_split(self) -> tuple[ca.Function, Optional[ca.Function]]:
+        """(physics part, learned residual or None), each (x[12], u[4]) -> xdot[12].
+
+        The MPC's real-time scheme may hold the residual's Jacobian over an RK4 step; the
+        physics part is always differentiated exactly.
+        """
+        return self.casadi_function(), None
+
     def describe(self) -> dict:
         """Metadata recorded with every run."""
         return {"model": self.name, "layout": self.layout.as_dict()}

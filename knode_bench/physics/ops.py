@@ -1,35 +1,40 @@
 """Array "ops" namespaces: the only place where the numerical backend is chosen.
 
-The physics is written once against the small interface below and evaluated with numpy
-(plant, batched over leading axes), CasADi SX/MX (MPC; column vectors) or torch (training,
-batched over leading axes). Every function takes and returns *components*: a state of
-shape (..., 12) is split into scalar-like component arrays of shape (...) with
-:meth:`Ops.split` and reassembled with :meth:`Ops.stack`.
+The physics and the learned models are written once against the small interface below and
+evaluated with numpy (plant, batched over leading axes), plain floats (the plant's ODE
+right-hand side), CasADi SX/MX (MPC; column vectors) or torch (training, batched).
+
+Two kinds of values travel through it:
+  * components: a state of shape (..., 12) is split into 12 arrays of shape (...) with
+    :meth:`Ops.split` and reassembled with :meth:`Ops.stack`;
+  * feature vectors (..., k) (CasADi: (k, 1) columns) for the networks and kernels, used
+    with :meth:`Ops.linear` (h @ W.T + b) and :meth:`Ops.sumsq` (sum of squares over k).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any, Callable, Sequence
-
 import functools
 import math
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
 
 import casadi as ca
 import numpy as np
 
-Array = Any  # np.ndarray | torch.Tensor | casadi.SX | casadi.MX
+Array = Any  # np.ndarray | torch.Tensor | casadi.SX | casadi.MX | float
 
 
 @dataclass(frozen=True)
 class Ops:
-    """Elementwise maths plus split/stack for one backend.
+    """Elementwise maths, split/stack and two vector operations for one backend.
 
     Attributes:
-        name: backend name ("numpy", "torch" or "casadi").
-        sin, cos, tan, abs, sqrt: elementwise functions.
+        name: backend name ("numpy", "math", "torch" or "casadi").
+        sin, cos, tan, abs, sqrt, exp, tanh: elementwise functions.
         split: ``split(x, n)`` -> list of n components along the last axis (rows for CasADi).
         stack: ``stack(components)`` -> array with the components along the last axis.
+        linear: ``linear(h, W, b)`` -> h @ W.T + b for h (..., k), W (m, k), b (m,).
+        sumsq: ``sumsq(h)`` -> sum of squares over the feature axis, keeping it (..., 1).
     """
 
     name: str
@@ -38,8 +43,12 @@ class Ops:
     tan: Callable[[Array], Array]
     abs: Callable[[Array], Array]
     sqrt: Callable[[Array], Array]
+    exp: Callable[[Array], Array]
+    tanh: Callable[[Array], Array]
     split: Callable[[Array, int], list]
     stack: Callable[[Sequence[Array]], Array]
+    linear: Callable[[Array, np.ndarray, np.ndarray], Array]
+    sumsq: Callable[[Array], Array]
 
 
 def _np_split(x: Array, n: int) -> list:
@@ -53,7 +62,23 @@ def _np_stack(parts: Sequence[Array]) -> Array:
     return np.stack(np.broadcast_arrays(*parts), axis=-1)
 
 
-NUMPY = Ops("numpy", np.sin, np.cos, np.tan, np.abs, np.sqrt, _np_split, _np_stack)
+NUMPY = Ops("numpy", np.sin, np.cos, np.tan, np.abs, np.sqrt, np.exp, np.tanh,
+            _np_split, _np_stack,
+            lambda h, W, b: np.asarray(h) @ np.asarray(W).T + np.asarray(b),
+            lambda h: np.sum(np.asarray(h) ** 2, axis=-1, keepdims=True))
+
+
+def _math_split(x: Array, n: int) -> list:
+    parts = [float(v) for v in x]
+    if len(parts) != n:
+        raise ValueError(f"expected {n} components, got {len(parts)}")
+    return parts
+
+
+# Scalar fast path for one state at a time (the ODE right-hand side of the plant): the same
+# physics on Python floats, ~5x faster than numpy's per-call overhead; vectors are numpy.
+MATH = Ops("math", math.sin, math.cos, math.tan, abs, math.sqrt, math.exp, math.tanh,
+           _math_split, lambda parts: np.array(parts, dtype=float), NUMPY.linear, NUMPY.sumsq)
 
 
 def _ca_split(x: Array, n: int) -> list:
@@ -62,8 +87,10 @@ def _ca_split(x: Array, n: int) -> list:
     return [x[i] for i in range(n)]
 
 
-CASADI = Ops("casadi", ca.sin, ca.cos, ca.tan, ca.fabs, ca.sqrt, _ca_split,
-             lambda parts: ca.vertcat(*parts))
+CASADI = Ops("casadi", ca.sin, ca.cos, ca.tan, ca.fabs, ca.sqrt, ca.exp, ca.tanh,
+             _ca_split, lambda parts: ca.vertcat(*parts),
+             lambda h, W, b: ca.mtimes(ca.DM(np.asarray(W)), h) + ca.DM(np.asarray(b)),
+             lambda h: ca.sumsqr(h))
 
 
 @functools.lru_cache(maxsize=1)
@@ -77,10 +104,19 @@ def torch_ops() -> Ops:
         return list(torch.unbind(x, dim=-1))
 
     def stack(parts: Sequence[Array]) -> Array:
-        parts = [p if isinstance(p, torch.Tensor) else torch.as_tensor(p) for p in parts]
+        ref = next((p for p in parts if isinstance(p, torch.Tensor)), None)
+        parts = [p if isinstance(p, torch.Tensor) else
+                 torch.as_tensor(p, dtype=ref.dtype if ref is not None else None) for p in parts]
         return torch.stack(torch.broadcast_tensors(*parts), dim=-1)
 
-    return Ops("torch", torch.sin, torch.cos, torch.tan, torch.abs, torch.sqrt, split, stack)
+    def linear(h: Array, W: Any, b: Any) -> Array:
+        W = W if isinstance(W, torch.Tensor) else torch.as_tensor(W, dtype=h.dtype)
+        b = b if isinstance(b, torch.Tensor) else torch.as_tensor(b, dtype=h.dtype)
+        return h @ W.T + b
+
+    return Ops("torch", torch.sin, torch.cos, torch.tan, torch.abs, torch.sqrt, torch.exp,
+               torch.tanh, split, stack, linear,
+               lambda h: torch.sum(h**2, dim=-1, keepdim=True))
 
 
 def ops_for(x: Array) -> Ops:
@@ -90,19 +126,3 @@ def ops_for(x: Array) -> Ops:
     if type(x).__module__.startswith("torch"):
         return torch_ops()
     return NUMPY
-
-
-def _math_split(x: Array, n: int) -> list:
-    parts = [float(v) for v in x]
-    if len(parts) != n:
-        raise ValueError(f"expected {n} components, got {len(parts)}")
-    return parts
-
-
-def _math_stack(parts: Sequence[Array]) -> Array:
-    return np.array(parts, dtype=float)
-
-
-# Scalar fast path for one state at a time (the ODE right-hand side of the plant): the same
-# physics, evaluated on Python floats, ~10x faster than numpy's per-call overhead.
-MATH = Ops("math", math.sin, math.cos, math.tan, abs, math.sqrt, _math_split, _math_stack)

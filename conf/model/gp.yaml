@@ -1,0 +1,12 @@
+# GP baseline (Sec. III-E, IV-A): ConstantKernel x RBF on [x, u], 80 regularly spaced points
+# of the paper's training circles, labels = finite-difference minus nominal derivative on
+# the velocity components.
+defaults:
+  - gp_schema
+  - /data@data: paper
+  - _self_
+name: gp
+inputs: [x, y, z, vx, vy, vz, phi, theta, psi, p, q, r, thrust, mx, my, mz]
+outputs: [vx, vy, vz]
+n_points: 80
+restarts: 2

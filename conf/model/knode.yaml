@@ -1,0 +1,13 @@
+# KNODE, best-generalising variant (README "what generalises"): the residual sees only the
+# world-frame velocity and adds to the velocity derivatives; trained on the paper's circles
+# plus one at 1.5 m/s. The paper's own variant is model=knode_paper.
+defaults:
+  - knode_schema
+  - /data@data: extended
+  - _self_
+name: knode
+architecture:
+  inputs: [vx, vy, vz]
+  outputs: [vx, vy, vz]
+  hidden: [64, 16]
+  activation: tanh

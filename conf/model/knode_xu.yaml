@@ -1,0 +1,12 @@
+# Between the two: the paper's [x, u] input and training flights, but the residual only
+# feeds the velocity derivatives (where the drag acts).
+defaults:
+  - knode_schema
+  - /data@data: paper
+  - _self_
+name: knode_xu
+architecture:
+  inputs: [x, y, z, vx, vy, vz, phi, theta, psi, p, q, r, thrust, mx, my, mz]
+  outputs: [vx, vy, vz]
+  hidden: [64, 16]
+  activation: tanh

@@ -1,0 +1,57 @@
+"""Open-loop prediction (paper Sec. III-E, IV-B): models predict a recorded flight.
+
+Protocol. The true plant flies the reference under nominal MPC; its 2 ms states and the
+applied inputs are recorded. Each model then predicts the positions from the true state at
+the start of every window of ``window`` seconds, integrating its own dynamics with the
+recorded inputs (RK4 at the 2 ms sampling interval, inputs held per sample), and is
+re-initialised from the true state at the next window. ``window=None`` is one prediction
+over the whole flight. The default window is the MPC's horizon, 1 s: the prediction the
+controller relies on. Metrics compare the concatenated predicted positions with the true
+positions: 3-D DTW (resampled every dtw_dt), RMSE and the final error per window.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from knode_bench.integrators import rk4_step
+from knode_bench.models.base import DynamicsModel
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """t (M,), predicted states x_pred (M, 12) and the true ones x_true (M, 12)."""
+
+    t: np.ndarray
+    x_pred: np.ndarray
+    x_true: np.ndarray
+    window_starts: np.ndarray
+
+
+def predict_recorded(model: DynamicsModel, t: np.ndarray, x: np.ndarray, u: np.ndarray,
+                     window: Optional[float]) -> Prediction:
+    """Predict the recorded flight (t (M,), x (M, 12), u (M, 4) ZOH) window by window.
+
+    All windows are integrated at once as a batch (numpy), one RK4 step per sample.
+    """
+    dt = float(np.median(np.diff(t)))
+    m = len(t)
+    per = m if window is None else max(1, int(round(window / dt)))
+    starts = np.arange(0, m, per)
+    n_win = len(starts)
+    steps = np.arange(per)
+    idx = starts[:, None] + steps[None, :]  # (n_win, per) sample index of each prediction
+    valid = idx < m
+    idx_c = np.minimum(idx, m - 1)
+    state = x[starts].copy()  # (n_win, 12)
+    pred = np.empty((n_win, per, x.shape[1]))
+    pred[:, 0] = state
+    f = model.xdot
+    for k in range(1, per):
+        state = rk4_step(f, state, u[idx_c[:, k - 1]], dt)
+        pred[:, k] = state
+    flat = pred.reshape(-1, x.shape[1])[valid.reshape(-1)]
+    return Prediction(t=t, x_pred=flat, x_true=x, window_starts=starts)

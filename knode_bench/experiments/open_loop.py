@@ -1,0 +1,65 @@
+"""Open-loop task: record a nominal-MPC flight on the plant, predict it with the models."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pandas as pd
+from hydra.utils import instantiate
+from omegaconf import DictConfig
+
+from knode_bench.evaluation.metrics import dtw_distance, resample
+from knode_bench.evaluation.open_loop import predict_recorded
+from knode_bench.experiments.common import build, output_dir, prepare
+from knode_bench.models.physical import NominalModel
+from knode_bench.physics.layout import POS
+from knode_bench.records.provenance import config_hash, write_provenance
+from knode_bench.records.tables import metrics_frame, write_parquet
+from knode_bench.training.data import record_flight
+
+log = logging.getLogger(__name__)
+
+
+def prediction_metrics(pred, dtw_dt: float) -> dict[str, float]:
+    """DTW (3-D, resampled every dtw_dt), RMSE and max position error of a prediction, m."""
+    err = np.linalg.norm(pred.x_pred[:, POS] - pred.x_true[:, POS], axis=1)
+    a = resample(pred.t, pred.x_pred[:, POS], dtw_dt)
+    b = resample(pred.t, pred.x_true[:, POS], dtw_dt)
+    return {"dtw_3d": dtw_distance(a, b), "rmse": float(np.sqrt(np.mean(err**2))),
+            "max_error": float(np.max(err))}
+
+
+def run_open_loop(cfg: DictConfig) -> dict:
+    """Metrics of cfg.model and of the nominal model on one recorded flight."""
+    prepare(cfg)
+    out = output_dir(cfg)
+    vehicle = build(cfg, "vehicle")
+    reference = build(cfg, "traj")
+    plant = build(cfg, "plant")
+    model = instantiate(cfg.model)
+    nominal = NominalModel(vehicle)
+    mpc = build(cfg, "mpc")(model=nominal, vehicle=vehicle)
+    t, x, u = record_flight(plant, mpc, reference, float(cfg.duration))
+    window = None if cfg.window is None else float(cfg.window)
+    results = {}
+    for m in ([nominal] if model.name == "nominal" else [nominal, model]):
+        results[m.name] = prediction_metrics(predict_recorded(m, t, x, u, window), float(cfg.dtw_dt))
+    base = results["nominal"]
+    frames = []
+    chash = config_hash(cfg)
+    for name, metrics in results.items():
+        metrics["dtw_3d_vs_nominal"] = metrics["dtw_3d"] / base["dtw_3d"]
+        metrics["rmse_vs_nominal"] = metrics["rmse"] / base["rmse"]
+        ids = {"run_id": f"open_loop-{chash}", "task": "open_loop", "model": name,
+               "traj": reference.name, "radius": float(cfg.radius), "speed": float(cfg.speed),
+               "plant": plant.name, "seed": int(cfg.seed)}
+        frames.append(metrics_frame(ids, metrics))
+    table = pd.concat(frames, ignore_index=True)
+    write_parquet(table, out / "metrics.parquet")
+    write_provenance(out, cfg, {"window_s": window})
+    for name, m in results.items():
+        log.info(f"[open loop {name} {reference.name} r={cfg.radius} v={cfg.speed} window={window}] "
+                 f"dtw_3d={m['dtw_3d']:.4f} ({m['dtw_3d_vs_nominal']:.3f} x nominal) "
+                 f"rmse={m['rmse']:.4f} m")
+    return {"out_dir": out, "metrics": results}

@@ -1,0 +1,47 @@
+"""Training task: (re)build a learned model from its config; write it and its record."""
+
+from __future__ import annotations
+
+import json
+import logging
+import shutil
+
+import pandas as pd
+from hydra.utils import instantiate
+from omegaconf import DictConfig
+
+from knode_bench.experiments.common import output_dir, prepare
+from knode_bench.models.io import read_meta
+from knode_bench.records.cache import cache_root
+from knode_bench.records.provenance import write_provenance
+from knode_bench.records.tables import metrics_frame, write_parquet
+from knode_bench.training.build import model_key
+
+log = logging.getLogger(__name__)
+
+
+def run_train(cfg: DictConfig) -> dict:
+    """Train cfg.model afresh (also refreshing the cache) and copy the model file here."""
+    prepare(cfg)
+    out = output_dir(cfg)
+    model = instantiate(cfg.model, force=True, progress=bool(cfg.progress))
+    kind = type(model).__name__
+    stem = cache_root() / "models" / f"{cfg.model.name}_{model_key(kind, cfg.model)}"
+    out.mkdir(parents=True, exist_ok=True)
+    for suffix in (".npz", ".json"):
+        shutil.copyfile(stem.with_suffix(suffix), out / f"model{suffix}")
+    meta = read_meta(out / "model")
+    ids = {"run_id": f"train-{meta['config_hash']}", "task": "train", "model": model.name,
+           "traj": "circle", "radius": float("nan"), "speed": float("nan"),
+           "plant": str(cfg.plant.name), "seed": int(cfg.seed)}
+    metrics = {"train_seconds": meta["train_seconds"]}
+    if "best_val_loss" in meta:
+        metrics["best_val_loss"] = meta["best_val_loss"]
+        hist = pd.DataFrame(meta["history"], columns=["epoch", "train_loss", "val_loss"])
+        hist.insert(0, "seed", int(cfg.seed))
+        write_parquet(hist, out / "history.parquet")
+    write_parquet(metrics_frame(ids, metrics), out / "metrics.parquet")
+    write_provenance(out, cfg, {"model_hash": meta["config_hash"],
+                                "dataset_hash": meta["dataset_hash"]})
+    log.info(f"{model.name}: {json.dumps(metrics)} -> {out / 'model.npz'}")
+    return {"out_dir": out, "model": model, "metrics": metrics}

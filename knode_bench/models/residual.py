@@ -1,0 +1,198 @@
+"""Hybrid models xdot = f(x, u) + Delta(x, u): the residual written once for every backend.
+
+The residual sees a chosen set of state/input components (``inputs``, by name), normalised
+as z = (feature - offset) / scale, and adds to a chosen set of state-derivative components
+(``outputs``, by name), de-normalised by ``out_scale``. Subclasses define the map
+z -> normalised residual: an MLP (KNODE) or a GP posterior mean written as a kernel sum.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional, Sequence
+
+import numpy as np
+
+from knode_bench.models.base import DynamicsModel
+from knode_bench.physics import layout
+from knode_bench.physics.dynamics import nominal_xdot
+from knode_bench.physics.ops import Array, Ops, ops_for
+from knode_bench.physics.params import VehicleParams
+
+FEATURE_NAMES: tuple[str, ...] = layout.STATE_NAMES + layout.INPUT_NAMES
+
+# Floors on the normalisation scales, in the features' units: components that barely vary in
+# the data (thrust, moments, yaw) would otherwise get huge sensitivities that the MPC
+# exploits (prototype finding). m, m/s, rad, rad/s, N, N*m.
+SCALE_FLOORS: dict[str, float] = {
+    **{n: 1.0 for n in ("x", "y", "z")}, **{n: 0.3 for n in ("vx", "vy", "vz")},
+    **{n: 0.05 for n in ("phi", "theta", "psi")}, **{n: 0.3 for n in ("p", "q", "r")},
+    "thrust": 0.3, "mx": 3e-3, "my": 3e-3, "mz": 5e-4,
+}
+
+
+@dataclass(frozen=True)
+class ResidualSpec:
+    """Which components the residual reads and writes, and their normalisation."""
+
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    in_offset: np.ndarray
+    in_scale: np.ndarray
+    out_scale: np.ndarray
+
+    def __post_init__(self) -> None:
+        bad_in = [n for n in self.inputs if n not in FEATURE_NAMES]
+        bad_out = [n for n in self.outputs if n not in layout.STATE_NAMES]
+        if bad_in or bad_out:
+            raise ValueError(f"unknown residual inputs {bad_in} / outputs {bad_out}; allowed "
+                             f"inputs: {', '.join(FEATURE_NAMES)}; outputs: state names")
+
+    @classmethod
+    def fit(cls, inputs: Sequence[str], outputs: Sequence[str], features: np.ndarray,
+            targets: np.ndarray) -> "ResidualSpec":
+        """Normalisation from data: features (K, 16) [x, u], targets (K, n_out) residuals."""
+        idx = [FEATURE_NAMES.index(n) for n in inputs]
+        f = features[:, idx]
+        floors = np.array([SCALE_FLOORS[n] for n in inputs])
+        out_scale = np.maximum(np.std(targets, axis=0), 1e-3)
+        return cls(tuple(inputs), tuple(outputs), np.mean(f, axis=0),
+                   np.maximum(np.std(f, axis=0), floors), out_scale)
+
+    def as_dict(self) -> dict:
+        return {"inputs": list(self.inputs), "outputs": list(self.outputs)}
+
+
+class ResidualModel(DynamicsModel):
+    """Nominal dynamics plus a learned residual on the chosen derivative components."""
+
+    name = "residual"
+
+    def __init__(self, vehicle: VehicleParams, spec: ResidualSpec) -> None:
+        self.vehicle, self.spec = vehicle, spec
+        self._in_idx = [FEATURE_NAMES.index(n) for n in spec.inputs]
+        self._out_idx = [layout.STATE_NAMES.index(n) for n in spec.outputs]
+
+    def normalised_residual(self, ops: Ops, z: Array) -> Array:  # pragma: no cover
+        """Map normalised features (..., k) to the normalised residual (..., n_out)."""
+        raise NotImplementedError
+
+    def residual(self, x: Array, u: Array, ops: Optional[Ops] = None) -> list:
+        """Residual components (list of n_out arrays, state-derivative units)."""
+        ops = ops or ops_for(x)
+        comps = ops.split(x, layout.NX) + ops.split(u, layout.NU)
+        feats = [(comps[i] - self.spec.in_offset[j]) / self.spec.in_scale[j]
+                 for j, i in enumerate(self._in_idx)]
+        r = self.normalised_residual(ops, ops.stack(feats))
+        parts = ops.split(r, len(self._out_idx))
+        return [parts[j] * self.spec.out_scale[j] for j in range(len(parts))]
+
+    def xdot(self, x: Array, u: Array, ops: Optional[Ops] = None) -> Array:
+        ops = ops or ops_for(x)
+        base = ops.split(nominal_xdot(x, u, self.vehicle, ops), layout.NX)
+        for j, r in zip(self._out_idx, self.residual(x, u, ops)):
+            base[j] = base[j] + r
+        return ops.stack(base)
+
+    def casadi_split(self):
+        import casadi as ca
+
+        x, u = ca.SX.sym("x", layout.NX), ca.SX.sym("u", layout.NU)
+        nominal = ca.Function("nominal_xdot", [x, u], [nominal_xdot(x, u, self.vehicle)])
+        parts = [ca.SX(1, 1)] * layout.NX
+        for j, r in zip(self._out_idx, self.residual(x, u)):
+            parts[j] = r
+        residual = ca.Function(f"{self.name}_residual", [x, u], [ca.vertcat(*parts)])
+        return nominal, residual
+
+    def spec_arrays(self) -> dict[str, np.ndarray]:
+        s = self.spec
+        return {"in_offset": s.in_offset, "in_scale": s.in_scale, "out_scale": s.out_scale}
+
+
+ACTIVATIONS = ("tanh",)
+
+
+def activation(ops: Ops, name: str):
+    """The hidden-layer activation by name (tanh, as in the paper)."""
+    table = {"tanh": ops.tanh}
+    if name not in table:
+        raise ValueError(f"model.architecture.activation={name!r} is not supported; "
+                         f"allowed: {', '.join(ACTIVATIONS)}")
+    return table[name]
+
+
+class KNODEModel(ResidualModel):
+    """KNODE: the residual is an MLP with tanh hidden layers and a linear output layer."""
+
+    name = "knode"
+
+    def __init__(self, vehicle: VehicleParams, spec: ResidualSpec,
+                 layers: Sequence[tuple[np.ndarray, np.ndarray]], act: str = "tanh",
+                 name: str = "knode") -> None:
+        super().__init__(vehicle, spec)
+        self.layers = list(layers)  # numpy arrays, or torch tensors while training
+        self.act = act
+        self.name = name
+        activation(ops_for(np.zeros(1)), act)  # unknown activations fail here
+        if (tuple(self.layers[0][0].shape)[1] != len(spec.inputs)
+                or tuple(self.layers[-1][0].shape)[0] != len(spec.outputs)):
+            raise ValueError(f"KNODE layer shapes do not match the residual's {len(spec.inputs)} "
+                             f"inputs and {len(spec.outputs)} outputs")
+
+    def normalised_residual(self, ops: Ops, z: Array) -> Array:
+        return mlp_forward(ops, z, self.layers, self.act)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        out = self.spec_arrays()
+        for k, (W, b) in enumerate(self.layers):
+            out[f"W{k}"], out[f"b{k}"] = W, b
+        return out
+
+
+def mlp_forward(ops: Ops, z: Array, layers: Sequence, act: str = "tanh") -> Array:
+    """tanh MLP: hidden layers with the activation, a linear last layer (any backend)."""
+    f = activation(ops, act)
+    h = z
+    for k, (W, b) in enumerate(layers):
+        h = ops.linear(h, W, b)
+        if k < len(layers) - 1:
+            h = f(h)
+    return h
+
+
+class GPModel(ResidualModel):
+    """GP baseline (Eq. 11): nominal + the posterior mean, an explicit kernel sum.
+
+    mean(z) = y_mean + y_std * (c * exp(-|(z - X_i) / l|^2 / 2)) @ alpha, with the training
+    inputs X (n, k), ARD length scales l (k,), constant c and weights alpha (n, n_out) of a
+    fitted ConstantKernel * RBF GaussianProcessRegressor (normalize_y).
+    """
+
+    name = "gp"
+
+    def __init__(self, vehicle: VehicleParams, spec: ResidualSpec, X: np.ndarray,
+                 alpha: np.ndarray, length_scale: np.ndarray, constant: float,
+                 y_mean: np.ndarray, y_std: np.ndarray, name: str = "gp") -> None:
+        super().__init__(vehicle, spec)
+        self.X, self.alpha = np.asarray(X, float), np.asarray(alpha, float)
+        self.length_scale = np.broadcast_to(np.asarray(length_scale, float), (self.X.shape[1],)).copy()
+        self.constant = float(constant)
+        self.y_mean, self.y_std = np.asarray(y_mean, float), np.asarray(y_std, float)
+        self.name = name
+        self._Xs = self.X / self.length_scale
+        self._Xs_sq = np.sum(self._Xs**2, axis=1)
+
+    def normalised_residual(self, ops: Ops, z: Array) -> Array:
+        # 1-D numpy constants broadcast along the feature axis in every backend (CasADi
+        # reads them as columns)
+        zs = z * (1.0 / self.length_scale)
+        d2 = ops.sumsq(zs) - 2.0 * ops.linear(zs, self._Xs, np.zeros(len(self.X))) + self._Xs_sq
+        k = self.constant * ops.exp(-0.5 * d2)
+        # array-like first: numpy constants on the right work with torch tensors too
+        return ops.linear(k, self.alpha.T, np.zeros(self.alpha.shape[1])) * self.y_std + self.y_mean
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {**self.spec_arrays(), "X": self.X, "alpha": self.alpha,
+                "length_scale": self.length_scale, "constant": np.array([self.constant]),
+                "y_mean": self.y_mean, "y_std": self.y_std}

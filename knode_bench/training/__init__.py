@@ -1,0 +1,1 @@
+"""Training data generation, KNODE training, GP fitting, and the load-or-build cache."""

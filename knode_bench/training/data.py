@@ -1,0 +1,152 @@
+"""Training data: nominal MPC flown on the true plant along circles, sampled every 2 ms.
+
+A dataset is one long-form-per-sample parquet table (one row per plant sample) plus a JSON
+sidecar with the spec and a content hash of the numbers:
+
+    columns: traj_id, split ("train" | "val"), radius, speed, t (s), the 12 states, the 4
+    inputs (applied from t to t + dt, zero-order hold), dx_<state> (the plant's exact
+    derivative: a diagnostic only, never a training label).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf
+
+from knode_bench.evaluation.closed_loop import fly
+from knode_bench.models.physical import NominalModel
+from knode_bench.physics.layout import INPUT_NAMES, STATE_NAMES
+from knode_bench.records.cache import cache_root, spec_hash
+from knode_bench.records.tables import write_parquet
+
+log = logging.getLogger(__name__)
+DATA_VERSION = "1"
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """One recorded flight: t (K,), x (K, 12), u (K, 4) with u[i] applied on [t_i, t_i+1)."""
+
+    traj_id: str
+    split: str
+    radius: float
+    speed: float
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+
+
+@dataclass(frozen=True)
+class Dataset:
+    frame: pd.DataFrame
+    content_hash: str
+    spec_hash: str
+
+    def trajectories(self, split: str) -> list[Trajectory]:
+        out = []
+        for tid, g in self.frame[self.frame.split == split].groupby("traj_id", sort=True):
+            out.append(Trajectory(str(tid), split, float(g.radius.iloc[0]), float(g.speed.iloc[0]),
+                                  g.t.to_numpy(), g[list(STATE_NAMES)].to_numpy(),
+                                  g[list(INPUT_NAMES)].to_numpy()))
+        return out
+
+    @property
+    def sample_dt(self) -> float:
+        t = self.frame.t.to_numpy()
+        return float(np.median(np.diff(t[: min(len(t), 100)])))
+
+
+def content_hash(frame: pd.DataFrame) -> str:
+    """sha256 of the column names and the numbers (independent of the parquet writer)."""
+    h = hashlib.sha256(",".join(frame.columns).encode())
+    for col in frame.columns:
+        vals = frame[col].to_numpy()
+        if vals.dtype.kind in "OUST":
+            h.update("\x1f".join(map(str, vals)).encode())
+        else:
+            h.update(np.ascontiguousarray(vals, dtype=float).tobytes())
+    return h.hexdigest()[:16]
+
+
+def record_flight(plant, mpc, reference, duration: float):
+    """Fly and return dense (t, x, u) with u expanded to the plant samples (ZOH)."""
+    flight = fly(plant, mpc, reference, duration)
+    per = int(round(mpc.dt / plant.sample_dt))
+    n = len(flight.t) * per
+    u_dense = np.repeat(flight.u, per, axis=0)[:n]
+    return flight.t_dense[:n], flight.x_dense[:n], u_dense
+
+
+def generate(spec: DictConfig) -> pd.DataFrame:
+    """Fly every circle of spec.train and spec.validation; one row per 2 ms sample."""
+    vehicle = instantiate(spec.vehicle)
+    plant = instantiate(spec.plant, _convert_="all")
+    rows = []
+    for split, flights in (("train", spec.train), ("val", spec.validation)):
+        for k, f in enumerate(flights):
+            reference = instantiate(spec.traj, radius=f.radius, speed=f.speed,
+                                    phase=f.get("phase", spec.traj.phase), _convert_="all")
+            mpc = instantiate(spec.mpc, _convert_="all")(model=NominalModel(vehicle), vehicle=vehicle)
+            duration = float(f.get("duration") or spec.duration)
+            log.info(f"flying {split} {reference.name} r={f.radius} m v={f.speed} m/s "
+                     f"from phase {reference.phase:.2f} rad for {duration} s")
+            t, x, u = record_flight(plant, mpc, reference, duration)
+            df = pd.DataFrame(x, columns=list(STATE_NAMES))
+            for j, name in enumerate(INPUT_NAMES):
+                df[name] = u[:, j]
+            xdot = plant.xdot(x, u)
+            for j, name in enumerate(STATE_NAMES):
+                df[f"dx_{name}"] = xdot[:, j]
+            df.insert(0, "t", t)
+            df.insert(0, "speed", float(f.speed))
+            df.insert(0, "radius", float(f.radius))
+            df.insert(0, "split", split)
+            df.insert(0, "traj_id", f"{split}{k}_{reference.name}_r{f.radius:g}_v{f.speed:g}")
+            rows.append(df)
+    return pd.concat(rows, ignore_index=True)
+
+
+def dataset_key(spec: DictConfig) -> str:
+    return spec_hash(spec, salt=f"data-v{DATA_VERSION}")
+
+
+def save_dataset(frame: pd.DataFrame, spec: DictConfig, directory: Path) -> Dataset:
+    directory.mkdir(parents=True, exist_ok=True)
+    ds = Dataset(frame, content_hash(frame), dataset_key(spec))
+    write_parquet(frame, directory / "data.parquet")
+    meta = {"content_hash": ds.content_hash, "spec_hash": ds.spec_hash,
+            "spec": OmegaConf.to_container(spec, resolve=True), "rows": len(frame),
+            "trajectories": sorted(frame.traj_id.unique().tolist())}
+    (directory / "data.json").write_text(json.dumps(meta, indent=2, default=str))
+    return ds
+
+
+def load_dataset(directory: Path) -> Dataset:
+    """Load and verify a dataset directory (data.parquet + data.json)."""
+    meta_path, data_path = directory / "data.json", directory / "data.parquet"
+    if not meta_path.exists() or not data_path.exists():
+        raise FileNotFoundError(f"no dataset in {directory} (need data.parquet and data.json)")
+    meta = json.loads(meta_path.read_text())
+    frame = pd.read_parquet(data_path)
+    got = content_hash(frame)
+    if got != meta["content_hash"]:
+        raise ValueError(f"{data_path}: content hash {got} does not match {meta['content_hash']}"
+                         " in data.json (corrupted or edited file)")
+    return Dataset(frame, got, meta["spec_hash"])
+
+
+def load_or_generate(spec: DictConfig) -> Dataset:
+    """The dataset for spec from the cache, generated (with a message) when missing."""
+    directory = cache_root() / "datasets" / dataset_key(spec)
+    if (directory / "data.json").exists():
+        return load_dataset(directory)
+    log.info(f"dataset {dataset_key(spec)} not cached yet: generating it -> {directory}")
+    return save_dataset(generate(spec), spec, directory)

@@ -1,0 +1,164 @@
+"""KNODE training (paper Sec. III-D): one-step-ahead RK4 prediction, MSE, Adam.
+
+x_hat(t_{i+1}) = RK4(f + Delta_theta, x(t_i), u(t_i), dt) (Eq. 9) for every sample of every
+training trajectory, with the recorded input injected; the loss (Eq. 10) is the mean
+squared one-step error over all steps and trajectories. Each state component's error is
+divided by the std of the one-step increments of its group in the data (increment_scales):
+the raw loss at a 2 ms step is ~1e-10, below Adam's eps, and would barely move (prototype
+finding). With a single RK4
+step, backpropagation through the step is the exact gradient (the adjoint method of the
+paper gives the same gradient for this discretisation). The best checkpoint on the
+validation trajectories is kept.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Optional, Sequence
+
+import numpy as np
+import torch
+
+from knode_bench.experiments.common import Progress
+from knode_bench.integrators import rk4_step
+from knode_bench.models.residual import KNODEModel, ResidualSpec
+from knode_bench.physics.dynamics import nominal_xdot
+from knode_bench.physics import layout
+from knode_bench.physics.layout import STATE_NAMES
+from knode_bench.physics.ops import torch_ops
+from knode_bench.physics.params import VehicleParams
+from knode_bench.training.data import Dataset, Trajectory
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class KNODETraining:
+    """Optimiser settings; lr decays by cosine to lr_final over the epochs."""
+
+    epochs: int = 100
+    lr: float = 3e-2
+    lr_final: float = 1e-5
+    batch_size: int = 1000  # 0 = full batch
+    val_every: int = 5
+    weight_decay: float = 0.0
+    last_layer_init: float = 0.1
+
+
+@dataclass
+class TrainResult:
+    model: KNODEModel
+    history: list = field(default_factory=list)  # (epoch, train_loss, val_loss)
+    best_val: float = float("inf")
+    seconds: float = 0.0
+
+
+def pairs(trajs: Sequence[Trajectory]) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """One-step pairs (x_i, u_i) -> x_{i+1} over all trajectories, and the sample dt."""
+    xs = np.vstack([t.x[:-1] for t in trajs])
+    us = np.vstack([t.u[:-1] for t in trajs])
+    ys = np.vstack([t.x[1:] for t in trajs])
+    dt = float(np.median(np.diff(trajs[0].t)))
+    return xs, us, ys, dt
+
+
+def increment_scales(increments: np.ndarray) -> np.ndarray:
+    """Per-component loss scale (12,): the largest one-step increment std of its group.
+
+    Normalising by the data's increment std lifts the 2 ms loss far above Adam's eps; doing
+    it per group (position, velocity, angles, rates) rather than per component keeps the
+    nearly constant components (z, vz, yaw, yaw rate: stds 30-300x smaller) from dominating
+    the loss with their tiny errors.
+    """
+    std = np.std(increments, axis=0)
+    out = np.empty_like(std)
+    for group in (layout.POS, layout.VEL, layout.EULER, layout.OMEGA):
+        out[group] = max(float(np.max(std[group])), 1e-12)
+    return out
+
+
+def residual_labels(x, u, y, dt, vehicle: VehicleParams, outputs: Sequence[str]) -> np.ndarray:
+    """Finite-difference residual (true - nominal derivative) on the output components."""
+    fd = (y - x) / dt
+    mid = 0.5 * (x + y)
+    res = fd - nominal_xdot(mid, u, vehicle)
+    return res[:, [STATE_NAMES.index(n) for n in outputs]]
+
+
+def train_knode(data: Dataset, vehicle: VehicleParams, inputs: Sequence[str],
+                outputs: Sequence[str], hidden: Sequence[int], act: str,
+                cfg: KNODETraining, seed: int, name: str = "knode",
+                progress: Optional[Progress] = None,
+                fraction: float = 1.0) -> TrainResult:
+    """Train a KNODE model on data's train split, validating on its val split."""
+    start = time.perf_counter()
+    gen = torch.Generator().manual_seed(int(seed))
+    train = data.trajectories("train")
+    if fraction < 1.0:  # sample-complexity study: the first fraction of every trajectory
+        train = [Trajectory(t.traj_id, t.split, t.radius, t.speed, *(a[: max(2, int(len(a) * fraction))]
+                 for a in (t.t, t.x, t.u))) for t in train]
+    x, u, y, dt = pairs(train)
+    xv, uv, yv, _ = pairs(data.trajectories("val"))
+    labels = residual_labels(x, u, y, dt, vehicle, outputs)
+    spec = ResidualSpec.fit(inputs, outputs, np.hstack([x, u]), labels)
+    sigma = increment_scales(y - x)
+
+    sizes = [len(inputs), *hidden, len(outputs)]
+    params = []
+    for k in range(len(sizes) - 1):
+        bound = 1.0 / np.sqrt(sizes[k])
+        W = (torch.rand(sizes[k + 1], sizes[k], generator=gen, dtype=torch.float64) * 2 - 1) * bound
+        if k == len(sizes) - 2:
+            W = W * cfg.last_layer_init
+        b = torch.zeros(sizes[k + 1], dtype=torch.float64)
+        params += [W.requires_grad_(), b.requires_grad_()]
+    layers = [(params[2 * k], params[2 * k + 1]) for k in range(len(sizes) - 1)]
+    net = KNODEModel(vehicle, spec, layers, act, name)  # torch parameters while training
+    ops = torch_ops()
+
+    def predict(xb, ub):
+        return rk4_step(lambda xx, uu: net.xdot(xx, uu, ops), xb, ub, dt)
+
+    T = {k: torch.as_tensor(v, dtype=torch.float64) for k, v in
+         dict(x=x, u=u, y=y, xv=xv, uv=uv, yv=yv, s=sigma).items()}
+
+    def loss_fn(xb, ub, yb):
+        return torch.mean(((predict(xb, ub) - yb) / T["s"]) ** 2)
+
+    opt = torch.optim.Adam(params, lr=cfg.lr, weight_decay=cfg.weight_decay)
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(1, cfg.epochs),
+                                                       eta_min=cfg.lr_final)
+    n = len(x)
+    bs = n if cfg.batch_size <= 0 else min(cfg.batch_size, n)
+    history, best, best_state = [], float("inf"), None
+    for epoch in range(1, cfg.epochs + 1):
+        perm = torch.randperm(n, generator=gen) if bs < n else torch.arange(n)
+        total = 0.0
+        for i in range(0, n, bs):
+            idx = perm[i:i + bs]
+            opt.zero_grad()
+            loss = loss_fn(T["x"][idx], T["u"][idx], T["y"][idx])
+            loss.backward()
+            opt.step()
+            total += float(loss.detach()) * len(idx)
+        sched.step()
+        if epoch % cfg.val_every == 0 or epoch == cfg.epochs:
+            with torch.no_grad():
+                val = float(loss_fn(T["xv"], T["uv"], T["yv"]))
+            history.append((epoch, total / n, val))
+            if val < best:
+                best, best_state = val, [p.detach().clone() for p in params]
+            if progress is not None:
+                progress(epoch, cfg.epochs, f"train {total / n:.3e} val {val:.3e} best {best:.3e}")
+    final = [(best_state[2 * k].numpy(), best_state[2 * k + 1].numpy()) for k in range(len(sizes) - 1)]
+    return TrainResult(KNODEModel(vehicle, spec, final, act, name), history, best,
+                       time.perf_counter() - start)
+
+
+def one_step_error(model, trajs: Sequence[Trajectory]) -> float:
+    """Relative one-step residual error on trajectories (diagnostic, numpy)."""
+    x, u, y, dt = pairs(trajs)
+    pred = rk4_step(lambda a, b: model.xdot(a, b), x, u, dt)
+    return float(np.linalg.norm(pred - y) / max(np.linalg.norm(y - x), 1e-12))

@@ -1,0 +1,20 @@
+"""python -m tasks.train model=knode   (or model=gp, knode_paper, knode_xu)"""
+
+import hydra
+from omegaconf import DictConfig
+
+from knode_bench.config.cli import preflight
+from knode_bench.config.schema import register_configs
+from knode_bench.experiments.train import run_train
+
+register_configs()
+
+
+@hydra.main(version_base="1.3", config_path="../conf", config_name="train")
+def main(cfg: DictConfig) -> None:
+    run_train(cfg)
+
+
+if __name__ == "__main__":
+    preflight("train")
+    main()
