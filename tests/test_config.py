@@ -58,7 +58,7 @@ BAD = [
     (["radius=0"], "radius=0.0 is invalid"),
     (["speed=0"], "speed=0.0 is invalid; allowed: a number > 0 (m/s)"),
     (["mpc.horizon=0"], "mpc.horizon=0 is invalid; allowed: an integer >= 1"),
-    (["raduis=3"], "unknown key 'raduis'; allowed keys at the top level: task, seed, radius"),
+    (["raduis=3"], "unknown key 'raduis'; allowed keys at the top level: task, seed, output_dir"),
     (["traj.radus=3"], "unknown key 'traj.radus'; allowed keys in 'traj': _target_, radius"),
     (["mpc.dt=0.051"], "mpc.dt=0.051 is invalid; allowed: a multiple of plant.sample_dt"),
     (["radius=abc"], "radius=abc"),

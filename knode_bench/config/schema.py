@@ -190,19 +190,26 @@ class GPModelConf:
 
 
 @dataclass
-class ClosedLoopConf:
-    task: str = "closed_loop"
+class TaskConf:
+    """Keys every task shares."""
+
+    task: str = MISSING
     seed: int = 0
-    radius: float = 4.0  # m
-    speed: float = 1.0  # m/s
-    duration: float = 20.0  # s
-    dtw_dt: float = 0.01  # s, resampling interval of the DTW metric
-    rrd: bool = True  # write run.rrd
     output_dir: Optional[str] = None  # default: Hydra's run directory
     progress: bool = True
     vehicle: Any = MISSING
     drag: Any = MISSING
     plant: Any = MISSING
+
+
+@dataclass
+class ClosedLoopConf(TaskConf):
+    task: str = "closed_loop"
+    radius: float = 4.0  # m
+    speed: float = 1.0  # m/s
+    duration: float = 20.0  # s
+    dtw_dt: float = 0.01  # s, resampling interval of the DTW metric
+    rrd: bool = True  # write run.rrd
     model: Any = MISSING
     traj: Any = MISSING
     mpc: Any = MISSING
@@ -215,26 +222,14 @@ class OpenLoopConf(ClosedLoopConf):
 
 
 @dataclass
-class TrainConf:
+class TrainConf(TaskConf):
     task: str = "train"
-    seed: int = 0
-    output_dir: Optional[str] = None
-    progress: bool = True
-    vehicle: Any = MISSING
-    drag: Any = MISSING
-    plant: Any = MISSING
     model: Any = MISSING
 
 
 @dataclass
-class GenerateDataConf:
+class GenerateDataConf(TaskConf):
     task: str = "generate_data"
-    seed: int = 0
-    output_dir: Optional[str] = None
-    progress: bool = True
-    vehicle: Any = MISSING
-    drag: Any = MISSING
-    plant: Any = MISSING
     data: Any = MISSING
 
 

@@ -89,12 +89,20 @@ def load_model(path: Path, vehicle: VehicleParams, expect_kind: str | None = Non
     res = meta["residual"]
     spec = ResidualSpec(tuple(res["inputs"]), tuple(res["outputs"]), arrays["in_offset"],
                         arrays["in_scale"], arrays["out_scale"])
-    if meta["kind"] == "KNODEModel":
-        n = meta["architecture"]["layers"]
-        layers = [(arrays[f"W{k}"], arrays[f"b{k}"]) for k in range(n)]
-        return KNODEModel(vehicle, spec, layers, meta["architecture"]["activation"], meta["name"])
-    if meta["kind"] == "GPModel":
-        return GPModel(vehicle, spec, arrays["X"], arrays["alpha"], arrays["length_scale"],
-                       float(arrays["constant"][0]), arrays["y_mean"], arrays["y_std"], meta["name"])
-    raise ModelFileError(f"{stem}.json: unknown model kind {meta['kind']!r}; allowed: "
-                         "KNODEModel, GPModel")
+    if meta["kind"] not in _LOADERS:
+        raise ModelFileError(f"{stem}.json: unknown model kind {meta['kind']!r}; allowed: "
+                             f"{', '.join(_LOADERS)}")
+    return _LOADERS[meta["kind"]](vehicle, spec, arrays, meta)
+
+
+def _load_knode(vehicle, spec, arrays, meta) -> KNODEModel:
+    layers = [(arrays[f"W{k}"], arrays[f"b{k}"]) for k in range(meta["architecture"]["layers"])]
+    return KNODEModel(vehicle, spec, layers, meta["architecture"]["activation"], meta["name"])
+
+
+def _load_gp(vehicle, spec, arrays, meta) -> GPModel:
+    return GPModel(vehicle, spec, arrays["X"], arrays["alpha"], arrays["length_scale"],
+                   float(arrays["constant"][0]), arrays["y_mean"], arrays["y_std"], meta["name"])
+
+
+_LOADERS = {"KNODEModel": _load_knode, "GPModel": _load_gp}

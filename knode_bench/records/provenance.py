@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import hashlib
 import json
 import platform
 import subprocess
@@ -11,12 +10,12 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+from knode_bench.records.cache import spec_hash
+
 
 def config_hash(cfg: DictConfig) -> str:
     """sha256 (first 16 hex digits) of the resolved config as sorted JSON."""
-    data = OmegaConf.to_container(cfg, resolve=True)
-    blob = json.dumps(data, sort_keys=True, default=str).encode()
-    return hashlib.sha256(blob).hexdigest()[:16]
+    return spec_hash(cfg)
 
 
 def git_commit(cwd: Path | None = None) -> str:

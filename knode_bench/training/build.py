@@ -8,7 +8,6 @@ is not there yet is built (its dataset first, if needed), with a message saying 
 
 from __future__ import annotations
 
-import json
 import logging
 from pathlib import Path
 from typing import Callable
@@ -17,7 +16,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from knode_bench.experiments.common import Progress
-from knode_bench.models.io import ModelFileError, load_model, read_meta, save_model
+from knode_bench.models.io import ModelFileError, load_model, save_model
 from knode_bench.models.residual import ResidualModel
 from knode_bench.records.cache import cache_root, spec_hash
 from knode_bench.training.data import load_or_generate
@@ -98,7 +97,3 @@ def gp_model(name: str, vehicle: DictConfig, checkpoint, seed: int, inputs, outp
                        "seed": int(seed)}
 
     return _load_or_build("GPModel", cfg, build, force)
-
-
-def describe_file(path: Path) -> str:
-    return json.dumps(read_meta(path), indent=2)
