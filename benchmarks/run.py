@@ -65,16 +65,16 @@ def bench_learned(duration: float) -> None:
           f"({'PASS' if g / nom <= 3.0 else 'FAIL'})")
 
 
-def bench_training(factor: int) -> None:
-    """KNODE training time on the full dataset, and its validation loss against a run
-    ``factor`` times longer (same everything else)."""
+def bench_training(model: str, factor: int) -> None:
+    """KNODE training time on a model's full dataset, and its validation loss against a
+    run ``factor`` times longer (same everything else)."""
     import dataclasses
 
     from knode_bench.training.data import load_or_generate
     from knode_bench.training.knode import train_knode
 
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = compose(config_name="train", overrides=["model=knode"])
+        cfg = compose(config_name="train", overrides=[f"model={model}"])
     ds = load_or_generate(cfg.model.data)
     vehicle, arch = instantiate(cfg.vehicle), cfg.model.architecture
     base = instantiate(cfg.model.training)
@@ -100,12 +100,20 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=20.0, help="flight length, s")
     parser.add_argument("--quick", action="store_true", help="skip the slow exact NLP")
     parser.add_argument("--skip-training", action="store_true",
-                        help="skip the training benchmark (its 10x run takes minutes)")
+                        help="skip the training benchmark (its 10x runs take minutes)")
+    parser.add_argument("--train-models", nargs="+", default=["knode_paper", "knode"],
+                        help="models whose training is benchmarked")
+    parser.add_argument("--only-training", action="store_true", help="only the training part")
     args = parser.parse_args()
     register_configs()
     print(f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}")
     print(f"case: nominal MPC, N=20, dt=0.05 s, 4 m circle at 1 m/s, drag plant, {args.duration:.0f} s\n")
     rows = {}
+    if args.only_training:
+        for model in args.train_models:
+            print(f"\nKNODE training (model={model}, its full dataset)")
+            bench_training(model, 10)
+        return
     for name, overrides in SCHEMES:
         if args.quick and "exact" in name:
             continue
@@ -130,8 +138,9 @@ def main() -> None:
               f"{100 * (fast['dtw'] / ref['dtw'] - 1):+.2f} % DTW")
     bench_learned(args.duration)
     if not args.skip_training:
-        print("\nKNODE training (model=knode, full dataset)")
-        bench_training(10)
+        for model in args.train_models:
+            print(f"\nKNODE training (model={model}, its full dataset)")
+            bench_training(model, 10)
 
 
 if __name__ == "__main__":

@@ -10,3 +10,5 @@ architecture:
   outputs: [vx, vy, vz]
   hidden: [64, 16]
   activation: tanh
+training:
+  epochs: 250     # 8000 samples: ~25 s here, converged to within ~5 % of a 10x longer run

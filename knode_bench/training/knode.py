@@ -155,10 +155,3 @@ def train_knode(data: Dataset, vehicle: VehicleParams, inputs: Sequence[str],
     final = [(best_state[2 * k].numpy(), best_state[2 * k + 1].numpy()) for k in range(len(sizes) - 1)]
     return TrainResult(KNODEModel(vehicle, spec, final, act, name), history, best,
                        time.perf_counter() - start)
-
-
-def one_step_error(model, trajs: Sequence[Trajectory]) -> float:
-    """Relative one-step residual error on trajectories (diagnostic, numpy)."""
-    x, u, y, dt = pairs(trajs)
-    pred = rk4_step(lambda a, b: model.xdot(a, b), x, u, dt)
-    return float(np.linalg.norm(pred - y) / max(np.linalg.norm(y - x), 1e-12))
