@@ -12,4 +12,5 @@ architecture:
   hidden: [64, 16]
   activation: tanh
 training:
-  epochs: 250     # 8000 samples: ~25 s here, converged to within ~5 % of a 10x longer run
+  epochs: 200       # 8000 samples: ~25 s here (make bench compares with a 10x longer run)
+  batch_size: 500
