@@ -161,32 +161,35 @@ class KNODETrainingConf:
 
 
 @dataclass
-class KNODEModelConf:
-    _target_: str = "knode_bench.training.build.knode_model"
+class LearnedModelConf:
+    """Keys every learned model shares; built by its _target_ (load or train)."""
+
+    _target_: str = MISSING
     _recursive_: bool = False
-    name: str = "knode"
+    name: str = MISSING
     vehicle: Any = "${vehicle}"
     checkpoint: Optional[str] = None  # a model file; null = build (or reuse) from the config
     seed: int = "${seed}"  # type: ignore[assignment]
-    data_fraction: float = 1.0  # of every training trajectory (sample-complexity study)
-    architecture: ArchitectureConf = field(default_factory=ArchitectureConf)
-    training: KNODETrainingConf = field(default_factory=KNODETrainingConf)
     data: Any = MISSING
 
 
 @dataclass
-class GPModelConf:
+class KNODEModelConf(LearnedModelConf):
+    _target_: str = "knode_bench.training.build.knode_model"
+    name: str = "knode"
+    data_fraction: float = 1.0  # of every training trajectory (sample-complexity study)
+    architecture: ArchitectureConf = field(default_factory=ArchitectureConf)
+    training: KNODETrainingConf = field(default_factory=KNODETrainingConf)
+
+
+@dataclass
+class GPModelConf(LearnedModelConf):
     _target_: str = "knode_bench.training.build.gp_model"
-    _recursive_: bool = False
     name: str = "gp"
-    vehicle: Any = "${vehicle}"
-    checkpoint: Optional[str] = None
-    seed: int = "${seed}"  # type: ignore[assignment]
     inputs: List[str] = MISSING
     outputs: List[str] = MISSING
     n_points: int = 80
     restarts: int = 2
-    data: Any = MISSING
 
 
 @dataclass
