@@ -19,12 +19,13 @@ from pathlib import Path
 
 import casadi as ca
 
+from knode_bench.records.cache import cache_root
+
 FLAGS = ("-O3", "-march=native", "-fPIC", "-shared")
 
 
 def cache_dir() -> Path:
-    root = os.environ.get("KNODE_BENCH_CACHE") or Path.home() / ".cache" / "knode_bench"
-    return Path(root) / "casadi"
+    return cache_root() / "casadi"
 
 
 def compiled(fn: ca.Function) -> ca.Function:

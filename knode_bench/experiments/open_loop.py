@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import logging
 
-import numpy as np
 import pandas as pd
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from knode_bench.evaluation.metrics import dtw_distance, resample
+from knode_bench.evaluation.metrics import tracking_metrics
 from knode_bench.evaluation.open_loop import predict_recorded
 from knode_bench.experiments.common import build, output_dir, prepare
 from knode_bench.models.physical import NominalModel
@@ -19,15 +18,6 @@ from knode_bench.records.tables import metrics_frame, write_parquet
 from knode_bench.training.data import record_flight
 
 log = logging.getLogger(__name__)
-
-
-def prediction_metrics(pred, dtw_dt: float) -> dict[str, float]:
-    """DTW (3-D, resampled every dtw_dt), RMSE and max position error of a prediction, m."""
-    err = np.linalg.norm(pred.x_pred[:, POS] - pred.x_true[:, POS], axis=1)
-    a = resample(pred.t, pred.x_pred[:, POS], dtw_dt)
-    b = resample(pred.t, pred.x_true[:, POS], dtw_dt)
-    return {"dtw_3d": dtw_distance(a, b), "rmse": float(np.sqrt(np.mean(err**2))),
-            "max_error": float(np.max(err))}
 
 
 def run_open_loop(cfg: DictConfig) -> dict:
@@ -44,7 +34,9 @@ def run_open_loop(cfg: DictConfig) -> dict:
     window = None if cfg.window is None else float(cfg.window)
     results = {}
     for m in ([nominal] if model.name == "nominal" else [nominal, model]):
-        results[m.name] = prediction_metrics(predict_recorded(m, t, x, u, window), float(cfg.dtw_dt))
+        pred = predict_recorded(m, t, x, u, window)
+        results[m.name] = tracking_metrics(pred.t, pred.x_pred[:, POS], pred.x_true[:, POS],
+                                           float(cfg.dtw_dt))
     base = results["nominal"]
     frames = []
     chash = config_hash(cfg)

@@ -12,10 +12,9 @@ from omegaconf import DictConfig
 
 from knode_bench.experiments.common import output_dir, prepare
 from knode_bench.models.io import read_meta
-from knode_bench.records.cache import cache_root
 from knode_bench.records.provenance import write_provenance
 from knode_bench.records.tables import metrics_frame, write_parquet
-from knode_bench.training.build import model_key
+from knode_bench.training.build import cached_model_path
 
 log = logging.getLogger(__name__)
 
@@ -26,7 +25,7 @@ def run_train(cfg: DictConfig) -> dict:
     out = output_dir(cfg)
     model = instantiate(cfg.model, force=True, progress=bool(cfg.progress))
     kind = type(model).__name__
-    stem = cache_root() / "models" / f"{cfg.model.name}_{model_key(kind, cfg.model)}"
+    stem = cached_model_path(kind, cfg.model)
     out.mkdir(parents=True, exist_ok=True)
     for suffix in (".npz", ".json"):
         shutil.copyfile(stem.with_suffix(suffix), out / f"model{suffix}")

@@ -16,7 +16,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from knode_bench.experiments.common import Progress
-from knode_bench.models.io import ModelFileError, load_model, save_model
+from knode_bench.models.io import load_model, save_model
 from knode_bench.models.residual import ResidualModel
 from knode_bench.records.cache import cache_root, spec_hash
 from knode_bench.training.data import load_or_generate
@@ -37,17 +37,18 @@ def model_key(kind: str, cfg: DictConfig) -> str:
     return spec_hash(_setup(cfg), salt=f"{kind}-v{MODEL_VERSION}")
 
 
+def cached_model_path(kind: str, cfg: DictConfig) -> Path:
+    """Where the cache keeps the model of this training setup (stem of the .npz/.json)."""
+    return cache_root() / "models" / f"{cfg.name}_{model_key(kind, cfg)}"
+
+
 def _load_or_build(kind: str, cfg: DictConfig, build: Callable[[], tuple[ResidualModel, dict]],
                    force: bool) -> ResidualModel:
     vehicle = instantiate(cfg.vehicle)
-    if cfg.get("checkpoint"):
-        path = Path(cfg.checkpoint)
-        if not path.with_suffix(".json").exists() and not Path(f"{path}.json").exists():
-            raise ModelFileError(f"model.checkpoint={cfg.checkpoint}: no such model file; "
-                                 "allowed: a .npz/.json pair written by tasks.train")
-        return load_model(path, vehicle, expect_kind=kind)
+    if cfg.get("checkpoint"):  # load_model names the file and the problem if it is bad
+        return load_model(Path(cfg.checkpoint), vehicle, expect_kind=kind)
     key = model_key(kind, cfg)
-    path = cache_root() / "models" / f"{cfg.name}_{key}"
+    path = cached_model_path(kind, cfg)
     if path.with_suffix(".json").exists() and not force:
         return load_model(path, vehicle, expect_kind=kind)
     log.info(f"model {cfg.name} ({key}) is not built yet for this training setup: "
