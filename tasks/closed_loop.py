@@ -5,6 +5,7 @@ from omegaconf import DictConfig
 
 from knode_bench.config.cli import preflight
 from knode_bench.config.schema import register_configs
+from knode_bench.experiments.jobs import run_job
 from knode_bench.experiments.closed_loop import run_closed_loop
 
 register_configs()
@@ -12,7 +13,7 @@ register_configs()
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="closed_loop")
 def main(cfg: DictConfig) -> None:
-    run_closed_loop(cfg)
+    run_job(cfg, run_closed_loop)
 
 
 if __name__ == "__main__":

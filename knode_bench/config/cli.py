@@ -12,12 +12,12 @@ from pathlib import Path
 from typing import Sequence
 
 from hydra import compose, initialize_config_dir
-from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import HydraException, MissingConfigException
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from knode_bench.config.schema import register_configs
+from knode_bench.config.sweep import is_sweep, sweep_jobs
 from knode_bench.config.validation import ConfigError, validate
 
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
@@ -31,12 +31,25 @@ def _group_options(group: str) -> list[str]:
     return opts
 
 
-def _expand(overrides: Sequence[str]) -> list[list[str]]:
-    """All jobs of a sweep (comma lists, range(), choice()), as plain override lists."""
-    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+def _cover(jobs: list[list[str]], limit: int = 64) -> list[list[str]]:
+    """All jobs when few; else a subset in which every key=value of the grid occurs once."""
+    if len(jobs) <= limit:
+        return jobs
+    seen: set[str] = set()
+    subset = []
+    for job in jobs:
+        if not set(job) <= seen:
+            subset.append(job)
+            seen.update(job)
+    return subset
 
-    parsed = OverridesParser.create().parse_overrides(list(overrides))
-    return BasicSweeper.split_arguments(parsed, max_batch_size=None)[0]
+
+def _jobs(config_name: str, overrides: Sequence[str]) -> list[list[str]]:
+    """Every job of the command line: an experiment's hydra.sweeper.params, then the args."""
+    plain = [o for o in overrides if not is_sweep(o)]
+    base = compose(config_name=config_name, overrides=plain, return_hydra_config=True)
+    params = OmegaConf.to_container(base.hydra.sweeper.get("params") or {}, resolve=False)
+    return sweep_jobs(params, overrides)
 
 
 def _one_line(exc: Exception, config_name: str, overrides: Sequence[str]) -> str:
@@ -72,7 +85,7 @@ def preflight(config_name: str, argv: Sequence[str] | None = None) -> None:
                  and not a.startswith("+hydra")]
     try:
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-            for job in _expand(overrides):
+            for job in _cover(_jobs(config_name, overrides)):
                 try:
                     cfg = compose(config_name=config_name, overrides=list(job))
                 except (HydraException, OmegaConfBaseException, ValueError) as exc:

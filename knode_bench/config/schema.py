@@ -199,6 +199,8 @@ class TaskConf:
     task: str = MISSING
     seed: int = 0
     output_dir: Optional[str] = None  # default: Hydra's run directory
+    study: Optional[str] = None  # set by conf/experiment/<study>.yaml
+    study_root: str = "outputs/studies"  # where a study's sweep directory goes
     progress: bool = True
     vehicle: Any = MISSING
     drag: Any = MISSING

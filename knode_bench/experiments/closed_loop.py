@@ -56,6 +56,8 @@ def run_closed_loop(cfg: DictConfig) -> dict:
     metrics.update(solver_metrics(flight.solve_time, flight.success))
     metrics.update(fallback_steps=float(flight.fallback.sum()), diverged=float(flight.diverged),
                    realtime_factor=float(flight.t_dense[-1] / flight.wall_time))
+    if getattr(model, "train_seconds", None) is not None:
+        metrics["train_seconds"] = float(model.train_seconds)  # s (Table I)
     write_parquet(steps_frame(flight, ids), out / "steps.parquet")
     write_parquet(metrics_frame(ids, metrics), out / "metrics.parquet")
     if cfg.rrd:

@@ -92,7 +92,10 @@ def load_model(path: Path, vehicle: VehicleParams, expect_kind: str | None = Non
     if meta["kind"] not in _LOADERS:
         raise ModelFileError(f"{stem}.json: unknown model kind {meta['kind']!r}; allowed: "
                              f"{', '.join(_LOADERS)}")
-    return _LOADERS[meta["kind"]](vehicle, spec, arrays, meta)
+    model = _LOADERS[meta["kind"]](vehicle, spec, arrays, meta)
+    if meta.get("train_seconds") is not None:
+        model.train_seconds = float(meta["train_seconds"])
+    return model
 
 
 def _load_knode(vehicle, spec, arrays, meta) -> KNODEModel:

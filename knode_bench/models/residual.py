@@ -67,6 +67,7 @@ class ResidualModel(DynamicsModel):
     """Nominal dynamics plus a learned residual on the chosen derivative components."""
 
     name = "residual"
+    train_seconds: Optional[float] = None  # s, from the model file (None: not recorded)
 
     def __init__(self, vehicle: VehicleParams, spec: ResidualSpec) -> None:
         self.vehicle, self.spec = vehicle, spec

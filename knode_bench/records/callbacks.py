@@ -1,37 +1,47 @@
-"""Hydra callback: a one-line summary per sweep job and a closing summary of the sweep."""
+"""Hydra callback: announce a sweep's size, and at its end gather its tables and summarise."""
 
 from __future__ import annotations
 
 import logging
 import time
+from pathlib import Path
 from typing import Any
 
-from hydra.core.utils import JobReturn, JobStatus
 from hydra.experimental.callback import Callback
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 log = logging.getLogger("knode_bench.sweep")
 
 
 class SweepSummary(Callback):
-    """Counts finished and failed jobs of a multirun and logs a summary at its end."""
+    """Writes sweep.json (study, job list) at the start; collect_study + a summary at the end.
 
-    def __init__(self) -> None:
-        self.done = 0
-        self.failed: list[str] = []
-        self.start = time.perf_counter()
+    Job counts come from the job markers, not from in-process counters, so the summary is
+    right under a parallel launcher (jobs run in worker processes).
+    """
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
-        self.done, self.failed, self.start = 0, [], time.perf_counter()
+        from knode_bench.config.sweep import sweep_jobs
+        from knode_bench.experiments.jobs import SWEEP_INFO, write_json_atomic
 
-    def on_job_end(self, config: DictConfig, job_return: JobReturn, **kwargs: Any) -> None:
-        self.done += 1
-        if job_return.status != JobStatus.COMPLETED:
-            self.failed.append(" ".join(job_return.overrides or []))
+        params = OmegaConf.to_container(config.hydra.sweeper.get("params") or {}, resolve=True)
+        jobs = sweep_jobs(params, list(config.hydra.overrides.task))
+        self.start = time.time()
+        sweep_dir = Path(config.hydra.sweep.dir)
+        write_json_atomic(sweep_dir / SWEEP_INFO, {"study": config.get("study"),
+                                                   "total": len(jobs), "jobs": jobs,
+                                                   "started": self.start})
+        launcher = config.hydra.launcher.get("_target_", "?").rsplit(".", 1)[-1]
+        log.info(f"sweep {config.get('study') or ''}: {len(jobs)} jobs with {launcher} "
+                 f"-> {sweep_dir}")
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
-        elapsed = time.perf_counter() - self.start
-        log.info(f"sweep finished: {self.done} jobs, {len(self.failed)} failed, "
-                 f"{elapsed:.1f} s -> {config.hydra.sweep.dir}")
-        for overrides in self.failed:
-            log.info(f"  failed: {overrides}")
+        from knode_bench.records.studies import collect_study
+
+        summary = collect_study(Path(config.hydra.sweep.dir))
+        elapsed = time.time() - getattr(self, "start", time.time())
+        log.info(f"sweep finished in {elapsed:.0f} s: {summary['jobs']} jobs, {summary['ok']} ok "
+                 f"({summary['reused']} reused from an earlier run), {summary['failed']} "
+                 f"failed, {summary['missing']} missing -> {config.hydra.sweep.dir}/jobs.parquet")
+        for overrides, error in summary["failures"]:
+            log.info(f"  not ok: {overrides}: {error}")

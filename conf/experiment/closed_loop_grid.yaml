@@ -1,0 +1,28 @@
+# @package _global_
+# Paper Fig. 4 (Sec. IV-B): nominal MPC, GP-MPC and KNODE-MPC tracking circles and
+# lemniscates, r 2-7 m, 0.5-1.75 m/s, 3 seeds of each learned model.
+#   python -m tasks.closed_loop -m +experiment=closed_loop_grid
+defaults:
+  - override /hydra/launcher: joblib
+
+study: closed_loop_grid
+progress: false
+rrd: false        # the report writes the side-by-side recording; single runs keep rrd=true
+
+hydra:
+  sweep:
+    dir: ${study_root}/${study}
+    subdir: ${hydra.job.override_dirname}
+  job:
+    config:
+      override_dirname:
+        exclude_keys: [experiment, study_root, progress]
+  launcher:
+    n_jobs: -1
+  sweeper:
+    params:
+      seed: 0,1,2
+      model: nominal,gp,knode
+      traj: circle,lemniscate
+      radius: 2,3,4,5,6,7
+      speed: 0.5,0.75,1.0,1.25,1.5,1.75

@@ -1,0 +1,26 @@
+# @package _global_
+# Paper Fig. 5: 3-D flights of the three frameworks on the 6 m circle at 1 m/s.
+#   python -m tasks.closed_loop -m +experiment=fig5_trajectories
+defaults:
+  - override /traj: circle
+  - override /hydra/launcher: joblib
+
+study: fig5_trajectories
+progress: false
+radius: 6.0
+speed: 1.0
+
+hydra:
+  sweep:
+    dir: ${study_root}/${study}
+    subdir: ${hydra.job.override_dirname}
+  job:
+    config:
+      override_dirname:
+        exclude_keys: [experiment, study_root, progress]
+  launcher:
+    n_jobs: -1
+  sweeper:
+    params:
+      seed: 0,1,2
+      model: nominal,gp,knode

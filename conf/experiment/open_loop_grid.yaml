@@ -1,0 +1,28 @@
+# @package _global_
+# Paper Fig. 3 (Sec. IV-B): open-loop prediction on circles and lemniscates, r 2-7 m,
+# 0.5-1.75 m/s. Each job records one nominal-MPC flight on the plant and predicts it with
+# the nominal model and with the job's learned model (DTW normalised by nominal's).
+#   python -m tasks.open_loop -m +experiment=open_loop_grid
+defaults:
+  - override /hydra/launcher: joblib
+
+study: open_loop_grid
+progress: false
+
+hydra:
+  sweep:
+    dir: ${study_root}/${study}
+    subdir: ${hydra.job.override_dirname}
+  job:
+    config:
+      override_dirname:
+        exclude_keys: [experiment, study_root, progress]
+  launcher:
+    n_jobs: -1
+  sweeper:
+    params:           # first key varies slowest
+      seed: 0,1,2
+      model: gp,knode
+      traj: circle,lemniscate
+      radius: 2,3,4,5,6,7
+      speed: 0.5,0.75,1.0,1.25,1.5,1.75

@@ -1,0 +1,31 @@
+# @package _global_
+# Paper Table I: KNODE-MPC with models trained on 1/16 ... 1 of every training flight;
+# closed-loop DTW on circles of 3 and 4 m at 1 m/s (normalised by nominal MPC's in the
+# report, from closed_loop_grid) and the training time. Radius varies slowest, so every
+# model is trained once, by the r = 3 m job, and reused from the cache at r = 4 m.
+#   python -m tasks.closed_loop -m +experiment=sample_complexity
+defaults:
+  - override /traj: circle
+  - override /model: knode
+  - override /hydra/launcher: joblib
+
+study: sample_complexity
+progress: false
+rrd: false
+speed: 1.0
+
+hydra:
+  sweep:
+    dir: ${study_root}/${study}
+    subdir: ${hydra.job.override_dirname}
+  job:
+    config:
+      override_dirname:
+        exclude_keys: [experiment, study_root, progress]
+  launcher:
+    n_jobs: -1
+  sweeper:
+    params:
+      radius: 3,4
+      seed: 0,1,2
+      model.data_fraction: 0.0625,0.125,0.25,0.5,1.0

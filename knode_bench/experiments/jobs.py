@@ -1,0 +1,142 @@
+"""Sweep jobs that skip what is done, survive what fails and say where they are.
+
+Every task body runs through :func:`run_job`. A job's directory (Hydra's run or sweep-job
+directory) holds its result files and, written last and atomically, ``job.json``: the
+content hash of the job's resolved config, its status (``ok`` or ``failed``, with the
+error) and its identity (study, model, trajectory, radius, speed, seed). Re-running a sweep
+skips each job whose marker says ``ok`` for the same config hash and redoes the others; a
+job killed mid-way has no marker and is redone. A job that raises inside a multirun is
+recorded as failed and the sweep goes on; a single run re-raises after recording.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import tempfile
+import time
+import traceback
+from pathlib import Path
+from typing import Any, Callable, Optional
+
+from omegaconf import DictConfig, OmegaConf
+
+from knode_bench.experiments.common import output_dir, prepare
+from knode_bench.records.cache import spec_hash
+from knode_bench.records.provenance import git_commit
+
+log = logging.getLogger("knode_bench.jobs")
+
+MARKER = "job.json"
+SWEEP_INFO = "sweep.json"
+RESULT_FILES = ("metrics.parquet", "steps.parquet", "history.parquet", "run.rrd",
+                "model.npz", "model.json", "config.yaml", "provenance.json")
+VOLATILE_KEYS = ("progress", "output_dir", "study_root")  # change no result: not part of the job hash
+
+
+def job_hash(cfg: DictConfig) -> str:
+    """Content hash (16 hex digits) of the resolved config, without presentation keys."""
+    node = OmegaConf.to_container(cfg, resolve=True)
+    return spec_hash({k: v for k, v in node.items() if k not in VOLATILE_KEYS})
+
+
+def read_marker(job_dir: Path) -> Optional[dict]:
+    """The job's marker, or None when there is none or it cannot be read."""
+    try:
+        return json.loads((Path(job_dir) / MARKER).read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def write_json_atomic(path: Path, record: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    with os.fdopen(fd, "w") as fh:
+        json.dump(record, fh, indent=2, default=str)
+    os.replace(tmp, path)
+
+
+def _hydra() -> Any:
+    from hydra.core.hydra_config import HydraConfig
+
+    return HydraConfig.get() if HydraConfig.initialized() else None
+
+
+def job_identity(cfg: DictConfig) -> dict:
+    """Study, component choices and grid coordinates of a job (no instantiation needed)."""
+    hc = _hydra()
+    choices = dict(hc.runtime.choices) if hc is not None else {}
+    model = cfg.get("model")
+    ids = {
+        "study": cfg.get("study") or "",
+        "task": str(cfg.task),
+        "model": choices.get("model") or (model.get("name") if model is not None else "") or "",
+        "traj": choices.get("traj") or "",
+        "radius": float(cfg.get("radius", float("nan"))),
+        "speed": float(cfg.get("speed", float("nan"))),
+        "seed": int(cfg.seed),
+        "data_fraction": float(model.get("data_fraction", 1.0)) if model is not None else 1.0,
+    }
+    if hc is not None:
+        ids["overrides"] = " ".join(hc.overrides.task)
+    return ids
+
+
+def _progress_prefix() -> str:
+    """'[study k/N]' inside a multirun (N from the sweep's sweep.json), else ''."""
+    hc = _hydra()
+    if hc is None or hc.mode is None or hc.mode.name != "MULTIRUN":
+        return ""
+    try:
+        info = json.loads((Path(hc.sweep.dir) / SWEEP_INFO).read_text())
+        return f"[{info.get('study') or 'sweep'} job {hc.job.num + 1}/{info['total']}] "
+    except (OSError, ValueError, KeyError):
+        return f"[job {hc.job.num + 1}] "
+
+
+def in_multirun() -> bool:
+    hc = _hydra()
+    return hc is not None and hc.mode is not None and hc.mode.name == "MULTIRUN"
+
+
+def _clear(job_dir: Path) -> None:
+    """Remove the marker first, then old result files: a half-redone job never looks done."""
+    for name in (MARKER,) + RESULT_FILES:
+        path = job_dir / name
+        if path.exists():
+            path.unlink()
+
+
+def run_job(cfg: DictConfig, body: Callable[[DictConfig], dict],
+            skip_done: bool = True) -> dict:
+    """Run body(cfg) under the skip/record protocol; returns body's dict plus 'status'."""
+    prepare(cfg)
+    out = output_dir(cfg)
+    key = job_hash(cfg)
+    prefix = _progress_prefix()
+    marker = read_marker(out)
+    if skip_done and marker and marker.get("status") == "ok" and marker.get("config_hash") == key:
+        log.info(f"{prefix}skipped: results for config {key} already in {out}")
+        return {"out_dir": out, "status": "skipped", "config_hash": key}
+    out.mkdir(parents=True, exist_ok=True)
+    _clear(out)
+    record = {"config_hash": key, **job_identity(cfg), "git_commit": git_commit()}
+    start = time.perf_counter()
+    try:
+        result = body(cfg)
+    except Exception as exc:
+        record.update(status="failed", error=f"{type(exc).__name__}: {exc}".splitlines()[0],
+                      traceback=traceback.format_exc(limit=8),
+                      seconds=time.perf_counter() - start)
+        write_json_atomic(out / MARKER, record)
+        if not in_multirun():
+            raise
+        log.error(f"{prefix}FAILED ({record['error']}); recorded in {out / MARKER}, "
+                  "the sweep goes on")
+        return {"out_dir": out, "status": "failed", "config_hash": key,
+                "error": record["error"]}
+    record.update(status="ok", error=None, seconds=time.perf_counter() - start)
+    write_json_atomic(out / MARKER, record)
+    log.info(f"{prefix}done in {record['seconds']:.1f} s -> {out}")
+    return {**result, "status": "ok", "config_hash": key}

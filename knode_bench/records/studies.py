@@ -1,0 +1,85 @@
+"""Study tables: one sweep directory's job markers and metrics, gathered into parquet.
+
+``collect_study(sweep_dir)`` writes, atomically, ``jobs.parquet`` (one row per expected
+job: its status ``ok``/``failed``/``missing``, error, identity, whether it was reused from
+an earlier run) and ``metrics.parquet`` (the long-form metrics of every ``ok`` job, with the
+job's identity columns). Re-collecting after a re-run replaces both, so a killed and re-run
+sweep has no duplicate rows. The report builder reads only these tables (and the job
+directories' own parquet files that ``jobs.parquet`` points to).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Optional
+
+import pandas as pd
+
+from knode_bench.experiments.jobs import MARKER, SWEEP_INFO, read_marker
+from knode_bench.records.tables import write_parquet
+
+JOB_COLUMNS = ("study", "job", "status", "error", "reused", "config_hash", "git_commit",
+               "task", "model", "traj", "radius", "speed", "seed", "data_fraction", "seconds", "overrides")
+IDENTITY = ("study", "job", "config_hash", "data_fraction")
+
+
+def _sweep_info(sweep_dir: Path) -> dict:
+    try:
+        return json.loads((sweep_dir / SWEEP_INFO).read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+_OVERRIDE_KEYS = {"model": str, "traj": str, "radius": float, "speed": float, "seed": int,
+                  "model.data_fraction": float}
+
+
+def _identity(overrides: list[str]) -> dict:
+    """Grid coordinates of a job from its override list (for jobs that left no marker)."""
+    ids = {}
+    for item in overrides:
+        key, _, value = item.lstrip("+").partition("=")
+        if key in _OVERRIDE_KEYS:
+            ids[key.replace("model.", "")] = _OVERRIDE_KEYS[key](value)
+    return ids
+
+
+def collect_study(sweep_dir: Path, started: Optional[float] = None) -> dict:
+    """Gather sweep_dir/*/job.json and metrics into jobs.parquet and metrics.parquet."""
+    sweep_dir = Path(sweep_dir)
+    info = _sweep_info(sweep_dir)
+    started = info.get("started", 0.0) if started is None else started
+    rows, frames, seen = [], [], set()
+    for marker_path in sorted(sweep_dir.glob(f"*/{MARKER}")):
+        job_dir = marker_path.parent
+        marker = read_marker(job_dir)
+        if marker is None:
+            continue
+        row = {c: marker.get(c) for c in JOB_COLUMNS}
+        row.update(job=job_dir.name, reused=marker_path.stat().st_mtime < started)
+        rows.append(row)
+        seen.add(marker.get("overrides"))
+        metrics = job_dir / "metrics.parquet"
+        if marker.get("status") == "ok" and metrics.exists():
+            df = pd.read_parquet(metrics)
+            df["job_model"] = marker.get("model")
+            for c in IDENTITY:
+                df[c] = row[c]
+            frames.append(df)
+    for overrides in info.get("jobs", []):
+        text = " ".join(overrides)
+        if text not in seen:
+            rows.append({**{c: None for c in JOB_COLUMNS}, **_identity(overrides),
+                         "study": info.get("study"), "status": "missing",
+                         "error": "no result: the job never finished", "overrides": text})
+    jobs = pd.DataFrame(rows, columns=list(JOB_COLUMNS))
+    write_parquet(jobs, sweep_dir / "jobs.parquet")
+    metrics = (pd.concat(frames, ignore_index=True).drop_duplicates(["job", "run_id", "model",
+                                                                    "metric"])
+               if frames else pd.DataFrame())
+    write_parquet(metrics, sweep_dir / "metrics.parquet")
+    counts = jobs["status"].value_counts().to_dict()
+    return {"jobs": len(jobs), "ok": counts.get("ok", 0), "failed": counts.get("failed", 0),
+            "missing": counts.get("missing", 0), "reused": int(jobs["reused"].fillna(False).sum()),
+            "failures": jobs[jobs["status"] != "ok"][["overrides", "error"]].values.tolist()}

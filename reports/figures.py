@@ -1,0 +1,138 @@
+"""Report figures, drawn from the report tables only (matplotlib, Agg backend)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from matplotlib.colors import LogNorm  # noqa: E402
+
+LABELS = {"nominal": "nominal MPC", "gp": "GP-MPC", "knode": "KNODE-MPC"}
+COLOURS = {"nominal": "tab:gray", "gp": "tab:blue", "knode": "tab:red", "reference": "k"}
+
+
+def heatmaps(values: Mapping[str, pd.DataFrame], title: str, path: Path) -> Path:
+    """Radius x speed heat maps of normalised DTW, one panel per (trajectory, model).
+
+    Cells without a successful run are hatched and labelled with their status; nothing is
+    interpolated.
+    """
+    trajs = sorted({t for df in values.values() for t in df["traj"]})
+    models = list(values)
+    fig, axes = plt.subplots(len(trajs), len(models), figsize=(4.6 * len(models),
+                                                                3.9 * len(trajs)),
+                             squeeze=False, constrained_layout=True)
+    norm = LogNorm(vmin=0.01, vmax=2.0)
+    for i, traj in enumerate(trajs):
+        for j, model in enumerate(models):
+            ax = axes[i, j]
+            df = values[model][values[model]["traj"] == traj]
+            radii = sorted(df["radius"].unique())
+            speeds = sorted(df["speed"].unique())
+            grid = np.full((len(radii), len(speeds)), np.nan)
+            for row in df.itertuples():
+                grid[radii.index(row.radius), speeds.index(row.speed)] = row.value
+            im = ax.imshow(np.clip(grid, 0.01, 2.0), origin="lower", cmap="viridis", norm=norm,
+                           aspect="auto")
+            for row in df.itertuples():
+                r, s = radii.index(row.radius), speeds.index(row.speed)
+                if row.status == "ok":
+                    ax.text(s, r, f"{row.value:.2f}", ha="center", va="center", fontsize=7,
+                            color="w" if row.value < 0.3 else "k")
+                else:
+                    ax.add_patch(plt.Rectangle((s - 0.5, r - 0.5), 1, 1, fill=False,
+                                               hatch="xx", edgecolor="r"))
+                    ax.text(s, r, row.status, ha="center", va="center", fontsize=6, color="r")
+            ax.set_xticks(range(len(speeds)), [f"{v:g}" for v in speeds])
+            ax.set_yticks(range(len(radii)), [f"{v:g}" for v in radii])
+            ax.set_xlabel("speed [m/s]")
+            ax.set_ylabel("radius [m]")
+            ax.set_title(f"{LABELS.get(model, model)}, {traj}")
+    fig.colorbar(im, ax=axes, shrink=0.8, label="DTW / nominal's DTW")
+    fig.suptitle(title)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def trajectories_3d(flights: Mapping[str, pd.DataFrame], path: Path) -> Path:
+    """Fig. 5: the reference and each framework's flown path (control-step samples)."""
+    fig = plt.figure(figsize=(11, 5), constrained_layout=True)
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    ax2 = fig.add_subplot(1, 2, 2)
+    ref = next(iter(flights.values()))
+    ax.plot(ref["ref_x"], ref["ref_y"], ref["ref_z"], "k--", lw=1, label="reference")
+    for model, df in flights.items():
+        ax.plot(df["x"], df["y"], df["z"], color=COLOURS.get(model), lw=1.2,
+                label=LABELS.get(model, model))
+        err = np.linalg.norm(df[["x", "y", "z"]].to_numpy() - df[["ref_x", "ref_y", "ref_z"]]
+                             .to_numpy(), axis=1)
+        ax2.plot(df["t"], 100 * err, color=COLOURS.get(model), label=LABELS.get(model, model))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.legend(fontsize=8)
+    ax2.set_xlabel("t [s]")
+    ax2.set_ylabel("position error [cm]")
+    ax2.set_yscale("log")
+    ax2.grid(alpha=0.3)
+    ax2.legend(fontsize=8)
+    fig.suptitle("Circle r = 6 m at 1 m/s (seed 0)")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def solve_time_plot(times: pd.DataFrame, budget_ms: float, path: Path) -> Path:
+    """Per-step solve-time distribution per framework across the closed-loop grid."""
+    models = [m for m in ("nominal", "gp", "knode") if m in set(times["model"])]
+    fig, ax = plt.subplots(figsize=(6, 3.8), constrained_layout=True)
+    data = [times.loc[times["model"] == m, "solve_time_ms"].to_numpy(float) for m in models]
+    ax.boxplot(data, whis=(1, 99), showfliers=False)
+    ax.set_xticks(range(1, len(models) + 1), [LABELS[m] for m in models])
+    ax.axhline(budget_ms, color="r", ls="--", lw=1, label=f"real-time budget {budget_ms:g} ms")
+    ax.set_yscale("log")
+    ax.set_ylabel("solve time per MPC step [ms]")
+    ax.set_title("whiskers: 1st-99th percentile")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, axis="y")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def sample_complexity_plot(table: pd.DataFrame, paper: Mapping[str, Sequence[float]],
+                           path: Path) -> Path:
+    """Table I as a figure: normalised DTW vs data fraction, measured (IQR) and paper."""
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 3.8), constrained_layout=True)
+    x = table["fraction"].to_numpy(float)
+    for key, colour in (("r3", "tab:blue"), ("r4", "tab:orange")):
+        y = table[key].to_numpy(float)
+        err = np.vstack([y - table[f"{key}_q25"].to_numpy(float),
+                         table[f"{key}_q75"].to_numpy(float) - y])
+        ax.errorbar(x, y, yerr=err, color=colour, marker="o", capsize=3,
+                    label=f"measured, r = {key[1]} m")
+        ax.plot(x, paper[key], color=colour, ls="--", marker="s", alpha=0.6,
+                label=f"paper, r = {key[1]} m")
+    ax.set_xscale("log", base=2)
+    ax.set_xlabel("fraction of training data")
+    ax.set_ylabel("DTW / nominal MPC's [%]")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    ax2.plot(x, table["train_s"], "o-", label="measured (this machine)")
+    ax2.plot(x, paper["train_s"], "s--", alpha=0.6, label="paper")
+    ax2.set_xscale("log", base=2)
+    ax2.set_yscale("log")
+    ax2.set_xlabel("fraction of training data")
+    ax2.set_ylabel("training time [s]")
+    ax2.legend(fontsize=7)
+    ax2.grid(alpha=0.3)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

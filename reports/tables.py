@@ -1,0 +1,229 @@
+"""Report numbers from study tables: grid cells, headline improvements, Table I.
+
+Everything here is a pure function of the parquet tables that ``collect_study`` writes
+(``jobs.parquet``, ``metrics.parquet``); nothing is re-run. A cell with no ``ok`` run
+behind it is never filled in: :func:`cell_values` reports it with its status (``failed``,
+``diverged`` or ``missing``) and a NaN value, and :func:`headline` counts such cells
+instead of hiding them.
+
+Definitions (paper Sec. IV-B). A grid cell is (trajectory, radius, speed). A learned model's
+*normalised error* in a cell is its DTW divided by nominal's in the same cell (open loop:
+the same recorded flight; closed loop: nominal MPC's flight of the same reference), the
+median over seeds. An *improvement* of A over B is ``100 (1 - median(A) / median(B))`` %,
+medians over cells; over nominal, ``B = 1``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional, Sequence
+
+import numpy as np
+import pandas as pd
+
+CELL = ("traj", "radius", "speed")
+FRACTIONS = (0.0625, 0.125, 0.25, 0.5, 1.0)
+
+# The paper's numbers (Chee, Jiahao, Hsieh, RA-L 2022), percent unless noted.
+PAPER = {
+    "open_gp_vs_nominal": (80.0, "Sec. IV-B: both models beat nominal by over 80 %"),
+    "open_knode_vs_nominal": (80.0, "Sec. IV-B: both models beat nominal by over 80 %"),
+    "open_knode_vs_gp": (19.1, "Sec. IV-B: KNODE vs GP, overall median"),
+    "open_knode_vs_gp_lemniscate": (45.5, "Sec. IV-B: KNODE vs GP on lemniscates"),
+    "closed_knode_vs_nominal": (60.2, "Sec. IV-B / abstract: KNODE-MPC vs nominal MPC"),
+    "closed_knode_vs_gp": (67.8, "Sec. IV-B: KNODE-MPC vs GP-MPC"),
+}
+PAPER_TABLE1 = {  # Table I: normalised DTW [%] at r = 3, 4 m; training time [s]
+    "r3": (102.7, 76.6, 63.4, 42.0, 26.2),
+    "r4": (101.0, 85.0, 53.5, 29.5, 28.9),
+    "train_s": (876.0, 955.0, 1103.0, 1426.0, 1890.0),
+}
+
+
+class MissingCell(LookupError):
+    """A report cell was asked for that has no successful run behind it."""
+
+
+@dataclass(frozen=True)
+class Study:
+    """One study's tables (empty frames when the study has not been run)."""
+
+    name: str
+    jobs: pd.DataFrame
+    metrics: pd.DataFrame
+    root: Optional[Path] = None
+
+    @property
+    def ran(self) -> bool:
+        return len(self.jobs) > 0
+
+
+def load_study(root: Path, name: str) -> Study:
+    """Read <root>/<name>/{jobs,metrics}.parquet (empty when absent)."""
+    base = Path(root) / name
+    jobs = pd.read_parquet(base / "jobs.parquet") if (base / "jobs.parquet").exists() \
+        else pd.DataFrame(columns=["status", "model", *CELL, "seed"])
+    metrics = pd.read_parquet(base / "metrics.parquet") if (base / "metrics.parquet").exists() \
+        else pd.DataFrame(columns=["model", "job_model", *CELL, "seed", "metric", "value"])
+    return Study(name, jobs, metrics, base)
+
+
+def _wide(metrics: pd.DataFrame, names: Sequence[str]) -> pd.DataFrame:
+    """One row per (job, model) with the named metrics as columns."""
+    if metrics.empty:
+        return pd.DataFrame(columns=["job", "model", "job_model", *CELL, "seed", *names])
+    sub = metrics[metrics["metric"].isin(names)]
+    keys = ["job", "model", "job_model", *CELL, "seed", "data_fraction"]
+    wide = sub.pivot_table(index=keys, columns="metric", values="value", aggfunc="first")
+    return wide.reset_index()
+
+
+def _status(study: Study, model: str, cell: tuple) -> str:
+    """'failed' or 'missing' for a cell without ok runs of this model, from jobs.parquet."""
+    jobs = study.jobs
+    if jobs.empty:
+        return "missing"
+    sel = jobs[(jobs["model"] == model) & (jobs["traj"] == cell[0])
+               & np.isclose(jobs["radius"].astype(float), cell[1])
+               & np.isclose(jobs["speed"].astype(float), cell[2])]
+    return "failed" if (sel["status"] == "failed").any() else "missing"
+
+
+def cell_values(study: Study, model: str, cells: Sequence[tuple],
+                normaliser: Optional["pd.Series"] = None) -> pd.DataFrame:
+    """Normalised DTW of model per cell: value (median over seeds), q25, q75, n, status.
+
+    Open loop (normaliser None): the per-job ``dtw_3d_vs_nominal``. Closed loop: DTW over
+    ``normaliser[cell]`` (nominal's DTW in that cell). A diverged flight or a non-finite
+    metric makes its seed count as failed, never as a number.
+    """
+    wide = _wide(study.metrics, ["dtw_3d", "dtw_3d_vs_nominal", "diverged"])
+    wide = wide[(wide["model"] == model) & (wide["job_model"] == model)] if len(wide) else wide
+    rows = []
+    for cell in cells:
+        sel = wide[(wide["traj"] == cell[0]) & np.isclose(wide["radius"], cell[1])
+                   & np.isclose(wide["speed"], cell[2])] if len(wide) else wide
+        if normaliser is None:
+            vals = sel["dtw_3d_vs_nominal"].to_numpy(float) if len(sel) else np.array([])
+        else:
+            base = normaliser.get(cell, np.nan)
+            vals = sel["dtw_3d"].to_numpy(float) / base if len(sel) else np.array([])
+        bad = ~np.isfinite(vals)
+        if "diverged" in sel and len(sel):
+            bad |= sel["diverged"].fillna(0).to_numpy(float) > 0
+        good = vals[~bad]
+        status = "ok" if len(good) else ("diverged" if len(vals) else _status(study, model, cell))
+        q = np.percentile(good, [25, 50, 75]) if len(good) else (np.nan,) * 3
+        rows.append({"traj": cell[0], "radius": cell[1], "speed": cell[2], "model": model,
+                     "value": q[1], "q25": q[0], "q75": q[2], "n": len(good),
+                     "n_bad": int(bad.sum()), "status": status})
+    return pd.DataFrame(rows)
+
+
+def nominal_dtw(study: Study) -> pd.Series:
+    """Nominal MPC's DTW per cell (median over its runs; nominal is deterministic)."""
+    wide = _wide(study.metrics, ["dtw_3d", "diverged"])
+    wide = wide[wide["model"] == "nominal"] if len(wide) else wide
+    if wide.empty:
+        return pd.Series(dtype=float)
+    return wide.groupby(list(CELL))["dtw_3d"].median()
+
+
+def grid_cells(study: Study) -> list[tuple]:
+    """Every (traj, radius, speed) the study's jobs cover (ok, failed or missing)."""
+    jobs = study.jobs.dropna(subset=list(CELL))
+    cells = {(str(t), float(r), float(s)) for t, r, s in jobs[list(CELL)].itertuples(index=False)}
+    return sorted(cells)
+
+
+def cell_lookup(values: pd.DataFrame, cell: tuple) -> float:
+    """The value of one cell; raises MissingCell when no run is behind it."""
+    row = values[(values["traj"] == cell[0]) & np.isclose(values["radius"], cell[1])
+                 & np.isclose(values["speed"], cell[2])]
+    if row.empty or row.iloc[0]["status"] != "ok":
+        status = "missing" if row.empty else row.iloc[0]["status"]
+        raise MissingCell(f"no successful run for {cell} ({status})")
+    return float(row.iloc[0]["value"])
+
+
+@dataclass(frozen=True)
+class Headline:
+    key: str
+    paper: float
+    measured: float  # %
+    q25: float  # % (IQR of the improvement across cells)
+    q75: float
+    cells: int  # cells with a value
+    expected: int  # cells in the grid
+    note: str
+
+    @property
+    def complete(self) -> bool:
+        return self.cells == self.expected
+
+
+def improvement(a: pd.DataFrame, b: Optional[pd.DataFrame], key: str, note: str) -> Headline:
+    """100 (1 - median(a) / median(b)) over the cells both have; b None: over nominal."""
+    ok_a = a[a["status"] == "ok"].set_index(list(CELL))["value"]
+    if b is None:
+        common = ok_a
+        ratio_cells = ok_a.to_numpy(float)
+        med = float(np.median(ratio_cells)) if len(common) else np.nan
+    else:
+        ok_b = b[b["status"] == "ok"].set_index(list(CELL))["value"]
+        idx = ok_a.index.intersection(ok_b.index)
+        common = ok_a.loc[idx]
+        ratio_cells = (ok_a.loc[idx] / ok_b.loc[idx]).to_numpy(float)
+        med = float(np.median(ok_a.loc[idx]) / np.median(ok_b.loc[idx])) if len(idx) else np.nan
+    q = np.percentile(ratio_cells, [25, 75]) if len(ratio_cells) else (np.nan, np.nan)
+    paper = PAPER[key][0] if key in PAPER else np.nan
+    return Headline(key, paper, 100 * (1 - med), 100 * (1 - q[1]), 100 * (1 - q[0]),
+                    len(common), len(a), note)
+
+
+def table1(sample: Study, closed: Study, radii: Sequence[float] = (3.0, 4.0),
+           speed: float = 1.0) -> pd.DataFrame:
+    """Table I: per fraction, normalised DTW [%] (median, IQR over seeds) per radius and
+    the training time [s]; NaN + status where no run is behind a cell."""
+    base = nominal_dtw(closed)
+    wide = _wide(sample.metrics, ["dtw_3d", "diverged", "train_seconds"])
+    rows = []
+    for frac in FRACTIONS:
+        row: dict = {"fraction": frac}
+        times = []
+        for r in radii:
+            sel = wide[np.isclose(wide["data_fraction"], frac) & np.isclose(wide["radius"], r)
+                       & np.isclose(wide["speed"], speed)] if len(wide) else wide
+            nom = base.get(("circle", r, speed), np.nan)
+            vals = 100 * sel["dtw_3d"].to_numpy(float) / nom if len(sel) else np.array([])
+            vals = vals[np.isfinite(vals)]
+            key = f"r{int(r)}"
+            if len(vals):
+                row[key], row[f"{key}_q25"], row[f"{key}_q75"] = (
+                    np.median(vals), *np.percentile(vals, [25, 75]))
+            else:
+                row[key] = row[f"{key}_q25"] = row[f"{key}_q75"] = np.nan
+            row[f"{key}_n"] = len(vals)
+            row[f"{key}_status"] = ("ok" if len(vals) else "no nominal run" if np.isnan(nom)
+                                    else "missing")
+            if len(sel) and "train_seconds" in sel:
+                times.extend(sel["train_seconds"].dropna().tolist())
+        row["train_s"] = float(np.median(times)) if times else np.nan
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def solve_times(closed: Study) -> pd.DataFrame:
+    """Per-step solve times [ms] of every ok closed-loop job, read from its steps.parquet."""
+    if closed.jobs.empty or closed.root is None:
+        return pd.DataFrame(columns=["model", "solve_time_ms"])
+    frames = []
+    for job in closed.jobs[closed.jobs["status"] == "ok"].itertuples():
+        path = closed.root / str(job.job) / "steps.parquet"
+        if path.exists():
+            df = pd.read_parquet(path, columns=["solve_time_ms", "success"])
+            df["model"] = job.model
+            frames.append(df)
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(
+        columns=["model", "solve_time_ms"])

@@ -1,0 +1,82 @@
+"""Report text: markdown rows for the headline and Table I, and the known differences."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from reports.tables import FRACTIONS, PAPER_TABLE1, Headline
+
+# Facts about this suite's setup that bear on a number that differs from the paper's.
+DIFFERENCES = {
+    "open_gp_vs_nominal": (
+        "Open-loop errors here are DTW over 1 s windows re-initialised from the true state "
+        "(README, 'Open-loop protocol'); the paper does not give its window length, and a "
+        "longer window lets nominal's drift grow, which raises every improvement."),
+    "open_knode_vs_nominal": (
+        "Same protocol note as for GP. `model=knode` learns the velocity residual only."),
+    "open_knode_vs_gp": (
+        "The GP is the paper's (ConstantKernel x RBF on [x, u], 80 points of the paper's two "
+        "8 s circles); `model=knode` is the variant that generalises here (velocity-only "
+        "residual, the paper's circles plus two full laps, `data=extended`; README 'What "
+        "generalises'). With 80 points the GP interpolates its training circles almost "
+        "exactly, so in open loop it can beat KNODE near them."),
+    "open_knode_vs_gp_lemniscate": (
+        "See the note above: lemniscates visit headings and accelerations the paper's 8 s "
+        "circles do not, where the GP falls back to its prior mean."),
+    "closed_knode_vs_nominal": (
+        "Our drag is a Crazyflie-like linear rotor drag plus quadratic fuselage drag (README, "
+        "'Drag model'); nominal MPC's error is mostly the steady lag that drag causes, which "
+        "a good residual removes almost entirely, so the improvement can exceed the paper's."),
+    "closed_knode_vs_gp": (
+        "GP-MPC uses the paper's GP, trained on 8 s circles that sweep only 67-134 deg of "
+        "headings; in closed loop over 20 s flights it is near, or worse than, nominal MPC "
+        "away from them (see Fig. 4), which makes KNODE-MPC's margin over GP-MPC larger."),
+    "train_s": (
+        "the paper reports 876-1890 s (its hardware and epoch count are not given); here "
+        "KNODE trains a fixed 100 epochs (minibatches of 1000) on 2 CPU cores, so the time "
+        "is seconds and grows with the number of samples, as in the paper."),
+}
+
+
+def fmt(v: float, digits: int = 1) -> str:
+    return "n/a" if v is None or not np.isfinite(v) else f"{v:.{digits}f}"
+
+
+def headline_rows(heads: list[Headline]) -> list[str]:
+    rows = ["| quantity | paper | measured: median [IQR] | cells | |",
+            "|---|---|---|---|---|"]
+    for h in heads:
+        cells = f"{h.cells}/{h.expected}" + ("" if h.complete else " (incomplete)")
+        if h.key.endswith("vs_nominal") and h.key.startswith("open"):
+            verdict = "meets > 80 %" if h.measured > 80 else "below 80 %"
+            paper = "> 80"
+        else:
+            verdict = "within 10 points" if abs(h.measured - h.paper) <= 10 else (
+                "higher" if h.measured > h.paper else "lower")
+            paper = f"{h.paper:.1f}"
+        rows.append(f"| {h.note} | {paper} % | {fmt(h.measured)} % [{fmt(h.q25)}, {fmt(h.q75)}] "
+                    f"| {cells} | {verdict} |")
+    return rows
+
+
+def table1_rows(t1: pd.DataFrame) -> list[str]:
+    head = "| | " + " | ".join(f"1/{int(round(1 / f))}" if f < 1 else "1" for f in FRACTIONS)
+    rows = [head + " |", "|---" * (len(FRACTIONS) + 1) + "|"]
+    for key, label in (("r3", "radius 3 m"), ("r4", "radius 4 m")):
+        cells = []
+        for row in t1.itertuples():
+            v = getattr(row, key)
+            if np.isfinite(v):
+                cells.append(f"{v:.1f} [{getattr(row, key + '_q25'):.1f}, "
+                             f"{getattr(row, key + '_q75'):.1f}]")
+            else:
+                cells.append(f"no run ({getattr(row, key + '_status')})")
+        rows.append(f"| DTW [%], {label}, measured | " + " | ".join(cells) + " |")
+        rows.append(f"| DTW [%], {label}, paper | "
+                    + " | ".join(f"{v:.1f}" for v in PAPER_TABLE1[key]) + " |")
+    rows.append("| training time [s], measured | "
+                + " | ".join(fmt(v) for v in t1["train_s"]) + " |")
+    rows.append("| training time [s], paper | "
+                + " | ".join(f"{v:.0f}" for v in PAPER_TABLE1["train_s"]) + " |")
+    return rows
