@@ -4,6 +4,7 @@ VENV    := .venv
 PYTHON  := $(VENV)/bin/python
 STAMP   := $(VENV)/.installed
 TORCH   := torch==2.13.0
+comma   := ,
 
 .PHONY: help venv test test-all bench acceptance closed-loop reproduce-quick reproduce-paper clean
 
@@ -34,11 +35,27 @@ closed-loop: $(STAMP)  ## one example flight: nominal MPC on a 5 m lemniscate
 acceptance: $(STAMP)  ## learned-dynamics acceptance: medians over 3 seeds of DTW vs nominal
 	$(PYTHON) -m benchmarks.acceptance
 
-reproduce-quick: $(STAMP)  ## minutes-long smoke version of reproduce-paper
-	$(PYTHON) -m tasks.closed_loop -m model=nominal,gp,knode traj=circle,lemniscate radius=3,6 duration=10 progress=false
+# The paper's studies (conf/experiment/*.yaml), each a Hydra multirun on all cores (joblib
+# launcher). A re-run skips every job whose results exist for the same config hash.
+STUDIES ?= outputs/studies
+REPORT  ?= reports/paper
+QUICK   ?= outputs/quick
+RUN     := $(PYTHON) -m
 
-reproduce-paper: $(STAMP)  ## regenerate the paper's studies available so far (see README status)
-	$(PYTHON) -m tasks.closed_loop -m model=nominal,oracle,gp,knode,knode_paper traj=circle,lemniscate radius=2,3,4,5,6,7 speed=0.5,0.75,1.0,1.25,1.5,1.75 progress=false
+define studies
+	$(RUN) tasks.train       -m +experiment=train_models      study_root=$(1) $(2)
+	$(RUN) tasks.open_loop   -m +experiment=open_loop_grid    study_root=$(1) $(3)
+	$(RUN) tasks.closed_loop -m +experiment=closed_loop_grid  study_root=$(1) $(4)
+	$(RUN) tasks.closed_loop -m +experiment=fig5_trajectories study_root=$(1) $(2)
+	$(RUN) tasks.closed_loop -m +experiment=sample_complexity study_root=$(1) $(5)
+	$(RUN) reports.build --studies $(1) --out $(6)
+endef
 
-clean:  ## remove run outputs (keeps .venv)
+reproduce-paper: $(STAMP)  ## every study of the paper + reports/paper/REPORT.md (~25 min, 2 cores)
+	$(call studies,$(STUDIES),,,,,$(REPORT))
+
+reproduce-quick: $(STAMP)  ## the same pipeline on a reduced grid, 1 seed (~3 min) -> outputs/quick
+	$(call studies,$(QUICK),seed=0,seed=0 radius=3 speed=0.5$(comma)1.0,seed=0 radius=3$(comma)4 speed=1.0,seed=0 model.data_fraction=0.0625$(comma)1.0,$(QUICK)/report)
+
+clean:  ## remove run outputs (keeps .venv and the committed report)
 	rm -rf outputs multirun .pytest_cache

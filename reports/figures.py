@@ -61,15 +61,19 @@ def heatmaps(values: Mapping[str, pd.DataFrame], title: str, path: Path) -> Path
     return path
 
 
-def trajectories_3d(flights: Mapping[str, pd.DataFrame], path: Path) -> Path:
-    """Fig. 5: the reference and each framework's flown path (control-step samples)."""
+def trajectories_3d(flights: Mapping[str, pd.DataFrame], path: Path,
+                    segment_s: float = 3.0) -> Path:
+    """Fig. 5: the reference and each framework's flown path over the last segment_s s
+    (left, control-step samples) and the position error over the whole flight (right)."""
     fig = plt.figure(figsize=(11, 5), constrained_layout=True)
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     ax2 = fig.add_subplot(1, 2, 2)
     ref = next(iter(flights.values()))
-    ax.plot(ref["ref_x"], ref["ref_y"], ref["ref_z"], "k--", lw=1, label="reference")
+    seg = ref[ref["t"] >= ref["t"].max() - segment_s]
+    ax.plot(seg["ref_x"], seg["ref_y"], seg["ref_z"], "k--", lw=1, label="reference")
     for model, df in flights.items():
-        ax.plot(df["x"], df["y"], df["z"], color=COLOURS.get(model), lw=1.2,
+        part = df[df["t"] >= df["t"].max() - segment_s]
+        ax.plot(part["x"], part["y"], part["z"], color=COLOURS.get(model), lw=1.2,
                 label=LABELS.get(model, model))
         err = np.linalg.norm(df[["x", "y", "z"]].to_numpy() - df[["ref_x", "ref_y", "ref_z"]]
                              .to_numpy(), axis=1)
@@ -83,6 +87,7 @@ def trajectories_3d(flights: Mapping[str, pd.DataFrame], path: Path) -> Path:
     ax2.set_yscale("log")
     ax2.grid(alpha=0.3)
     ax2.legend(fontsize=8)
+    ax.set_title(f"last {segment_s:g} s of the flight")
     fig.suptitle("Circle r = 6 m at 1 m/s (seed 0)")
     fig.savefig(path, dpi=110)
     plt.close(fig)

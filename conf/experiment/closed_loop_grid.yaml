@@ -17,8 +17,6 @@ hydra:
     config:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
-  launcher:
-    n_jobs: -1
   sweeper:
     params:
       seed: 0,1,2

@@ -22,8 +22,6 @@ hydra:
     config:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
-  launcher:
-    n_jobs: -1
   sweeper:
     params:
       radius: 3,4

@@ -15,8 +15,6 @@ hydra:
     config:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
-  launcher:
-    n_jobs: -1   # all cores; a cluster: hydra/launcher=submitit_slurm (README)
   sweeper:
     params:
       seed: 0,1,2

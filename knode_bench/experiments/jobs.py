@@ -126,7 +126,8 @@ def run_job(cfg: DictConfig, body: Callable[[DictConfig], dict],
     try:
         result = body(cfg)
     except Exception as exc:
-        record.update(status="failed", error=f"{type(exc).__name__}: {exc}".splitlines()[0],
+        lines = [ln.strip() for ln in f"{type(exc).__name__}: {exc}".splitlines() if ln.strip()]
+        record.update(status="failed", error=" ".join(lines[:3])[:300],
                       traceback=traceback.format_exc(limit=8),
                       seconds=time.perf_counter() - start)
         write_json_atomic(out / MARKER, record)
