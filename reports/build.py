@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -26,15 +27,14 @@ STUDIES = ("train_models", "open_loop_grid", "closed_loop_grid", "fig5_trajector
 BUDGET_MS = 50.0  # s per MPC step at 20 Hz: the real-time budget
 
 
-def _learned_cells(study: Study, normaliser=None) -> dict[str, pd.DataFrame]:
+def _learned_cells(study: Study, normaliser=None, seed=None) -> dict[str, pd.DataFrame]:
     cells = grid_cells(study)
-    return {m: cell_values(study, m, cells, normaliser) for m in ("gp", "knode")}
+    return {m: cell_values(study, m, cells, normaliser, seed) for m in ("gp", "knode")}
 
 
-def headlines(open_loop: Study, closed: Study) -> list[Headline]:
+def _improvements(ol: dict | None, cl: dict | None) -> list[Headline]:
     out: list[Headline] = []
-    if open_loop.ran:
-        ol = _learned_cells(open_loop)
+    if ol is not None:
         lem = {m: df[df["traj"] == "lemniscate"] for m, df in ol.items()}
         out += [improvement(ol["gp"], None, "open_gp_vs_nominal", "open loop, GP vs nominal"),
                 improvement(ol["knode"], None, "open_knode_vs_nominal",
@@ -43,13 +43,32 @@ def headlines(open_loop: Study, closed: Study) -> list[Headline]:
                             "open loop, KNODE vs GP (all cells)"),
                 improvement(lem["knode"], lem["gp"], "open_knode_vs_gp_lemniscate",
                             "open loop, KNODE vs GP (lemniscates)")]
-    if closed.ran:
-        cl = _learned_cells(closed, nominal_dtw(closed))
+    if cl is not None:
         out += [improvement(cl["knode"], None, "closed_knode_vs_nominal",
                             "closed loop, KNODE-MPC vs nominal MPC"),
                 improvement(cl["knode"], cl["gp"], "closed_knode_vs_gp",
                             "closed loop, KNODE-MPC vs GP-MPC")]
     return out
+
+
+def _seeds(study: Study) -> list[int]:
+    return sorted({int(s) for s in study.jobs["seed"].dropna()}) if study.ran else []
+
+
+def headlines(open_loop: Study, closed: Study) -> list[Headline]:
+    """The paper's headline improvements over all seeds, with each seed's own value."""
+    nominal = nominal_dtw(closed) if closed.ran else None
+    ol = _learned_cells(open_loop) if open_loop.ran else None
+    cl = _learned_cells(closed, nominal) if closed.ran else None
+    heads = _improvements(ol, cl)
+    per_seed: dict[str, list[float]] = {h.key: [] for h in heads}
+    for seed in _seeds(open_loop) if len(_seeds(open_loop)) > 1 else []:
+        for h in _improvements(_learned_cells(open_loop, None, seed), None):
+            per_seed[h.key].append(h.measured)
+    for seed in _seeds(closed) if len(_seeds(closed)) > 1 else []:
+        for h in _improvements(None, _learned_cells(closed, nominal, seed)):
+            per_seed[h.key].append(h.measured)
+    return [replace(h, per_seed=tuple(per_seed[h.key])) for h in heads]
 
 
 def failures(studies: dict[str, Study]) -> pd.DataFrame:
@@ -140,6 +159,7 @@ def build(studies_dir: Path, out: Path) -> Path:
             lines.append(f"- **{h.note}**: paper {h.paper:.1f} %, measured {fmt(h.measured)} %. "
                          f"{DIFFERENCES.get(h.key, '')}")
     lines += ["", f"- **Training time (Table I)**: {DIFFERENCES['train_s']}", ""]
+    lines += _breakdown(ol, cl)
     lines += _figures(studies, fig_dir)
     fails = failures(studies)
     lines += ["## Failures", ""]
@@ -156,6 +176,30 @@ def build(studies_dir: Path, out: Path) -> Path:
     return report
 
 
+def _breakdown(ol: Study, cl: Study) -> list[str]:
+    """Median normalised error per trajectory and per speed: where the models differ."""
+    lines = []
+    for title, study, norm, labels in (("open loop", ol, None, figures.MODEL_LABELS),
+                                       ("closed loop", cl, "nominal", figures.LABELS)):
+        if not study.ran:
+            continue
+        cells = _learned_cells(study, nominal_dtw(study) if norm else None)
+        df = pd.concat(cells.values(), ignore_index=True)
+        df = df[df["status"] == "ok"]
+        by = df.pivot_table(index="model", columns="speed", values="value", aggfunc="median")
+        tr = df.pivot_table(index="model", columns="traj", values="value", aggfunc="median")
+        lines += [f"Median DTW / nominal's, {title}, by speed [m/s] and by trajectory:", "",
+                  "| model | " + " | ".join(f"{v:g}" for v in by.columns) + " | "
+                  + " | ".join(tr.columns) + " |",
+                  "|---" * (1 + len(by.columns) + len(tr.columns)) + "|"]
+        for model in by.index:
+            lines.append(f"| {labels.get(model, model)} | "
+                         + " | ".join(fmt(v, 3) for v in by.loc[model]) + " | "
+                         + " | ".join(fmt(v, 3) for v in tr.loc[model]) + " |")
+        lines.append("")
+    return lines
+
+
 def _run_summary(studies: dict[str, Study], commits: list[str]) -> list[str]:
     lines = ["| study | jobs | ok | failed | missing | compute [s] |", "|---|---|---|---|---|---|"]
     for name, st in studies.items():
@@ -166,7 +210,8 @@ def _run_summary(studies: dict[str, Study], commits: list[str]) -> list[str]:
         lines.append(f"| {name} | {len(st.jobs)} | {counts.get('ok', 0)} | "
                      f"{counts.get('failed', 0)} | {counts.get('missing', 0)} | "
                      f"{st.jobs['seconds'].fillna(0).sum():.0f} |")
-    lines += ["", f"Code: commit(s) {', '.join(f'`{c[:12]}`' for c in commits) or 'unknown'}.",
+    shown = [f"`{c[:12]}{'-dirty' if c.endswith('-dirty') else ''}`" for c in commits]
+    lines += ["", f"Code: commit(s) {', '.join(shown) or 'unknown'} (from the job markers).",
               ""]
     return lines
 
@@ -176,7 +221,7 @@ def _figures(studies: dict[str, Study], fig_dir: Path) -> list[str]:
     ol, cl = studies["open_loop_grid"], studies["closed_loop_grid"]
     if ol.ran:
         figures.heatmaps(_learned_cells(ol), "Open-loop prediction: DTW / nominal (Fig. 3)",
-                         fig_dir / "fig3_open_loop.png")
+                         fig_dir / "fig3_open_loop.png", figures.MODEL_LABELS)
         lines += ["![Fig. 3](figures/fig3_open_loop.png)", ""]
     if cl.ran:
         figures.heatmaps(_learned_cells(cl, nominal_dtw(cl)),
@@ -187,6 +232,9 @@ def _figures(studies: dict[str, Study], fig_dir: Path) -> list[str]:
         if len(times):
             figures.solve_time_plot(times, BUDGET_MS, fig_dir / "solve_times.png")
             lines += ["### Solve time per MPC step across the closed-loop grid", "",
+                      "Measured inside the sweep, two jobs at a time on the machine that ran "
+                      "it (`make bench` times one flight on a quiet machine). The budget is "
+                      f"the control period, {BUDGET_MS:g} ms at 20 Hz.", "",
                       "| framework | median [ms] | p99 [ms] | max [ms] | over budget |",
                       "|---|---|---|---|---|"]
             for model, df in times.groupby("model"):

@@ -14,10 +14,12 @@ import pandas as pd  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 
 LABELS = {"nominal": "nominal MPC", "gp": "GP-MPC", "knode": "KNODE-MPC"}
+MODEL_LABELS = {"nominal": "nominal", "gp": "GP", "knode": "KNODE"}  # open loop: no MPC
 COLOURS = {"nominal": "tab:gray", "gp": "tab:blue", "knode": "tab:red", "reference": "k"}
 
 
-def heatmaps(values: Mapping[str, pd.DataFrame], title: str, path: Path) -> Path:
+def heatmaps(values: Mapping[str, pd.DataFrame], title: str, path: Path,
+             labels: Mapping[str, str] = LABELS) -> Path:
     """Radius x speed heat maps of normalised DTW, one panel per (trajectory, model).
 
     Cells without a successful run are hatched and labelled with their status; nothing is
@@ -53,7 +55,7 @@ def heatmaps(values: Mapping[str, pd.DataFrame], title: str, path: Path) -> Path
             ax.set_yticks(range(len(radii)), [f"{v:g}" for v in radii])
             ax.set_xlabel("speed [m/s]")
             ax.set_ylabel("radius [m]")
-            ax.set_title(f"{LABELS.get(model, model)}, {traj}")
+            ax.set_title(f"{labels.get(model, model)}, {traj}")
     fig.colorbar(im, ax=axes, shrink=0.8, label="DTW / nominal's DTW")
     fig.suptitle(title)
     fig.savefig(path, dpi=110)

@@ -91,15 +91,18 @@ def _status(study: Study, model: str, cell: tuple) -> str:
 
 
 def cell_values(study: Study, model: str, cells: Sequence[tuple],
-                normaliser: Optional["pd.Series"] = None) -> pd.DataFrame:
+                normaliser: Optional["pd.Series"] = None,
+                seed: Optional[int] = None) -> pd.DataFrame:
     """Normalised DTW of model per cell: value (median over seeds), q25, q75, n, status.
 
     Open loop (normaliser None): the per-job ``dtw_3d_vs_nominal``. Closed loop: DTW over
     ``normaliser[cell]`` (nominal's DTW in that cell). A diverged flight or a non-finite
-    metric makes its seed count as failed, never as a number.
+    metric makes its seed count as failed, never as a number. ``seed``: that seed only.
     """
     wide = _wide(study.metrics, ["dtw_3d", "dtw_3d_vs_nominal", "diverged"])
     wide = wide[(wide["model"] == model) & (wide["job_model"] == model)] if len(wide) else wide
+    if seed is not None and len(wide):
+        wide = wide[wide["seed"] == seed]
     rows = []
     for cell in cells:
         sel = wide[(wide["traj"] == cell[0]) & np.isclose(wide["radius"], cell[1])
@@ -157,6 +160,7 @@ class Headline:
     cells: int  # cells with a value
     expected: int  # cells in the grid
     note: str
+    per_seed: tuple = ()  # the same improvement computed from each seed alone, %
 
     @property
     def complete(self) -> bool:

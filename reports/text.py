@@ -10,32 +10,42 @@ from reports.tables import FRACTIONS, PAPER_TABLE1, Headline
 # Facts about this suite's setup that bear on a number that differs from the paper's.
 DIFFERENCES = {
     "open_gp_vs_nominal": (
-        "Open-loop errors here are DTW over 1 s windows re-initialised from the true state "
-        "(README, 'Open-loop protocol'); the paper does not give its window length, and a "
-        "longer window lets nominal's drift grow, which raises every improvement."),
+        "The GP follows the paper's specification: ConstantKernel x RBF (one length scale, "
+        "scikit-learn's RBF(); `model.ard=true` for one per input) on all 16 of [x, u] "
+        "(positions included), fitted to 80 points of the paper's two 8 s circles at 1 m/s. Each 8 s circle sweeps only 67-134 deg of headings, so along most of a "
+        "20 s test flight, and at other radii and speeds, the inputs are far from all 80 "
+        "points in the RBF metric and the GP's correction fades towards its prior mean, "
+        "i.e. the nominal model (the by-speed table below). The paper's GP generalised "
+        "better; its fitted length scales are not reported. Errors here are DTW over 1 s "
+        "windows re-initialised from the true state (README, 'Open-loop protocol'); the "
+        "paper does not give its window."),
     "open_knode_vs_nominal": (
-        "Same protocol note as for GP. `model=knode` learns the velocity residual only."),
+        "`model=knode` is a velocity-only residual trained on the paper's circles plus two "
+        "full laps (`data=extended`, README 'What generalises'); the paper-faithful "
+        "`model=knode_paper` is not in the grid."),
     "open_knode_vs_gp": (
-        "The GP is the paper's (ConstantKernel x RBF on [x, u], 80 points of the paper's two "
-        "8 s circles); `model=knode` is the variant that generalises here (velocity-only "
-        "residual, the paper's circles plus two full laps, `data=extended`; README 'What "
-        "generalises'). With 80 points the GP interpolates its training circles almost "
-        "exactly, so in open loop it can beat KNODE near them."),
+        "Follows from the GP row: the GP corrects little away from its training arcs, while "
+        "`model=knode` sees every heading in training (`data=extended`), so KNODE's margin "
+        "is far larger than the paper's. This compares the two papers' recipes (features "
+        "and data) as much as the two model classes."),
     "open_knode_vs_gp_lemniscate": (
-        "See the note above: lemniscates visit headings and accelerations the paper's 8 s "
-        "circles do not, where the GP falls back to its prior mean."),
+        "As above: lemniscates visit headings and accelerations that the paper's 8 s "
+        "circles do not."),
     "closed_knode_vs_nominal": (
-        "Our drag is a Crazyflie-like linear rotor drag plus quadratic fuselage drag (README, "
-        "'Drag model'); nominal MPC's error is mostly the steady lag that drag causes, which "
-        "a good residual removes almost entirely, so the improvement can exceed the paper's."),
+        "Our drag is a Crazyflie-like linear rotor drag plus quadratic fuselage drag "
+        "(README, 'Drag model'); nominal MPC's error is mostly the steady lag that drag "
+        "causes (5.5-6.5 cm at 1 m/s), which a residual that has seen every heading removes "
+        "almost entirely, so the improvement exceeds the paper's."),
     "closed_knode_vs_gp": (
-        "GP-MPC uses the paper's GP, trained on 8 s circles that sweep only 67-134 deg of "
-        "headings; in closed loop over 20 s flights it is near, or worse than, nominal MPC "
-        "away from them (see Fig. 4), which makes KNODE-MPC's margin over GP-MPC larger."),
+        "GP-MPC uses the paper's GP (see the open-loop notes); in closed loop over 20 s "
+        "flights it is near, or worse than, nominal MPC in most cells (Fig. 4 and the "
+        "by-speed table), which makes KNODE-MPC's margin over GP-MPC larger than the "
+        "paper's."),
     "train_s": (
         "the paper reports 876-1890 s (its hardware and epoch count are not given); here "
-        "KNODE trains a fixed 100 epochs (minibatches of 1000) on 2 CPU cores, so the time "
-        "is seconds and grows with the number of samples, as in the paper."),
+        "KNODE trains a fixed 100 epochs (minibatches of 1000) on one core of a 2-core CPU "
+        "(two jobs in parallel), so the time is seconds and grows with the number of "
+        "samples, as in the paper."),
 }
 
 
@@ -44,8 +54,8 @@ def fmt(v: float, digits: int = 1) -> str:
 
 
 def headline_rows(heads: list[Headline]) -> list[str]:
-    rows = ["| quantity | paper | measured: median [IQR] | cells | |",
-            "|---|---|---|---|---|"]
+    rows = ["| quantity | paper | measured: median [IQR] | each seed alone | cells | |",
+            "|---|---|---|---|---|---|"]
     for h in heads:
         cells = f"{h.cells}/{h.expected}" + ("" if h.complete else " (incomplete)")
         if h.key.endswith("vs_nominal") and h.key.startswith("open"):
@@ -55,8 +65,9 @@ def headline_rows(heads: list[Headline]) -> list[str]:
             verdict = "within 10 points" if abs(h.measured - h.paper) <= 10 else (
                 "higher" if h.measured > h.paper else "lower")
             paper = f"{h.paper:.1f}"
+        seeds = ", ".join(fmt(v) for v in h.per_seed) or "one seed"
         rows.append(f"| {h.note} | {paper} % | {fmt(h.measured)} % [{fmt(h.q25)}, {fmt(h.q75)}] "
-                    f"| {cells} | {verdict} |")
+                    f"| {seeds} | {cells} | {verdict} |")
     return rows
 
 

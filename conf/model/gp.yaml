@@ -10,3 +10,4 @@ inputs: [x, y, z, vx, vy, vz, phi, theta, psi, p, q, r, thrust, mx, my, mz]
 outputs: [vx, vy, vz]
 n_points: 80
 restarts: 2
+ard: false      # one RBF length scale (sklearn's RBF(), the paper's kernel); true: one per input

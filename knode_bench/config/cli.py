@@ -47,8 +47,12 @@ def _cover(jobs: list[list[str]], limit: int = 64) -> list[list[str]]:
 def _jobs(config_name: str, overrides: Sequence[str]) -> list[list[str]]:
     """Every job of the command line: an experiment's hydra.sweeper.params, then the args."""
     plain = [o for o in overrides if not is_sweep(o)]
-    base = compose(config_name=config_name, overrides=plain, return_hydra_config=True)
-    params = OmegaConf.to_container(base.hydra.sweeper.get("params") or {}, resolve=False)
+    try:
+        base = compose(config_name=config_name, overrides=plain, return_hydra_config=True)
+    except (HydraException, OmegaConfBaseException, ValueError) as exc:
+        raise ConfigError(_one_line(exc, config_name, plain)) from exc
+    node = base.hydra.sweeper.get("params")
+    params = OmegaConf.to_container(node, resolve=False) if node else {}
     return sweep_jobs(params, overrides)
 
 

@@ -190,6 +190,7 @@ class GPModelConf(LearnedModelConf):
     outputs: List[str] = MISSING
     n_points: int = 80
     restarts: int = 2
+    ard: bool = False  # one RBF length scale per input (True) or one for all (paper, sklearn)
 
 
 @dataclass

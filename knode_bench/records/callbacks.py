@@ -24,7 +24,8 @@ class SweepSummary(Callback):
         from knode_bench.config.sweep import sweep_jobs
         from knode_bench.experiments.jobs import SWEEP_INFO, write_json_atomic
 
-        params = OmegaConf.to_container(config.hydra.sweeper.get("params") or {}, resolve=True)
+        node = config.hydra.sweeper.get("params")
+        params = OmegaConf.to_container(node, resolve=True) if node else {}
         jobs = sweep_jobs(params, list(config.hydra.overrides.task))
         self.start = time.time()
         sweep_dir = Path(config.hydra.sweep.dir)

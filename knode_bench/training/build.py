@@ -82,17 +82,19 @@ def knode_model(name: str, vehicle: DictConfig, checkpoint, seed: int, data_frac
 
 
 def gp_model(name: str, vehicle: DictConfig, checkpoint, seed: int, inputs, outputs,
-             n_points: int, restarts: int, data: DictConfig, force: bool = False,
-             progress: bool = True) -> ResidualModel:
+             n_points: int, restarts: int, data: DictConfig, ard: bool = False,
+             force: bool = False, progress: bool = True) -> ResidualModel:
     cfg = OmegaConf.create({"name": name, "vehicle": vehicle, "checkpoint": checkpoint,
                             "seed": seed, "inputs": inputs, "outputs": outputs,
-                            "n_points": n_points, "restarts": restarts, "data": data})
+                            "n_points": n_points, "restarts": restarts, "data": data,
+                            "ard": bool(ard)})
 
     def build():
         dataset = load_or_generate(cfg.data)
         hold = int(round(cfg.data.mpc.dt / dataset.sample_dt))
         model, seconds, _ = fit_gp(dataset, instantiate(cfg.vehicle), list(inputs), list(outputs),
-                                   int(n_points), int(restarts), int(seed), hold, name)
+                                   int(n_points), int(restarts), int(seed), hold, name,
+                                   ard=bool(ard))
         log.info(f"fitted {name} on {n_points} points in {seconds:.1f} s")
         return model, {"dataset_hash": dataset.content_hash, "train_seconds": seconds,
                        "seed": int(seed)}

@@ -47,15 +47,20 @@ def gp_training_points(data: Dataset, vehicle: VehicleParams, outputs: Sequence[
 
 def fit_gp(data: Dataset, vehicle: VehicleParams, inputs: Sequence[str], outputs: Sequence[str],
            n_points: int, restarts: int, seed: int, hold_samples: int,
-           name: str = "gp") -> tuple[GPModel, float, GaussianProcessRegressor]:
-    """Fit the GP; returns the model, the fit time in s and the fitted regressor."""
+           name: str = "gp", ard: bool = False) -> tuple[GPModel, float, GaussianProcessRegressor]:
+    """Fit the GP; returns the model, the fit time in s and the fitted regressor.
+
+    ``ard=False``: one RBF length scale for all (normalised) inputs, scikit-learn's default
+    and the paper's "constant x RBF" kernel; ``ard=True``: one length scale per input.
+    """
     start = time.perf_counter()
     F, Y = gp_training_points(data, vehicle, outputs, n_points, hold_samples)
     spec = ResidualSpec.fit(inputs, outputs, F, Y)
     spec = ResidualSpec(spec.inputs, spec.outputs, spec.in_offset, spec.in_scale,
                         np.ones(len(outputs)))  # the GP de-normalises its own targets
     Z = (F[:, [FEATURE_NAMES.index(n) for n in inputs]] - spec.in_offset) / spec.in_scale
-    kernel = ConstantKernel(1.0, (1e-3, 1e3)) * RBF(np.ones(Z.shape[1]), (1e-2, 1e3))
+    length = np.ones(Z.shape[1]) if ard else 1.0
+    kernel = ConstantKernel(1.0, (1e-3, 1e3)) * RBF(length, (1e-2, 1e3))
     gpr = GaussianProcessRegressor(kernel, alpha=1e-6, normalize_y=True,
                                    n_restarts_optimizer=restarts, random_state=int(seed))
     with warnings.catch_warnings():

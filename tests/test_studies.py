@@ -1,0 +1,169 @@
+"""Paper studies: experiment grids, sweep reliability (skip, failures, kill -9), report."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from knode_bench.config.cli import _jobs, preflight
+from knode_bench.records.tables import write_parquet
+from reports.build import build
+from reports.tables import MissingCell, cell_lookup, cell_values, load_study, nominal_dtw
+from tests.conftest import CONF, ROOT, compose_cfg
+
+EXPERIMENT_TASK = {"train_models": "train", "open_loop_grid": "open_loop",
+                   "closed_loop_grid": "closed_loop", "fig5_trajectories": "closed_loop",
+                   "sample_complexity": "closed_loop"}
+GRID_SIZE = {"train_models": 6, "open_loop_grid": 432, "closed_loop_grid": 648,
+             "fig5_trajectories": 9, "sample_complexity": 30}
+TIMING = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "realtime_factor", "train_seconds"}
+
+
+def test_every_experiment_is_listed_and_composes():
+    assert {p.stem for p in (CONF / "experiment").glob("*.yaml")} == set(EXPERIMENT_TASK)
+    from hydra import initialize_config_dir
+
+    from knode_bench.config.schema import register_configs
+
+    register_configs()
+    for name, task in EXPERIMENT_TASK.items():
+        cfg = compose_cfg(task, [f"+experiment={name}"])
+        assert cfg.study == name
+        with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+            jobs = _jobs(task, [f"+experiment={name}"])
+        assert len(jobs) == GRID_SIZE[name], name
+        with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+            assert len(_jobs(task, [f"+experiment={name}", "seed=0"])) == GRID_SIZE[name] // 3
+
+
+def test_preflight_checks_the_experiment_grid(capsys):
+    with pytest.raises(SystemExit) as exc:
+        preflight("closed_loop", ["+experiment=closed_loop_grid", "radius=3,-1"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "error: radius=-1.0 is invalid; allowed: a number > 0 (m)"
+
+
+def sweep_cmd(root: Path, *overrides: str, duration: float = 1.0) -> list[str]:
+    """A tiny closed-loop study (basic launcher: one process, quick to start)."""
+    return [sys.executable, "-m", "tasks.closed_loop", "-m", "+experiment=fig5_trajectories",
+            "hydra/launcher=basic", "model=nominal", f"duration={duration}", "rrd=false",
+            f"study_root={root}", *overrides]
+
+
+def sweep(root: Path, *overrides: str, duration: float = 1.0) -> subprocess.CompletedProcess:
+    return subprocess.run(sweep_cmd(root, *overrides, duration=duration), cwd=ROOT,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_sweep_survives_a_failing_job_and_skips_done_ones(tmp_path):
+    proc = sweep(tmp_path, "seed=0", "mpc.solver.qp_solver=qrqp,bogus")
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    jobs = pd.read_parquet(tmp_path / "fig5_trajectories" / "jobs.parquet")
+    status = dict(zip(jobs["overrides"].str.contains("bogus"), jobs["status"]))
+    assert status == {False: "ok", True: "failed"}
+    assert "bogus" in jobs.loc[jobs["status"] == "failed", "error"].iloc[0]
+    again = sweep(tmp_path, "seed=0", "mpc.solver.qp_solver=qrqp,bogus")
+    assert "skipped: results for config" in again.stderr + again.stdout
+    jobs2 = pd.read_parquet(tmp_path / "fig5_trajectories" / "jobs.parquet")
+    assert jobs2.set_index("job").loc[jobs.loc[jobs.status == "ok", "job"].iloc[0], "reused"]
+    assert (jobs2["status"] == "failed").sum() == 1  # redone, and still failing
+
+
+def _comparable(metrics: pd.DataFrame) -> pd.DataFrame:
+    keep = metrics[~metrics["metric"].isin(TIMING)]
+    return keep.drop(columns=["run_id"]).sort_values(["job", "metric"]).reset_index(drop=True)
+
+
+def test_killed_sweep_resumes_without_duplicates_and_repeats_exactly(tmp_path):
+    root = tmp_path / "a"
+    cmd = sweep_cmd(root, "seed=0,1,2,3", duration=2.0)
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and not list(root.glob("fig5_trajectories/*/job.json")):
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert list(root.glob("fig5_trajectories/*/job.json")), "no job finished before the kill"
+    done = sweep(root, "seed=0,1,2,3", duration=2.0)
+    assert done.returncode == 0, done.stderr[-2000:]
+    jobs = pd.read_parquet(root / "fig5_trajectories" / "jobs.parquet")
+    assert len(jobs) == 4 and (jobs["status"] == "ok").all() and jobs["reused"].any()
+    metrics = pd.read_parquet(root / "fig5_trajectories" / "metrics.parquet")
+    assert not metrics.duplicated(["job", "metric"]).any()
+    assert metrics.groupby("job").size().nunique() == 1
+    assert not list(root.rglob("*.tmp"))
+    twin = sweep(tmp_path / "b", "seed=0,1,2,3", duration=2.0)
+    assert twin.returncode == 0
+    other = pd.read_parquet(tmp_path / "b" / "fig5_trajectories" / "metrics.parquet")
+    pd.testing.assert_frame_equal(_comparable(metrics), _comparable(other))
+
+
+# --- report builder on hand-made tables --------------------------------------------------
+
+def _fake_closed_loop(root: Path) -> None:
+    """closed_loop_grid with 2 cells; GP-MPC's job in the 4 m cell failed."""
+    jobs, metrics = [], []
+    for r in (3.0, 4.0):
+        for model, dtw in (("nominal", 1.0), ("gp", 0.8), ("knode", 0.2)):
+            job = f"model={model},radius={r}"
+            failed = model == "gp" and r == 4.0
+            jobs.append({"study": "closed_loop_grid", "job": job, "status":
+                         "failed" if failed else "ok", "error": "X: boom" if failed else None,
+                         "model": model, "traj": "circle", "radius": r, "speed": 1.0, "seed": 0,
+                         "seconds": 1.0, "overrides": job, "git_commit": "abc"})
+            if not failed:
+                for metric, value in (("dtw_3d", dtw * r), ("diverged", 0.0)):
+                    metrics.append({"run_id": job, "task": "closed_loop", "model": model,
+                                    "traj": "circle", "radius": r, "speed": 1.0, "plant": "sim",
+                                    "seed": 0, "metric": metric, "value": value,
+                                    "job_model": model, "study": "closed_loop_grid",
+                                    "job": job, "config_hash": job, "data_fraction": 1.0})
+    write_parquet(pd.DataFrame(jobs), root / "closed_loop_grid" / "jobs.parquet")
+    write_parquet(pd.DataFrame(metrics), root / "closed_loop_grid" / "metrics.parquet")
+
+
+def test_report_never_invents_a_cell(tmp_path):
+    _fake_closed_loop(tmp_path)
+    study = load_study(tmp_path, "closed_loop_grid")
+    cells = [("circle", 3.0, 1.0), ("circle", 4.0, 1.0), ("circle", 5.0, 1.0)]
+    gp = cell_values(study, "gp", cells, nominal_dtw(study))
+    assert list(gp["status"]) == ["ok", "failed", "missing"]
+    assert np.isclose(cell_lookup(gp, cells[0]), 0.8)
+    for cell in cells[1:]:
+        with pytest.raises(MissingCell):
+            cell_lookup(gp, cell)
+    knode = cell_values(study, "knode", cells, nominal_dtw(study))
+    assert np.allclose(knode["value"][:2], 0.2) and np.isnan(knode["value"][2])
+    report = build(tmp_path, tmp_path / "report").read_text()
+    assert "| closed loop, KNODE-MPC vs GP-MPC | 67.8 % | 75.0 % [75.0, 75.0] | one seed" in report
+    assert "1/2 (incomplete)" in report  # one GP-MPC cell failed: counted, not filled in
+    assert "| closed loop, KNODE-MPC vs nominal MPC | 60.2 % | 80.0 %" in report
+    assert "X: boom" in report and "open_loop_grid | not run" in report
+    assert (tmp_path / "report" / "figures" / "fig4_closed_loop.png").stat().st_size > 0
+
+
+@pytest.mark.slow
+def test_reproduce_quick(tmp_path):
+    """make reproduce-quick end to end (its own study root and report; ~3 min)."""
+    start = time.perf_counter()
+    proc = subprocess.run(["make", "reproduce-quick", "STAMP=", f"PYTHON={sys.executable}",
+                           f"QUICK={tmp_path}"], cwd=ROOT, capture_output=True, text=True,
+                          timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    report = (tmp_path / "report" / "REPORT.md").read_text()
+    assert "## Paper vs measured" in report and "None: every job" in report
+    for fig in ("fig3_open_loop", "fig4_closed_loop", "fig5_trajectories", "solve_times",
+                "table1_sample_complexity"):
+        assert (tmp_path / "report" / "figures" / f"{fig}.png").exists()
+    assert (tmp_path / "report" / "flights.rrd").stat().st_size > 0
+    print(f"reproduce-quick: {time.perf_counter() - start:.0f} s")
