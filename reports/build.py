@@ -151,7 +151,8 @@ def build(studies_dir: Path, out: Path) -> Path:
         lines += ["", "### Table I: sample complexity of KNODE-MPC", ""]
         lines += table1_rows(t1)
         figures.sample_complexity_plot(t1, PAPER_TABLE1, fig_dir / "table1_sample_complexity.png")
-        lines += ["", "![Table I](figures/table1_sample_complexity.png)"]
+        lines += ["", "![Table I](figures/table1_sample_complexity.png)", "",
+                  f"Where Table I differs: {DIFFERENCES['table1']}"]
     lines += ["", "## Where we differ, and why", ""]
     for h in heads:
         if not np.isfinite(h.measured) or abs(h.measured - h.paper) > 10 or (

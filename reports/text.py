@@ -41,6 +41,13 @@ DIFFERENCES = {
         "flights it is near, or worse than, nominal MPC in most cells (Fig. 4 and the "
         "by-speed table), which makes KNODE-MPC's margin over GP-MPC larger than the "
         "paper's."),
+    "table1": (
+        "`model.data_fraction=f` trains on the first fraction f of every training flight "
+        "(the paper does not say how its fractions were drawn). Each flight starts with a "
+        "2 s smooth ramp from hover, so fractions up to 1/4 of the 8 s flights hold little "
+        "but the ramp at low speed, and the model they give corrects the cruise poorly or "
+        "wrongly (>= 100 % is no better than nominal MPC); the full data set, with its two "
+        "heading-covering laps, gives far lower errors than the paper's."),
     "train_s": (
         "the paper reports 876-1890 s (its hardware and epoch count are not given); here "
         "KNODE trains a fixed 100 epochs (minibatches of 1000) on one core of a 2-core CPU "
