@@ -72,7 +72,8 @@ def headlines(open_loop: Study, closed: Study) -> list[Headline]:
 
 
 def failures(studies: dict[str, Study]) -> pd.DataFrame:
-    """Every job that is not ok, and every ok flight that diverged, across the studies."""
+    """Every job that is not ok, every flight that diverged or has a non-finite DTW, and
+    every flight with failed MPC solves (those keep their cells: the fallback flew on)."""
     rows = []
     for name, st in studies.items():
         bad = st.jobs[st.jobs["status"] != "ok"] if st.ran else st.jobs
@@ -80,11 +81,20 @@ def failures(studies: dict[str, Study]) -> pd.DataFrame:
             rows.append({"study": name, "job": job.overrides, "status": job.status,
                          "error": job.error})
         m = st.metrics
-        if len(m):
-            div = m[(m["metric"] == "diverged") & (m["value"] > 0)]
-            for job in div.itertuples():
-                rows.append({"study": name, "job": job.job, "status": "diverged",
-                             "error": "the plant left the flight envelope"})
+        if m.empty:
+            continue
+        checks = (("diverged", lambda v: v > 0, "diverged",
+                   "the plant left the flight envelope; cell left out"),
+                  ("dtw_3d", lambda v: ~np.isfinite(v), "non-finite",
+                   "DTW is not finite; cell left out"),
+                  ("failed_solves", lambda v: v > 0, "solver failures",
+                   "MPC steps that failed and flew the shifted previous plan"))
+        for metric, test, status, why in checks:
+            sel = m[m["metric"] == metric]
+            for job in sel[test(sel["value"].to_numpy(float))].itertuples():
+                extra = f" ({int(job.value)} steps)" if metric == "failed_solves" else ""
+                rows.append({"study": name, "job": job.job, "status": status,
+                             "error": why + extra})
     return pd.DataFrame(rows, columns=["study", "job", "status", "error"])
 
 

@@ -122,7 +122,9 @@ def _fake_closed_loop(root: Path) -> None:
                          "model": model, "traj": "circle", "radius": r, "speed": 1.0, "seed": 0,
                          "seconds": 1.0, "overrides": job, "git_commit": "abc"})
             if not failed:
-                for metric, value in (("dtw_3d", dtw * r), ("diverged", 0.0)):
+                solver_fails = 3.0 if (model, r) == ("knode", 3.0) else 0.0
+                for metric, value in (("dtw_3d", dtw * r), ("diverged", 0.0),
+                                      ("failed_solves", solver_fails)):
                     metrics.append({"run_id": job, "task": "closed_loop", "model": model,
                                     "traj": "circle", "radius": r, "speed": 1.0, "plant": "sim",
                                     "seed": 0, "metric": metric, "value": value,
@@ -149,6 +151,7 @@ def test_report_never_invents_a_cell(tmp_path):
     assert "1/2 (incomplete)" in report  # one GP-MPC cell failed: counted, not filled in
     assert "| closed loop, KNODE-MPC vs nominal MPC | 60.2 % | 80.0 %" in report
     assert "X: boom" in report and "open_loop_grid | not run" in report
+    assert "| closed_loop_grid | `model=knode,radius=3.0` | solver failures |" in report
     assert (tmp_path / "report" / "figures" / "fig4_closed_loop.png").stat().st_size > 0
 
 
