@@ -24,17 +24,20 @@ from reports.text import DIFFERENCES, fmt, headline_rows, table1_rows
 
 STUDIES = ("train_models", "open_loop_grid", "closed_loop_grid", "fig5_trajectories",
            "sample_complexity")
+LEARNED = ("gp", "knode", "knode_paper")  # knode_paper: the paper's own recipe, beside ours
 BUDGET_MS = 50.0  # s per MPC step at 20 Hz: the real-time budget
 
 
 def _learned_cells(study: Study, normaliser=None, seed=None) -> dict[str, pd.DataFrame]:
     cells = grid_cells(study)
-    return {m: cell_values(study, m, cells, normaliser, seed) for m in ("gp", "knode")}
+    present = set(study.jobs["model"].dropna()) if study.ran else set()
+    return {m: cell_values(study, m, cells, normaliser, seed) for m in LEARNED if m in present}
 
 
 def _improvements(ol: dict | None, cl: dict | None) -> list[Headline]:
+    """The paper's headlines (KNODE = model=knode), then the same for the paper's recipe."""
     out: list[Headline] = []
-    if ol is not None:
+    if ol is not None and {"gp", "knode"} <= set(ol):
         lem = {m: df[df["traj"] == "lemniscate"] for m, df in ol.items()}
         out += [improvement(ol["gp"], None, "open_gp_vs_nominal", "open loop, GP vs nominal"),
                 improvement(ol["knode"], None, "open_knode_vs_nominal",
@@ -43,11 +46,23 @@ def _improvements(ol: dict | None, cl: dict | None) -> list[Headline]:
                             "open loop, KNODE vs GP (all cells)"),
                 improvement(lem["knode"], lem["gp"], "open_knode_vs_gp_lemniscate",
                             "open loop, KNODE vs GP (lemniscates)")]
-    if cl is not None:
+        if "knode_paper" in ol:
+            out += [improvement(ol["knode_paper"], None, "open_knode_vs_nominal",
+                                "open loop, KNODE paper recipe vs nominal"),
+                    improvement(ol["knode_paper"], ol["gp"], "open_knode_vs_gp",
+                                "open loop, KNODE paper recipe vs GP"),
+                    improvement(lem["knode_paper"], lem["gp"], "open_knode_vs_gp_lemniscate",
+                                "open loop, KNODE paper recipe vs GP (lemniscates)")]
+    if cl is not None and {"gp", "knode"} <= set(cl):
         out += [improvement(cl["knode"], None, "closed_knode_vs_nominal",
                             "closed loop, KNODE-MPC vs nominal MPC"),
                 improvement(cl["knode"], cl["gp"], "closed_knode_vs_gp",
                             "closed loop, KNODE-MPC vs GP-MPC")]
+        if "knode_paper" in cl:
+            out += [improvement(cl["knode_paper"], None, "closed_knode_vs_nominal",
+                                "closed loop, KNODE-MPC paper recipe vs nominal MPC"),
+                    improvement(cl["knode_paper"], cl["gp"], "closed_knode_vs_gp",
+                                "closed loop, KNODE-MPC paper recipe vs GP-MPC")]
     return out
 
 
@@ -61,14 +76,14 @@ def headlines(open_loop: Study, closed: Study) -> list[Headline]:
     ol = _learned_cells(open_loop) if open_loop.ran else None
     cl = _learned_cells(closed, nominal) if closed.ran else None
     heads = _improvements(ol, cl)
-    per_seed: dict[str, list[float]] = {h.key: [] for h in heads}
+    per_seed: dict[str, list[float]] = {h.note: [] for h in heads}
     for seed in _seeds(open_loop) if len(_seeds(open_loop)) > 1 else []:
         for h in _improvements(_learned_cells(open_loop, None, seed), None):
-            per_seed[h.key].append(h.measured)
+            per_seed[h.note].append(h.measured)
     for seed in _seeds(closed) if len(_seeds(closed)) > 1 else []:
         for h in _improvements(None, _learned_cells(closed, nominal, seed)):
-            per_seed[h.key].append(h.measured)
-    return [replace(h, per_seed=tuple(per_seed[h.key])) for h in heads]
+            per_seed[h.note].append(h.measured)
+    return [replace(h, per_seed=tuple(per_seed[h.note])) for h in heads]
 
 
 def failures(studies: dict[str, Study]) -> pd.DataFrame:
@@ -103,7 +118,7 @@ def _fig5_flights(study: Study) -> dict[str, pd.DataFrame]:
     if not study.ran:
         return flights
     ok = study.jobs[(study.jobs["status"] == "ok")].sort_values("seed")
-    for model in ("nominal", "gp", "knode"):
+    for model in ("nominal", "gp", "knode", "knode_paper"):
         sel = ok[ok["model"] == model]
         if len(sel):
             path = study.root / str(sel.iloc[0]["job"]) / "steps.parquet"
@@ -165,10 +180,15 @@ def build(studies_dir: Path, out: Path) -> Path:
                   f"Where Table I differs: {DIFFERENCES['table1']}"]
     lines += ["", "## Where we differ, and why", ""]
     for h in heads:
+        if "paper recipe" in h.note:
+            continue
         if not np.isfinite(h.measured) or abs(h.measured - h.paper) > 10 or (
                 h.key.endswith("vs_nominal") and h.key.startswith("open") and h.measured < 80):
             lines.append(f"- **{h.note}**: paper {h.paper:.1f} %, measured {fmt(h.measured)} %. "
                          f"{DIFFERENCES.get(h.key, '')}")
+    if any("paper recipe" in h.note for h in heads):
+        lines += [f"- **KNODE, the paper's recipe** (`model=knode_paper`): "
+                  f"{DIFFERENCES['knode_paper']}"]
     lines += ["", f"- **Training time (Table I)**: {DIFFERENCES['train_s']}", ""]
     lines += _breakdown(ol, cl)
     lines += _figures(studies, fig_dir)

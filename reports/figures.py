@@ -13,9 +13,12 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 
-LABELS = {"nominal": "nominal MPC", "gp": "GP-MPC", "knode": "KNODE-MPC"}
-MODEL_LABELS = {"nominal": "nominal", "gp": "GP", "knode": "KNODE"}  # open loop: no MPC
-COLOURS = {"nominal": "tab:gray", "gp": "tab:blue", "knode": "tab:red", "reference": "k"}
+LABELS = {"nominal": "nominal MPC", "gp": "GP-MPC", "knode": "KNODE-MPC",
+          "knode_paper": "KNODE-MPC, paper recipe"}
+MODEL_LABELS = {"nominal": "nominal", "gp": "GP", "knode": "KNODE",
+                "knode_paper": "KNODE, paper recipe"}  # open loop: no MPC
+COLOURS = {"nominal": "tab:gray", "gp": "tab:blue", "knode": "tab:red",
+           "knode_paper": "tab:purple", "reference": "k"}
 
 
 def heatmaps(values: Mapping[str, pd.DataFrame], title: str, path: Path,
@@ -98,8 +101,8 @@ def trajectories_3d(flights: Mapping[str, pd.DataFrame], path: Path,
 
 def solve_time_plot(times: pd.DataFrame, budget_ms: float, path: Path) -> Path:
     """Per-step solve-time distribution per framework across the closed-loop grid."""
-    models = [m for m in ("nominal", "gp", "knode") if m in set(times["model"])]
-    fig, ax = plt.subplots(figsize=(6, 3.8), constrained_layout=True)
+    models = [m for m in LABELS if m in set(times["model"])]
+    fig, ax = plt.subplots(figsize=(7.5, 3.8), constrained_layout=True)
     data = [times.loc[times["model"] == m, "solve_time_ms"].to_numpy(float) for m in models]
     ax.boxplot(data, whis=(1, 99), showfliers=False)
     ax.set_xticks(range(1, len(models) + 1), [LABELS[m] for m in models])

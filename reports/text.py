@@ -41,6 +41,13 @@ DIFFERENCES = {
         "flights it is near, or worse than, nominal MPC in most cells (Fig. 4 and the "
         "by-speed table), which makes KNODE-MPC's margin over GP-MPC larger than the "
         "paper's."),
+    "knode_paper": (
+        "the paper's own KNODE (16 inputs [x, u], 12 outputs, 64-16 tanh, trained on the "
+        "paper's two 8 s circles only), in the same grids. It is the honest reproduction of "
+        "the paper's method; `model=knode` differs in its inputs (velocity only) and data "
+        "(two heading-covering laps added), and the paper-recipe rows above show what that "
+        "difference is worth. The paper-recipe model predicts well near its training arcs "
+        "but ties the drag to absolute position and heading, which other flights leave."),
     "table1": (
         "`model.data_fraction=f` trains on the first fraction f of every training flight "
         "(the paper does not say how its fractions were drawn). Each flight starts with a "
@@ -66,6 +73,7 @@ def headline_rows(heads: list[Headline]) -> list[str]:
     for h in heads:
         cells = f"{h.cells}/{h.expected}" + ("" if h.complete else " (incomplete)")
         if h.key.endswith("vs_nominal") and h.key.startswith("open"):
+            # the paper's claim is "over 80 %"
             verdict = "meets > 80 %" if h.measured > 80 else "below 80 %"
             paper = "> 80"
         else:

@@ -22,7 +22,7 @@ from tests.conftest import CONF, ROOT, compose_cfg
 EXPERIMENT_TASK = {"train_models": "train", "open_loop_grid": "open_loop",
                    "closed_loop_grid": "closed_loop", "fig5_trajectories": "closed_loop",
                    "sample_complexity": "closed_loop"}
-GRID_SIZE = {"train_models": 6, "open_loop_grid": 432, "closed_loop_grid": 648,
+GRID_SIZE = {"train_models": 9, "open_loop_grid": 648, "closed_loop_grid": 864,
              "fig5_trajectories": 9, "sample_complexity": 30}
 TIMING = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "realtime_factor", "train_seconds"}
 

@@ -20,7 +20,7 @@ hydra:
   sweeper:
     params:
       seed: 0,1,2
-      model: nominal,gp,knode
+      model: nominal,gp,knode,knode_paper
       traj: circle,lemniscate
       radius: 2,3,4,5,6,7
       speed: 0.5,0.75,1.0,1.25,1.5,1.75

@@ -18,4 +18,4 @@ hydra:
   sweeper:
     params:
       seed: 0,1,2
-      model: knode,gp
+      model: knode,gp,knode_paper
