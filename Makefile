@@ -51,7 +51,7 @@ define studies
 	$(RUN) reports.build --studies $(1) --out $(6)
 endef
 
-reproduce-paper: $(STAMP)  ## every study of the paper + reports/paper/REPORT.md (~18 min on 2 cores)
+reproduce-paper: $(STAMP)  ## every study of the paper + reports/paper/REPORT.md (~24 min on 2 cores)
 	$(call studies,$(STUDIES),,,,,$(REPORT))
 
 reproduce-quick: $(STAMP)  ## the same pipeline on a reduced grid, 1 seed (~2 min) -> outputs/quick

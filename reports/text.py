@@ -21,8 +21,8 @@ DIFFERENCES = {
         "paper does not give its window."),
     "open_knode_vs_nominal": (
         "`model=knode` is a velocity-only residual trained on the paper's circles plus two "
-        "full laps (`data=extended`, README 'What generalises'); the paper-faithful "
-        "`model=knode_paper` is not in the grid."),
+        "full laps (`data=extended`, README 'What generalises'); the paper's own recipe "
+        "(`model=knode_paper`) is in the 'paper recipe' rows."),
     "open_knode_vs_gp": (
         "Follows from the GP row: the GP corrects little away from its training arcs, while "
         "`model=knode` sees every heading in training (`data=extended`), so KNODE's margin "
