@@ -54,7 +54,7 @@ endef
 reproduce-paper: $(STAMP)  ## every study of the paper + reports/paper/REPORT.md (~24 min on 2 cores)
 	$(call studies,$(STUDIES),,,,,$(REPORT))
 
-reproduce-quick: $(STAMP)  ## the same pipeline on a reduced grid, 1 seed (~2 min) -> outputs/quick
+reproduce-quick: $(STAMP)  ## the same pipeline on a reduced grid, 1 seed (~3 min) -> outputs/quick
 	$(call studies,$(QUICK),seed=0,seed=0 radius=3 speed=0.5$(comma)1.0,seed=0 radius=3$(comma)4 speed=1.0,seed=0 model.data_fraction=0.0625$(comma)1.0,$(QUICK)/report)
 
 clean:  ## remove run outputs (keeps .venv and the committed report)
