@@ -34,35 +34,28 @@ def _learned_cells(study: Study, normaliser=None, seed=None) -> dict[str, pd.Dat
     return {m: cell_values(study, m, cells, normaliser, seed) for m in LEARNED if m in present}
 
 
+KNODE_VARIANTS = (("knode", ""), ("knode_paper", " paper recipe"))  # (model, label suffix)
+
+
 def _improvements(ol: dict | None, cl: dict | None) -> list[Headline]:
     """The paper's headlines (KNODE = model=knode), then the same for the paper's recipe."""
     out: list[Headline] = []
     if ol is not None and {"gp", "knode"} <= set(ol):
         lem = {m: df[df["traj"] == "lemniscate"] for m, df in ol.items()}
-        out += [improvement(ol["gp"], None, "open_gp_vs_nominal", "open loop, GP vs nominal"),
-                improvement(ol["knode"], None, "open_knode_vs_nominal",
-                            "open loop, KNODE vs nominal"),
-                improvement(ol["knode"], ol["gp"], "open_knode_vs_gp",
-                            "open loop, KNODE vs GP (all cells)"),
-                improvement(lem["knode"], lem["gp"], "open_knode_vs_gp_lemniscate",
-                            "open loop, KNODE vs GP (lemniscates)")]
-        if "knode_paper" in ol:
-            out += [improvement(ol["knode_paper"], None, "open_knode_vs_nominal",
-                                "open loop, KNODE paper recipe vs nominal"),
-                    improvement(ol["knode_paper"], ol["gp"], "open_knode_vs_gp",
-                                "open loop, KNODE paper recipe vs GP"),
-                    improvement(lem["knode_paper"], lem["gp"], "open_knode_vs_gp_lemniscate",
-                                "open loop, KNODE paper recipe vs GP (lemniscates)")]
+        out.append(improvement(ol["gp"], None, "open_gp_vs_nominal", "open loop, GP vs nominal"))
+        for model, tag in (v for v in KNODE_VARIANTS if v[0] in ol):
+            out += [improvement(ol[model], None, "open_knode_vs_nominal",
+                                f"open loop, KNODE{tag} vs nominal"),
+                    improvement(ol[model], ol["gp"], "open_knode_vs_gp",
+                                f"open loop, KNODE{tag} vs GP (all cells)"),
+                    improvement(lem[model], lem["gp"], "open_knode_vs_gp_lemniscate",
+                                f"open loop, KNODE{tag} vs GP (lemniscates)")]
     if cl is not None and {"gp", "knode"} <= set(cl):
-        out += [improvement(cl["knode"], None, "closed_knode_vs_nominal",
-                            "closed loop, KNODE-MPC vs nominal MPC"),
-                improvement(cl["knode"], cl["gp"], "closed_knode_vs_gp",
-                            "closed loop, KNODE-MPC vs GP-MPC")]
-        if "knode_paper" in cl:
-            out += [improvement(cl["knode_paper"], None, "closed_knode_vs_nominal",
-                                "closed loop, KNODE-MPC paper recipe vs nominal MPC"),
-                    improvement(cl["knode_paper"], cl["gp"], "closed_knode_vs_gp",
-                                "closed loop, KNODE-MPC paper recipe vs GP-MPC")]
+        for model, tag in (v for v in KNODE_VARIANTS if v[0] in cl):
+            out += [improvement(cl[model], None, "closed_knode_vs_nominal",
+                                f"closed loop, KNODE-MPC{tag} vs nominal MPC"),
+                    improvement(cl[model], cl["gp"], "closed_knode_vs_gp",
+                                f"closed loop, KNODE-MPC{tag} vs GP-MPC")]
     return out
 
 
