@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from reports import figures
-from reports.tables import (PAPER, PAPER_TABLE1, Headline, Study, cell_values, grid_cells,
+from reports.tables import (PAPER_TABLE1, Headline, Study, cell_values, grid_cells,
                             improvement, load_study, nominal_dtw, solve_times, table1)
 from reports.text import DIFFERENCES, fmt, headline_rows, table1_rows
 
