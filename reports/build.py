@@ -60,7 +60,9 @@ def _improvements(ol: dict | None, cl: dict | None) -> list[Headline]:
 
 
 def _seeds(study: Study) -> list[int]:
-    return sorted({int(s) for s in study.jobs["seed"].dropna()}) if study.ran else []
+    """The study's seeds when it has several (per-seed values are shown then), else []."""
+    seeds = sorted({int(s) for s in study.jobs["seed"].dropna()}) if study.ran else []
+    return seeds if len(seeds) > 1 else []
 
 
 def headlines(open_loop: Study, closed: Study) -> list[Headline]:
@@ -70,10 +72,10 @@ def headlines(open_loop: Study, closed: Study) -> list[Headline]:
     cl = _learned_cells(closed, nominal) if closed.ran else None
     heads = _improvements(ol, cl)
     per_seed: dict[str, list[float]] = {h.note: [] for h in heads}
-    for seed in _seeds(open_loop) if len(_seeds(open_loop)) > 1 else []:
+    for seed in _seeds(open_loop):
         for h in _improvements(_learned_cells(open_loop, None, seed), None):
             per_seed[h.note].append(h.measured)
-    for seed in _seeds(closed) if len(_seeds(closed)) > 1 else []:
+    for seed in _seeds(closed):
         for h in _improvements(None, _learned_cells(closed, nominal, seed)):
             per_seed[h.note].append(h.measured)
     return [replace(h, per_seed=tuple(per_seed[h.note])) for h in heads]

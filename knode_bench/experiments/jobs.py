@@ -85,9 +85,9 @@ def job_identity(cfg: DictConfig) -> dict:
 
 def _progress_prefix() -> str:
     """'[study k/N]' inside a multirun (N from the sweep's sweep.json), else ''."""
-    hc = _hydra()
-    if hc is None or hc.mode is None or hc.mode.name != "MULTIRUN":
+    if not in_multirun():
         return ""
+    hc = _hydra()
     try:
         info = json.loads((Path(hc.sweep.dir) / SWEEP_INFO).read_text())
         return f"[{info.get('study') or 'sweep'} job {hc.job.num + 1}/{info['total']}] "
