@@ -8,10 +8,9 @@ from typing import Optional, Protocol
 
 import numpy as np
 
-from knode_bench.control.ocp import OCP, CostWeights, build_ocp
+from knode_bench.control.ocp import OCP, Actuation, CostWeights, build_ocp
 from knode_bench.control.solvers import SolveOutcome
 from knode_bench.models.base import DynamicsModel
-from knode_bench.physics import layout
 from knode_bench.physics.params import VehicleParams
 
 
@@ -48,17 +47,21 @@ class MPC:
         dt: MPC sampling interval, s (also the control update period).
         weights: stage/terminal/input weights.
         tilt_max_deg: optional bound on |roll| and |pitch| of the predicted states, deg.
+        actuation: what the MPC decides (default: the four motor forces of ``vehicle``).
     """
 
     def __init__(self, model: DynamicsModel, vehicle: VehicleParams, solver: OCPSolver,
-                 horizon: int = 20, dt: float = 0.05, weights: Optional[CostWeights] = None,
-                 tilt_max_deg: Optional[float] = None) -> None:
+                 horizon: int = 20, dt: float = 0.05, weights=None,
+                 tilt_max_deg: Optional[float] = None,
+                 actuation: Optional[Actuation] = None) -> None:
         self.model, self.vehicle, self.solver = model, vehicle, solver
         self.horizon, self.dt = int(horizon), float(dt)
         self.weights = weights if weights is not None else CostWeights()
-        self.ocp = build_ocp(model, vehicle, self.horizon, self.dt, self.weights, tilt_max_deg)
+        self.actuation = actuation if actuation is not None else Actuation.motor_forces(vehicle)
+        self.ocp = build_ocp(model, vehicle, self.horizon, self.dt, self.weights, tilt_max_deg,
+                             self.actuation)
         self.solver.prepare(self.ocp)
-        self._hover_forces = np.linalg.solve(vehicle.mixing, vehicle.hover_input)
+        self._hover_forces = self.actuation.f_ref
         self._w: Optional[np.ndarray] = None
         self._lam: Optional[np.ndarray] = None
         self.failures = 0
@@ -79,15 +82,15 @@ class MPC:
         return self.ocp.pack(xs, forces)
 
     def step(self, x: np.ndarray, xref: np.ndarray) -> MPCStep:
-        """Solve at state x (12,) for the reference xref (N+1, 12) and return the input."""
-        if xref.shape != (self.horizon + 1, layout.NX):
-            raise ValueError(f"xref must have shape {(self.horizon + 1, layout.NX)}, got {xref.shape}")
+        """Solve at state x (nx,) for the reference xref (N+1, nx) and return the input."""
+        if xref.shape != (self.horizon + 1, self.ocp.nx):
+            raise ValueError(f"xref must have shape {(self.horizon + 1, self.ocp.nx)}, got {xref.shape}")
         if self._w is None:
             self.reset(x, xref)
         xs, forces = self.ocp.unpack(self._w)
         xs[0] = x
         w0 = self.ocp.pack(xs, forces)
-        p = self.ocp.params(x, xref, self.vehicle.hover_input)
+        p = self.ocp.params(x, xref, self.actuation.u_ref)
         t0 = time.perf_counter()
         out = self.solver.solve(w0, p, self._lam)
         elapsed = time.perf_counter() - t0
@@ -99,7 +102,7 @@ class MPC:
             w, fallback = w0, True
             self._lam = None
         xs_plan, forces_plan = self.ocp.unpack(w)
-        u = self.vehicle.mixing @ forces_plan[0]
+        u = self.actuation.matrix @ forces_plan[0]
         self._w = self._shift(w)
         return MPCStep(u=u, plan=xs_plan, success=out.success, status=out.status,
                        iterations=out.iterations, solve_time=elapsed, fallback=fallback)

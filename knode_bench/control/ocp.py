@@ -1,9 +1,11 @@
 """The MPC problem of Eq. 6 as a multiple-shooting NLP, for any DynamicsModel.
 
 Decision variables, interleaved per stage:  w = [x_0, F_0, x_1, F_1, ..., F_{N-1}, x_N],
-with F_k the four motor forces (N), so the rotor limits are simple bounds, and the model
-input u_k = A F_k (A the mixing matrix of Eq. 3). Parameters p = [x(k), Xref (N+1 x 12),
-u_hover]. Cost: sum_k |x_k - xref_k|_Q^2 + |u_k - u_hover|_R^2 + |x_N - xref_N|_P^2.
+with F_k the actuation variables: by default the four motor forces (N), so the rotor limits
+are simple bounds, and the model input u_k = A F_k (A the mixing matrix of Eq. 3); for the
+cascade's translational model, the acceleration command itself (A = I) with its limits.
+Parameters p = [x(k), Xref (N+1 x nx), u_ref].
+Cost: sum_k |x_k - xref_k|_Q^2 + |u_k - u_ref|_R^2 + |x_N - xref_N|_P^2.
 Constraints: x_0 = x(k); x_{k+1} = RK4(model, x_k, u_k, dt) (gaps); optionally the tilt
 bound |phi|, |theta| <= tilt_max on every predicted state x_1..x_N: simple bounds, linear
 in the decision variables, so every real-time-iteration QP honours them exactly.
@@ -21,6 +23,56 @@ from knode_bench.integrators import rk4_step
 from knode_bench.models.base import DynamicsModel
 from knode_bench.physics import layout
 from knode_bench.physics.params import VehicleParams
+
+
+@dataclass(frozen=True)
+class Actuation:
+    """Decision inputs F (nf,) -> model input u = matrix @ F (nu,), with bounds on F.
+
+    matrix (nu, nf); lower, upper (nf,) in F's units; u_ref (nu,) the input the cost
+    regularises towards (hover thrust, or zero acceleration).
+    """
+
+    matrix: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    u_ref: np.ndarray
+
+    @property
+    def f_ref(self) -> np.ndarray:
+        """F giving u_ref (exact for a square matrix, else least squares): the initial guess."""
+        if self.matrix.shape[0] == self.matrix.shape[1]:
+            return np.linalg.solve(self.matrix, self.u_ref)
+        return np.linalg.lstsq(self.matrix, self.u_ref, rcond=None)[0]
+
+    @classmethod
+    def motor_forces(cls, vehicle: VehicleParams) -> "Actuation":
+        """The four motor forces (N) within the rotor limits; u = [thrust, moments]."""
+        return cls(vehicle.mixing, np.full(4, vehicle.motor_force_min),
+                   np.full(4, vehicle.motor_force_max), vehicle.hover_input)
+
+
+def acceleration_command(max_acc: float = 5.0) -> Actuation:
+    """World-frame acceleration command (m/s^2) bounded per axis by max_acc (the cascade)."""
+    if not max_acc > 0:
+        raise ValueError(f"mpc.actuation.max_acc must be > 0 m/s^2, got {max_acc}")
+    return Actuation(np.eye(3), np.full(3, -max_acc), np.full(3, max_acc), np.zeros(3))
+
+
+@dataclass(frozen=True)
+class TranslationalWeights:
+    """Diagonal weights of the cascade's MPC, 1/(unit)^2: position, velocity, acceleration."""
+
+    pos: Sequence[float] = (20.0, 20.0, 20.0)  # 1/m^2
+    vel: Sequence[float] = (2.0, 2.0, 2.0)  # 1/(m/s)^2
+    acc: Sequence[float] = (0.1, 0.1, 0.1)  # 1/(m/s^2)^2
+    terminal_scale: float = 5.0  # P = terminal_scale * Q
+
+    def q(self) -> np.ndarray:
+        return np.diag(np.concatenate([self.pos, self.vel]).astype(float))
+
+    def r(self) -> np.ndarray:
+        return np.diag(np.asarray(self.acc, dtype=float))
 
 
 @dataclass(frozen=True)
@@ -56,7 +108,7 @@ class OCP:
     ubg: np.ndarray
     lbw: np.ndarray
     ubw: np.ndarray
-    mixing: np.ndarray
+    mixing: np.ndarray  # (nu, nf): u = mixing @ F
     n_eq: int
     # x_{k+1} = stage_step(x_k, F_k), xdot = continuous(x, F);
     # hessians = (d2J/dx_k^2, d2J/dF_k^2, d2J/dx_N^2)
@@ -64,18 +116,20 @@ class OCP:
     continuous: ca.Function
     split: tuple  # (physics part, learned residual or None) of `continuous`
     hessians: tuple
+    nx: int = layout.NX
+    nf: int = layout.NU
     meta: dict = field(default_factory=dict)
 
     @property
     def n_stage(self) -> int:
-        return layout.NX + layout.NU
+        return self.nx + self.nf
 
     def unpack(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """States (N+1, 12) and motor forces (N, 4) from a flat w."""
+        """States (N+1, nx) and actuation variables (N, nf) from a flat w."""
         w = np.asarray(w, dtype=float).ravel()
         body = w[: self.horizon * self.n_stage].reshape(self.horizon, self.n_stage)
-        xs = np.vstack([body[:, : layout.NX], w[-layout.NX:]])
-        return xs, body[:, layout.NX:]
+        xs = np.vstack([body[:, : self.nx], w[-self.nx:]])
+        return xs, body[:, self.nx:]
 
     def pack(self, xs: np.ndarray, forces: np.ndarray) -> np.ndarray:
         body = np.hstack([xs[:-1], forces]).ravel()
@@ -86,14 +140,28 @@ class OCP:
 
 
 def build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: float,
-              weights: CostWeights, tilt_max_deg: Optional[float] = None) -> OCP:
-    """Build the NLP of Eq. 6 for ``model`` with an explicit-RK4 discretisation."""
+              weights, tilt_max_deg: Optional[float] = None,
+              actuation: Optional[Actuation] = None) -> OCP:
+    """Build the NLP of Eq. 6 for ``model`` with an explicit-RK4 discretisation.
+
+    ``weights`` has q() (nx, nx) and r() (nu, nu); ``actuation`` defaults to the motor forces.
+    """
     if horizon < 1:
         raise ValueError(f"mpc.horizon must be an integer >= 1, got {horizon}")
     if not dt > 0:
         raise ValueError(f"mpc.dt must be > 0 s, got {dt}")
-    nx, nu, n = layout.NX, layout.NU, horizon
-    mixing = vehicle.mixing
+    act = actuation if actuation is not None else Actuation.motor_forces(vehicle)
+    nx, n = model.layout.nx, horizon
+    nu = act.matrix.shape[1]  # decision inputs per stage
+    mixing = act.matrix
+    if mixing.shape[0] != model.layout.nu:
+        raise ValueError(f"the actuation gives {mixing.shape[0]} model inputs, the model "
+                         f"{model.name} takes {model.layout.nu} ({', '.join(model.layout.inputs)})")
+    Q, R = weights.q(), weights.r()
+    if Q.shape != (nx, nx) or R.shape != (model.layout.nu,) * 2:
+        raise ValueError(f"mpc.weights ({type(weights).__name__}) are for another layout: "
+                         f"Q {Q.shape}, R {R.shape}; model {model.name} has nx={nx}, "
+                         f"nu={model.layout.nu}")
     f = model.casadi_function()
     xs, fs = ca.SX.sym("x", nx), ca.SX.sym("F", nu)
     us = ca.mtimes(ca.DM(mixing), fs)
@@ -105,7 +173,7 @@ def build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: fl
     stages = step.map(n)
 
     w = ca.MX.sym("w", n * (nx + nu) + nx)
-    p = ca.MX.sym("p", nx + nx * (n + 1) + nu)
+    p = ca.MX.sym("p", nx + nx * (n + 1) + model.layout.nu)
     body = ca.reshape(w[: n * (nx + nu)], nx + nu, n)
     X = ca.horzcat(body[:nx, :], w[n * (nx + nu):])
     Fm = body[nx:, :]
@@ -113,7 +181,6 @@ def build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: fl
     Xref = ca.reshape(p[nx: nx + nx * (n + 1)], nx, n + 1)
     u_ref = p[nx + nx * (n + 1):]
 
-    Q, R = weights.q(), weights.r()
     P = weights.terminal_scale * Q
     U = ca.mtimes(ca.DM(mixing), Fm)
     E = X - Xref
@@ -128,10 +195,13 @@ def build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: fl
     ubw = np.full(w.shape[0], np.inf)
     for k in range(n):
         sl = slice(k * (nx + nu) + nx, (k + 1) * (nx + nu))
-        lbw[sl], ubw[sl] = vehicle.motor_force_min, vehicle.motor_force_max
+        lbw[sl], ubw[sl] = act.lower, act.upper
     if tilt_max_deg is not None:  # roll/pitch bounds on the predicted states x_1..x_N
         if not 0 < tilt_max_deg < 90:
             raise ValueError(f"mpc.tilt_max_deg must be in (0, 90) deg, got {tilt_max_deg}")
+        if model.layout.nx != layout.NX:
+            raise ValueError("mpc.tilt_max_deg needs a model with attitude states; "
+                             f"{model.name} has {', '.join(model.layout.state)}")
         tilt = np.deg2rad(tilt_max_deg)
         for k in range(1, n + 1):
             start = k * (nx + nu) + layout.EULER.start
@@ -139,5 +209,5 @@ def build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: fl
     return OCP(horizon=n, dt=dt, w=w, p=p, cost=cost, g=ca.vertcat(*g_parts),
                lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), lbw=lbw, ubw=ubw,
                mixing=mixing, n_eq=nx * (n + 1), stage_step=step, continuous=cont, split=split,
-               hessians=(2 * Q, 2 * mixing.T @ R @ mixing, 2 * P),
+               hessians=(2 * Q, 2 * mixing.T @ R @ mixing, 2 * P), nx=nx, nf=nu,
                meta={"model": model.name, "tilt_max_deg": tilt_max_deg})

@@ -16,7 +16,6 @@ from typing import Optional
 import casadi as ca
 
 from knode_bench.control.ocp import OCP
-from knode_bench.physics import layout
 
 
 def rk4_linearisation(base: ca.Function, dt: float, residual: Optional[ca.Function] = None,
@@ -67,7 +66,7 @@ def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool = False) -> ca.
     Outputs: dw (equality-constrained QP step), viol (max violation of the simple bounds
     (rotor limits, tilt) by w + dw; <= 0 means dw solves the full QP).
     """
-    nx, nu, n = layout.NX, layout.NU, ocp.horizon
+    nx, nu, n = ocp.nx, ocp.nf, ocp.horizon
     w, p = ocp.w, ocp.p
     qx, rf, pn = (ca.DM(h) for h in ocp.hessians)
     grad = ca.gradient(ocp.cost, w)

@@ -2,7 +2,9 @@
 
 A model is ``xdot = model.xdot(x, u)`` on numpy, torch or CasADi arguments (the backend
 follows the argument type) plus ``model.casadi_function()``, a CasADi ``Function``
-(x[12], u[4]) -> xdot[12] that the MPC embeds; the MPC never asks which model it has.
+(x[nx], u[nu]) -> xdot[nx] that the MPC embeds; the MPC never asks which model it has.
+``model.layout`` names the state and input components (the 12-D quadrotor of Sec. III-A by
+default, or the 6-D translational model of the cascade).
 """
 
 from __future__ import annotations
@@ -12,7 +14,6 @@ from typing import Optional
 
 import casadi as ca
 
-from knode_bench.physics import layout
 from knode_bench.physics.layout import QUADROTOR_LAYOUT, Layout
 from knode_bench.physics.ops import Array, Ops
 
@@ -25,16 +26,16 @@ class DynamicsModel(ABC):
 
     @abstractmethod
     def xdot(self, x: Array, u: Array, ops: Optional[Ops] = None) -> Array:
-        """State derivative (..., 12) for x (..., 12) and u (..., 4) in any backend."""
+        """State derivative (..., nx) for x (..., nx) and u (..., nu) in any backend."""
 
     def casadi_function(self) -> ca.Function:
-        """CasADi Function f(x[12], u[4]) -> xdot[12], built from :meth:`xdot` on SX symbols."""
-        x = ca.SX.sym("x", layout.NX)
-        u = ca.SX.sym("u", layout.NU)
+        """CasADi Function f(x[nx], u[nu]) -> xdot[nx], built from :meth:`xdot` on SX symbols."""
+        x = ca.SX.sym("x", self.layout.nx)
+        u = ca.SX.sym("u", self.layout.nu)
         return ca.Function(f"{self.name}_xdot", [x, u], [self.xdot(x, u)], ["x", "u"], ["xdot"])
 
     def casadi_split(self) -> tuple[ca.Function, Optional[ca.Function]]:
-        """(physics part, learned residual or None), each (x[12], u[4]) -> xdot[12].
+        """(physics part, learned residual or None), each (x[nx], u[nu]) -> xdot[nx].
 
         The MPC's real-time scheme may hold the residual's Jacobian over an RK4 step; the
         physics part is always differentiated exactly.

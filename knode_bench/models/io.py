@@ -15,8 +15,11 @@ from typing import Any
 
 import numpy as np
 
+from typing import Optional
+
+from knode_bench.models.base import DynamicsModel
+from knode_bench.models.physical import NominalModel
 from knode_bench.models.residual import GPModel, KNODEModel, ResidualModel, ResidualSpec
-from knode_bench.physics.layout import QUADROTOR_LAYOUT
 from knode_bench.physics.params import VehicleParams
 
 FORMAT = "knode-bench-model/1"
@@ -38,7 +41,8 @@ def save_model(model: ResidualModel, path: Path, extra: dict[str, Any]) -> Path:
     arrays = model.arrays()
     meta = {
         "format": FORMAT, "kind": type(model).__name__, "name": model.name,
-        "layout": QUADROTOR_LAYOUT.as_dict(), "residual": model.spec.as_dict(),
+        "layout": model.layout.as_dict(), "base": type(model.base).__name__,
+        "residual": model.spec.as_dict(),
         "arrays": {k: list(np.shape(v)) for k, v in arrays.items()}, **extra,
     }
     if isinstance(model, KNODEModel):
@@ -68,16 +72,21 @@ def read_meta(path: Path) -> dict:
     return meta
 
 
-def load_model(path: Path, vehicle: VehicleParams, expect_kind: str | None = None) -> ResidualModel:
-    """Load a model file, checking kind, layout and array shapes."""
+def load_model(path: Path, vehicle: VehicleParams, expect_kind: str | None = None,
+               base: Optional[DynamicsModel] = None) -> ResidualModel:
+    """Load a model file, checking kind, layout (that of ``base``) and array shapes.
+
+    ``base`` is the physics part the config asks for (default: the 12-D nominal model).
+    """
     stem = _stem(path)
     meta = read_meta(stem)
+    base = base if base is not None else NominalModel(vehicle)
     if expect_kind and meta["kind"] != expect_kind:
         raise ModelFileError(f"{stem}.json holds a {meta['kind']}, but this config needs a "
                              f"{expect_kind}")
-    if meta["layout"] != QUADROTOR_LAYOUT.as_dict():
+    if meta["layout"] != base.layout.as_dict():
         raise ModelFileError(f"{stem}.json was made for state layout {meta['layout']}, "
-                             f"not {QUADROTOR_LAYOUT.as_dict()}")
+                             f"not {base.layout.as_dict()} (model.base: {type(base).__name__})")
     try:
         with np.load(stem.with_suffix(".npz"), allow_pickle=False) as npz:
             arrays = {k: npz[k] for k in npz.files}
@@ -92,20 +101,22 @@ def load_model(path: Path, vehicle: VehicleParams, expect_kind: str | None = Non
     if meta["kind"] not in _LOADERS:
         raise ModelFileError(f"{stem}.json: unknown model kind {meta['kind']!r}; allowed: "
                              f"{', '.join(_LOADERS)}")
-    model = _LOADERS[meta["kind"]](vehicle, spec, arrays, meta)
+    model = _LOADERS[meta["kind"]](vehicle, spec, arrays, meta, base)
     if meta.get("train_seconds") is not None:
         model.train_seconds = float(meta["train_seconds"])
     return model
 
 
-def _load_knode(vehicle, spec, arrays, meta) -> KNODEModel:
+def _load_knode(vehicle, spec, arrays, meta, base) -> KNODEModel:
     layers = [(arrays[f"W{k}"], arrays[f"b{k}"]) for k in range(meta["architecture"]["layers"])]
-    return KNODEModel(vehicle, spec, layers, meta["architecture"]["activation"], meta["name"])
+    return KNODEModel(vehicle, spec, layers, meta["architecture"]["activation"], meta["name"],
+                      base)
 
 
-def _load_gp(vehicle, spec, arrays, meta) -> GPModel:
+def _load_gp(vehicle, spec, arrays, meta, base) -> GPModel:
     return GPModel(vehicle, spec, arrays["X"], arrays["alpha"], arrays["length_scale"],
-                   float(arrays["constant"][0]), arrays["y_mean"], arrays["y_std"], meta["name"])
+                   float(arrays["constant"][0]), arrays["y_mean"], arrays["y_std"], meta["name"],
+                   base)
 
 
 _LOADERS = {"KNODEModel": _load_knode, "GPModel": _load_gp}

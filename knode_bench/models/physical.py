@@ -6,6 +6,8 @@ from typing import Optional
 
 from knode_bench.models.base import DynamicsModel
 from knode_bench.physics.dynamics import nominal_xdot, plant_xdot
+from knode_bench.physics.layout import TRANSLATIONAL_LAYOUT
+from knode_bench.physics.translational import translational_xdot
 from knode_bench.physics.ops import Array, Ops
 from knode_bench.physics.params import DragParams, VehicleParams
 
@@ -32,3 +34,20 @@ class OracleModel(DynamicsModel):
 
     def xdot(self, x: Array, u: Array, ops: Optional[Ops] = None) -> Array:
         return plant_xdot(x, u, self.vehicle, self.drag, ops)
+
+
+class TranslationalModel(DynamicsModel):
+    """The cascade's nominal model (Sec. IV-A): a double integrator in the acceleration command.
+
+    State [position m, velocity m/s], input the world-frame acceleration command (m/s^2,
+    gravity excluded) that the geometric controller realises.
+    """
+
+    name = "nominal"
+    layout = TRANSLATIONAL_LAYOUT
+
+    def __init__(self, vehicle: Optional[VehicleParams] = None) -> None:
+        self.vehicle = vehicle  # unused: kept so every model takes the vehicle alike
+
+    def xdot(self, x: Array, u: Array, ops: Optional[Ops] = None) -> Array:
+        return translational_xdot(x, u, ops)

@@ -14,12 +14,12 @@ from typing import Optional, Sequence
 import numpy as np
 
 from knode_bench.models.base import DynamicsModel
-from knode_bench.physics import layout
-from knode_bench.physics.dynamics import nominal_xdot
+from knode_bench.models.physical import NominalModel
+from knode_bench.physics.layout import QUADROTOR_LAYOUT, Layout
 from knode_bench.physics.ops import Array, Ops, ops_for
 from knode_bench.physics.params import VehicleParams
 
-FEATURE_NAMES: tuple[str, ...] = layout.STATE_NAMES + layout.INPUT_NAMES
+FEATURE_NAMES: tuple[str, ...] = QUADROTOR_LAYOUT.features  # of the default (12-D) layout
 
 # Floors on the normalisation scales, in the features' units: components that barely vary in
 # the data (thrust, moments, yaw) would otherwise get huge sensitivities that the MPC
@@ -28,6 +28,7 @@ SCALE_FLOORS: dict[str, float] = {
     **{n: 1.0 for n in ("x", "y", "z")}, **{n: 0.3 for n in ("vx", "vy", "vz")},
     **{n: 0.05 for n in ("phi", "theta", "psi")}, **{n: 0.3 for n in ("p", "q", "r")},
     "thrust": 0.3, "mx": 3e-3, "my": 3e-3, "mz": 5e-4,
+    **{n: 0.3 for n in ("ax", "ay", "az")},  # m/s^2, acceleration commands of the cascade
 }
 
 
@@ -41,18 +42,21 @@ class ResidualSpec:
     in_scale: np.ndarray
     out_scale: np.ndarray
 
-    def __post_init__(self) -> None:
-        bad_in = [n for n in self.inputs if n not in FEATURE_NAMES]
-        bad_out = [n for n in self.outputs if n not in layout.STATE_NAMES]
+    def check(self, lay: Layout) -> None:
+        """Raise (one line) if a name is not a feature / state of the layout."""
+        bad_in = [n for n in self.inputs if n not in lay.features]
+        bad_out = [n for n in self.outputs if n not in lay.state]
         if bad_in or bad_out:
             raise ValueError(f"unknown residual inputs {bad_in} / outputs {bad_out}; allowed "
-                             f"inputs: {', '.join(FEATURE_NAMES)}; outputs: state names")
+                             f"inputs: {', '.join(lay.features)}; outputs: "
+                             f"{', '.join(lay.state)}")
 
     @classmethod
     def fit(cls, inputs: Sequence[str], outputs: Sequence[str], features: np.ndarray,
-            targets: np.ndarray) -> "ResidualSpec":
-        """Normalisation from data: features (K, 16) [x, u], targets (K, n_out) residuals."""
-        idx = [FEATURE_NAMES.index(n) for n in inputs]
+            targets: np.ndarray, lay: Layout = QUADROTOR_LAYOUT) -> "ResidualSpec":
+        """Normalisation from data: features (K, nx + nu) [x, u], targets (K, n_out)."""
+        cls(tuple(inputs), tuple(outputs), np.zeros(0), np.zeros(0), np.zeros(0)).check(lay)
+        idx = [lay.features.index(n) for n in inputs]
         f = features[:, idx]
         floors = np.array([SCALE_FLOORS[n] for n in inputs])
         out_scale = np.maximum(np.std(targets, axis=0), 1e-3)
@@ -64,15 +68,23 @@ class ResidualSpec:
 
 
 class ResidualModel(DynamicsModel):
-    """Nominal dynamics plus a learned residual on the chosen derivative components."""
+    """A first-principles base model plus a learned residual on chosen derivative components.
+
+    ``base`` is the physics part (default: the 12-D nominal model of Eq. 5); its layout is
+    the hybrid model's layout.
+    """
 
     name = "residual"
     train_seconds: Optional[float] = None  # s, from the model file (None: not recorded)
 
-    def __init__(self, vehicle: VehicleParams, spec: ResidualSpec) -> None:
+    def __init__(self, vehicle: VehicleParams, spec: ResidualSpec,
+                 base: Optional[DynamicsModel] = None) -> None:
         self.vehicle, self.spec = vehicle, spec
-        self._in_idx = [FEATURE_NAMES.index(n) for n in spec.inputs]
-        self._out_idx = [layout.STATE_NAMES.index(n) for n in spec.outputs]
+        self.base = base if base is not None else NominalModel(vehicle)
+        self.layout = self.base.layout
+        spec.check(self.layout)
+        self._in_idx = [self.layout.features.index(n) for n in spec.inputs]
+        self._out_idx = [self.layout.state.index(n) for n in spec.outputs]
 
     def normalised_residual(self, ops: Ops, z: Array) -> Array:  # pragma: no cover
         """Map normalised features (..., k) to the normalised residual (..., n_out)."""
@@ -81,7 +93,7 @@ class ResidualModel(DynamicsModel):
     def residual(self, x: Array, u: Array, ops: Optional[Ops] = None) -> list:
         """Residual components (list of n_out arrays, state-derivative units)."""
         ops = ops or ops_for(x)
-        comps = ops.split(x, layout.NX) + ops.split(u, layout.NU)
+        comps = ops.split(x, self.layout.nx) + ops.split(u, self.layout.nu)
         feats = [(comps[i] - self.spec.in_offset[j]) / self.spec.in_scale[j]
                  for j, i in enumerate(self._in_idx)]
         r = self.normalised_residual(ops, ops.stack(feats))
@@ -90,7 +102,7 @@ class ResidualModel(DynamicsModel):
 
     def xdot(self, x: Array, u: Array, ops: Optional[Ops] = None) -> Array:
         ops = ops or ops_for(x)
-        base = ops.split(nominal_xdot(x, u, self.vehicle, ops), layout.NX)
+        base = ops.split(self.base.xdot(x, u, ops), self.layout.nx)
         for j, r in zip(self._out_idx, self.residual(x, u, ops)):
             base[j] = base[j] + r
         return ops.stack(base)
@@ -98,9 +110,9 @@ class ResidualModel(DynamicsModel):
     def casadi_split(self):
         import casadi as ca
 
-        x, u = ca.SX.sym("x", layout.NX), ca.SX.sym("u", layout.NU)
-        nominal = ca.Function("nominal_xdot", [x, u], [nominal_xdot(x, u, self.vehicle)])
-        parts = [ca.SX(1, 1)] * layout.NX
+        x, u = ca.SX.sym("x", self.layout.nx), ca.SX.sym("u", self.layout.nu)
+        nominal = ca.Function("nominal_xdot", [x, u], [self.base.xdot(x, u)])
+        parts = [ca.SX(1, 1)] * self.layout.nx
         for j, r in zip(self._out_idx, self.residual(x, u)):
             parts[j] = r
         residual = ca.Function(f"{self.name}_residual", [x, u], [ca.vertcat(*parts)])
@@ -130,8 +142,8 @@ class KNODEModel(ResidualModel):
 
     def __init__(self, vehicle: VehicleParams, spec: ResidualSpec,
                  layers: Sequence[tuple[np.ndarray, np.ndarray]], act: str = "tanh",
-                 name: str = "knode") -> None:
-        super().__init__(vehicle, spec)
+                 name: str = "knode", base: Optional[DynamicsModel] = None) -> None:
+        super().__init__(vehicle, spec, base)
         self.layers = list(layers)  # numpy arrays, or torch tensors while training
         self.act = act
         self.name = name
@@ -174,8 +186,9 @@ class GPModel(ResidualModel):
 
     def __init__(self, vehicle: VehicleParams, spec: ResidualSpec, X: np.ndarray,
                  alpha: np.ndarray, length_scale: np.ndarray, constant: float,
-                 y_mean: np.ndarray, y_std: np.ndarray, name: str = "gp") -> None:
-        super().__init__(vehicle, spec)
+                 y_mean: np.ndarray, y_std: np.ndarray, name: str = "gp",
+                 base: Optional[DynamicsModel] = None) -> None:
+        super().__init__(vehicle, spec, base)
         self.X, self.alpha = np.asarray(X, float), np.asarray(alpha, float)
         self.length_scale = np.broadcast_to(np.asarray(length_scale, float), (self.X.shape[1],)).copy()
         self.constant = float(constant)

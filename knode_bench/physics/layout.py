@@ -34,13 +34,52 @@ INPUT_UNITS: tuple[str, ...] = ("N", "N*m", "N*m", "N*m")
 
 @dataclass(frozen=True)
 class Layout:
-    """A named state/input layout; model files record it so mismatches fail loudly."""
+    """A named state/input layout; model files record it so mismatches fail loudly.
+
+    ``groups`` are the slices of physically alike state components (positions, velocities,
+    angles, rates): training scales its loss per group.
+    """
 
     state: tuple[str, ...] = STATE_NAMES
     inputs: tuple[str, ...] = INPUT_NAMES
+    groups: tuple[slice, ...] = (POS, VEL, EULER, OMEGA)
+
+    @property
+    def nx(self) -> int:
+        return len(self.state)
+
+    @property
+    def nu(self) -> int:
+        return len(self.inputs)
+
+    @property
+    def features(self) -> tuple[str, ...]:
+        """State then input names: what a learned residual may read."""
+        return self.state + self.inputs
 
     def as_dict(self) -> dict[str, list[str]]:
         return {"state": list(self.state), "inputs": list(self.inputs)}
 
 
 QUADROTOR_LAYOUT = Layout()
+
+# Translational layout of the cascade (paper Sec. IV-A, physical experiments): the MPC's
+# model is the position/velocity dynamics driven by a world-frame acceleration command
+# (gravity excluded) that a geometric controller on board turns into thrust and attitude.
+T_POS = slice(0, 3)  # m
+T_VEL = slice(3, 6)  # m/s
+ACC_CMD = slice(0, 3)  # m/s^2
+TRANSLATIONAL_LAYOUT = Layout(state=STATE_NAMES[:6], inputs=("ax", "ay", "az"),
+                              groups=(T_POS, T_VEL))
+
+
+KNOWN_LAYOUTS: tuple[Layout, ...] = (QUADROTOR_LAYOUT, TRANSLATIONAL_LAYOUT)
+
+
+def layout_from_dict(d: dict) -> Layout:
+    """The known layout written as ``d`` (Layout.as_dict); ValueError naming the allowed ones."""
+    for lay in KNOWN_LAYOUTS:
+        if lay.as_dict() == d:
+            return lay
+    raise ValueError(f"unknown state/input layout {d}; allowed: "
+                     + "; ".join(str(lay.as_dict()) for lay in KNOWN_LAYOUTS))

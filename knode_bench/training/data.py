@@ -23,7 +23,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from knode_bench.evaluation.closed_loop import fly
 from knode_bench.models.physical import NominalModel
-from knode_bench.physics.layout import INPUT_NAMES, STATE_NAMES
+from knode_bench.physics.layout import (INPUT_NAMES, QUADROTOR_LAYOUT, STATE_NAMES, Layout,
+                                       layout_from_dict)
 from knode_bench.records.cache import cache_root, spec_hash
 from knode_bench.records.tables import write_parquet
 
@@ -33,7 +34,7 @@ DATA_VERSION = "1"
 
 @dataclass(frozen=True)
 class Trajectory:
-    """One recorded flight: t (K,), x (K, 12), u (K, 4) with u[i] applied on [t_i, t_i+1)."""
+    """One recorded flight: t (K,), x (K, nx), u (K, nu) with u[i] applied on [t_i, t_i+1)."""
 
     traj_id: str
     split: str
@@ -46,16 +47,19 @@ class Trajectory:
 
 @dataclass(frozen=True)
 class Dataset:
+    """Samples of recorded flights in one table; ``layout`` names its state/input columns."""
+
     frame: pd.DataFrame
     content_hash: str
     spec_hash: str
+    layout: Layout = QUADROTOR_LAYOUT
 
     def trajectories(self, split: str) -> list[Trajectory]:
         out = []
         for tid, g in self.frame[self.frame.split == split].groupby("traj_id", sort=True):
             out.append(Trajectory(str(tid), split, float(g.radius.iloc[0]), float(g.speed.iloc[0]),
-                                  g.t.to_numpy(), g[list(STATE_NAMES)].to_numpy(),
-                                  g[list(INPUT_NAMES)].to_numpy()))
+                                  g.t.to_numpy(), g[list(self.layout.state)].to_numpy(),
+                                  g[list(self.layout.inputs)].to_numpy()))
         return out
 
     @property
@@ -118,11 +122,13 @@ def dataset_key(spec: DictConfig) -> str:
     return spec_hash(spec, salt=f"data-v{DATA_VERSION}")
 
 
-def save_dataset(frame: pd.DataFrame, spec: DictConfig, directory: Path) -> Dataset:
+def save_dataset(frame: pd.DataFrame, spec: DictConfig, directory: Path,
+                 layout: Layout = QUADROTOR_LAYOUT) -> Dataset:
     directory.mkdir(parents=True, exist_ok=True)
-    ds = Dataset(frame, content_hash(frame), dataset_key(spec))
+    ds = Dataset(frame, content_hash(frame), dataset_key(spec), layout)
     write_parquet(frame, directory / "data.parquet")
     meta = {"content_hash": ds.content_hash, "spec_hash": ds.spec_hash,
+            "layout": layout.as_dict(),
             "spec": OmegaConf.to_container(spec, resolve=True), "rows": len(frame),
             "trajectories": sorted(frame.traj_id.unique().tolist())}
     (directory / "data.json").write_text(json.dumps(meta, indent=2, default=str))
@@ -140,13 +146,25 @@ def load_dataset(directory: Path) -> Dataset:
     if got != meta["content_hash"]:
         raise ValueError(f"{data_path}: content hash {got} does not match {meta['content_hash']}"
                          " in data.json (corrupted or edited file)")
-    return Dataset(frame, got, meta["spec_hash"])
+    lay = layout_from_dict(meta.get("layout", QUADROTOR_LAYOUT.as_dict()))
+    return Dataset(frame, got, meta["spec_hash"], lay)
+
+
+DEFAULT_GENERATOR = "knode_bench.training.data.generate"
 
 
 def load_or_generate(spec: DictConfig) -> Dataset:
-    """The dataset for spec from the cache, generated (with a message) when missing."""
+    """The dataset for spec from the cache, generated (with a message) when missing.
+
+    ``spec.generator`` (a dotted function name, default :func:`generate`) builds the table:
+    it returns a frame, or (frame, layout) for a layout other than the 12-D quadrotor's.
+    """
     directory = cache_root() / "datasets" / dataset_key(spec)
     if (directory / "data.json").exists():
         return load_dataset(directory)
     log.info(f"dataset {dataset_key(spec)} not cached yet: generating it -> {directory}")
-    return save_dataset(generate(spec), spec, directory)
+    from hydra.utils import get_method
+
+    out = get_method(spec.get("generator", DEFAULT_GENERATOR))(spec)
+    frame, lay = out if isinstance(out, tuple) else (out, QUADROTOR_LAYOUT)
+    return save_dataset(frame, spec, directory, lay)

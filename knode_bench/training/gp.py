@@ -18,20 +18,22 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import RBF, ConstantKernel
 
-from knode_bench.models.residual import FEATURE_NAMES, GPModel, ResidualSpec
-from knode_bench.physics.dynamics import nominal_xdot
-from knode_bench.physics.layout import STATE_NAMES
+from typing import Optional
+
+from knode_bench.models.base import DynamicsModel
+from knode_bench.models.physical import NominalModel
+from knode_bench.models.residual import GPModel, ResidualSpec
 from knode_bench.physics.params import VehicleParams
 from knode_bench.training.data import Dataset
 
 
-def gp_training_points(data: Dataset, vehicle: VehicleParams, outputs: Sequence[str],
+def gp_training_points(data: Dataset, base: DynamicsModel, outputs: Sequence[str],
                        n_points: int, hold_samples: int) -> tuple[np.ndarray, np.ndarray]:
-    """n_points (features (n, 16), labels (n, n_out)) at regular intervals over the train split."""
+    """n_points (features (n, nx + nu), labels (n, n_out)) at regular intervals (train split)."""
     feats, labels = [], []
     trajs = data.trajectories("train")
     per = max(1, n_points // len(trajs))
-    out_idx = [STATE_NAMES.index(n) for n in outputs]
+    out_idx = [base.layout.state.index(n) for n in outputs]
     for k, tr in enumerate(trajs):
         m = per if k < len(trajs) - 1 else n_points - per * (len(trajs) - 1)
         dt = float(np.median(np.diff(tr.t)))
@@ -39,7 +41,7 @@ def gp_training_points(data: Dataset, vehicle: VehicleParams, outputs: Sequence[
         idx = (idx // hold_samples) * hold_samples + hold_samples // 2  # mid-hold samples
         idx = np.clip(idx, 1, len(tr.t) - 2)
         xdot = (tr.x[idx + 1] - tr.x[idx - 1]) / (2 * dt)
-        res = xdot - nominal_xdot(tr.x[idx], tr.u[idx], vehicle)
+        res = xdot - base.xdot(tr.x[idx], tr.u[idx])
         feats.append(np.hstack([tr.x[idx], tr.u[idx]]))
         labels.append(res[:, out_idx])
     return np.vstack(feats), np.vstack(labels)
@@ -47,18 +49,21 @@ def gp_training_points(data: Dataset, vehicle: VehicleParams, outputs: Sequence[
 
 def fit_gp(data: Dataset, vehicle: VehicleParams, inputs: Sequence[str], outputs: Sequence[str],
            n_points: int, restarts: int, seed: int, hold_samples: int,
-           name: str = "gp", ard: bool = False) -> tuple[GPModel, float, GaussianProcessRegressor]:
+           name: str = "gp", ard: bool = False, base: Optional[DynamicsModel] = None,
+           ) -> tuple[GPModel, float, GaussianProcessRegressor]:
     """Fit the GP; returns the model, the fit time in s and the fitted regressor.
 
     ``ard=False``: one RBF length scale for all (normalised) inputs, scikit-learn's default
     and the paper's "constant x RBF" kernel; ``ard=True``: one length scale per input.
     """
     start = time.perf_counter()
-    F, Y = gp_training_points(data, vehicle, outputs, n_points, hold_samples)
-    spec = ResidualSpec.fit(inputs, outputs, F, Y)
+    base = base if base is not None else NominalModel(vehicle)
+    lay = base.layout
+    F, Y = gp_training_points(data, base, outputs, n_points, hold_samples)
+    spec = ResidualSpec.fit(inputs, outputs, F, Y, lay)
     spec = ResidualSpec(spec.inputs, spec.outputs, spec.in_offset, spec.in_scale,
                         np.ones(len(outputs)))  # the GP de-normalises its own targets
-    Z = (F[:, [FEATURE_NAMES.index(n) for n in inputs]] - spec.in_offset) / spec.in_scale
+    Z = (F[:, [lay.features.index(n) for n in inputs]] - spec.in_offset) / spec.in_scale
     length = np.ones(Z.shape[1]) if ard else 1.0
     kernel = ConstantKernel(1.0, (1e-3, 1e3)) * RBF(length, (1e-2, 1e3))
     gpr = GaussianProcessRegressor(kernel, alpha=1e-6, normalize_y=True,
@@ -69,5 +74,6 @@ def fit_gp(data: Dataset, vehicle: VehicleParams, inputs: Sequence[str], outputs
     k = gpr.kernel_
     alpha = np.asarray(gpr.alpha_).reshape(len(Z), -1)
     model = GPModel(vehicle, spec, Z, alpha, np.atleast_1d(k.k2.length_scale), k.k1.constant_value,
-                    np.atleast_1d(gpr._y_train_mean), np.atleast_1d(gpr._y_train_std), name)
+                    np.atleast_1d(gpr._y_train_mean), np.atleast_1d(gpr._y_train_std), name,
+                    base)
     return model, time.perf_counter() - start, gpr

@@ -24,9 +24,9 @@ import torch
 from knode_bench.experiments.common import Progress
 from knode_bench.integrators import rk4_step
 from knode_bench.models.residual import KNODEModel, ResidualSpec
-from knode_bench.physics.dynamics import nominal_xdot
-from knode_bench.physics import layout
-from knode_bench.physics.layout import STATE_NAMES
+from knode_bench.models.base import DynamicsModel
+from knode_bench.models.physical import NominalModel
+from knode_bench.physics.layout import QUADROTOR_LAYOUT, Layout
 from knode_bench.physics.ops import torch_ops
 from knode_bench.physics.params import VehicleParams
 from knode_bench.training.data import Dataset, Trajectory
@@ -64,8 +64,8 @@ def pairs(trajs: Sequence[Trajectory]) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return xs, us, ys, dt
 
 
-def increment_scales(increments: np.ndarray) -> np.ndarray:
-    """Per-component loss scale (12,): the largest one-step increment std of its group.
+def increment_scales(increments: np.ndarray, lay: Layout = QUADROTOR_LAYOUT) -> np.ndarray:
+    """Per-component loss scale (nx,): the largest one-step increment std of its group.
 
     Normalising by the data's increment std lifts the 2 ms loss far above Adam's eps; doing
     it per group (position, velocity, angles, rates) rather than per component keeps the
@@ -74,25 +74,30 @@ def increment_scales(increments: np.ndarray) -> np.ndarray:
     """
     std = np.std(increments, axis=0)
     out = np.empty_like(std)
-    for group in (layout.POS, layout.VEL, layout.EULER, layout.OMEGA):
+    for group in lay.groups:
         out[group] = max(float(np.max(std[group])), 1e-12)
     return out
 
 
-def residual_labels(x, u, y, dt, vehicle: VehicleParams, outputs: Sequence[str]) -> np.ndarray:
-    """Finite-difference residual (true - nominal derivative) on the output components."""
+def residual_labels(x, u, y, dt, base: DynamicsModel, outputs: Sequence[str]) -> np.ndarray:
+    """Finite-difference residual (true - base-model derivative) on the output components."""
     fd = (y - x) / dt
     mid = 0.5 * (x + y)
-    res = fd - nominal_xdot(mid, u, vehicle)
-    return res[:, [STATE_NAMES.index(n) for n in outputs]]
+    res = fd - base.xdot(mid, u)
+    return res[:, [base.layout.state.index(n) for n in outputs]]
 
 
 def train_knode(data: Dataset, vehicle: VehicleParams, inputs: Sequence[str],
                 outputs: Sequence[str], hidden: Sequence[int], act: str,
                 cfg: KNODETraining, seed: int, name: str = "knode",
                 progress: Optional[Progress] = None,
-                fraction: float = 1.0) -> TrainResult:
-    """Train a KNODE model on data's train split, validating on its val split."""
+                fraction: float = 1.0, base: Optional[DynamicsModel] = None) -> TrainResult:
+    """Train a KNODE model on data's train split, validating on its val split.
+
+    ``base``: the physics part (default the 12-D nominal model); its layout must be the
+    dataset's.
+    """
+    base = base if base is not None else NominalModel(vehicle)
     start = time.perf_counter()
     gen = torch.Generator().manual_seed(int(seed))
     train = data.trajectories("train")
@@ -101,9 +106,9 @@ def train_knode(data: Dataset, vehicle: VehicleParams, inputs: Sequence[str],
                  for a in (t.t, t.x, t.u))) for t in train]
     x, u, y, dt = pairs(train)
     xv, uv, yv, _ = pairs(data.trajectories("val"))
-    labels = residual_labels(x, u, y, dt, vehicle, outputs)
-    spec = ResidualSpec.fit(inputs, outputs, np.hstack([x, u]), labels)
-    sigma = increment_scales(y - x)
+    labels = residual_labels(x, u, y, dt, base, outputs)
+    spec = ResidualSpec.fit(inputs, outputs, np.hstack([x, u]), labels, base.layout)
+    sigma = increment_scales(y - x, base.layout)
 
     sizes = [len(inputs), *hidden, len(outputs)]
     params = []
@@ -115,7 +120,7 @@ def train_knode(data: Dataset, vehicle: VehicleParams, inputs: Sequence[str],
         b = torch.zeros(sizes[k + 1], dtype=torch.float64)
         params += [W.requires_grad_(), b.requires_grad_()]
     layers = [(params[2 * k], params[2 * k + 1]) for k in range(len(sizes) - 1)]
-    net = KNODEModel(vehicle, spec, layers, act, name)  # torch parameters while training
+    net = KNODEModel(vehicle, spec, layers, act, name, base)  # torch parameters while training
     ops = torch_ops()
 
     def predict(xb, ub):
@@ -153,5 +158,5 @@ def train_knode(data: Dataset, vehicle: VehicleParams, inputs: Sequence[str],
             if progress is not None:
                 progress(epoch, cfg.epochs, f"train {total / n:.3e} val {val:.3e} best {best:.3e}")
     final = [(best_state[2 * k].numpy(), best_state[2 * k + 1].numpy()) for k in range(len(sizes) - 1)]
-    return TrainResult(KNODEModel(vehicle, spec, final, act, name), history, best,
+    return TrainResult(KNODEModel(vehicle, spec, final, act, name, base), history, best,
                        time.perf_counter() - start)
