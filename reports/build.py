@@ -17,13 +17,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from reports import figures
+from reports import figures, physical
 from reports.tables import (PAPER_TABLE1, Headline, Study, cell_values, grid_cells,
                             improvement, load_study, nominal_dtw, solve_times, table1)
 from reports.text import DIFFERENCES, fmt, headline_rows, table1_rows
 
 STUDIES = ("train_models", "open_loop_grid", "closed_loop_grid", "fig5_trajectories",
-           "sample_complexity")
+           "sample_complexity", "physical_models", physical.STUDY)
 LEARNED = ("gp", "knode", "knode_paper")  # knode_paper: the paper's own recipe, beside ours
 BUDGET_MS = 50.0  # s per MPC step at 20 Hz: the real-time budget
 
@@ -187,6 +187,7 @@ def build(studies_dir: Path, out: Path) -> Path:
     lines += ["", f"- **Training time (Table I)**: {DIFFERENCES['train_s']}", ""]
     lines += _breakdown(ol, cl)
     lines += _figures(studies, fig_dir)
+    lines += physical.section(studies[physical.STUDY], fig_dir, figures.physical_bars)
     fails = failures(studies)
     lines += ["## Failures", ""]
     if fails.empty:

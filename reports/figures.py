@@ -146,3 +146,34 @@ def sample_complexity_plot(table: pd.DataFrame, paper: Mapping[str, Sequence[flo
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def physical_bars(stats: pd.DataFrame, runs: pd.DataFrame, scenarios: Sequence[str],
+                  title: str, path: Path) -> Path:
+    """Figs. 6-7: per scenario, a bar per framework at the median planar DTW, whiskers at the
+    25th/75th percentiles, and every run as a dot (failed runs are not drawn)."""
+    from reports.physical import FRAMEWORKS, SCENARIOS
+
+    fig, axes = plt.subplots(1, len(scenarios), figsize=(3.6 * len(scenarios) + 0.6, 3.6),
+                             squeeze=False, constrained_layout=True)
+    rng = np.random.default_rng(0)  # jitter of the dots only
+    for ax, scen in zip(axes[0], scenarios):
+        for i, model in enumerate(FRAMEWORKS):
+            row = stats[(stats["scenario"] == scen) & (stats["model"] == model)]
+            if row.empty or not row["n"].iloc[0]:
+                ax.text(i, 0, "no run", ha="center", va="bottom", fontsize=8)
+                continue
+            med, lo, hi = (float(row[c].iloc[0]) for c in ("median", "q25", "q75"))
+            ax.bar(i, med, color=COLOURS[model], alpha=0.55, width=0.6)
+            ax.errorbar(i, med, yerr=[[med - lo], [hi - med]], color="k", capsize=5, lw=1.2)
+            v = runs[(runs["scenario"] == scen) & (runs["model"] == model) & runs["ok"]]
+            ax.scatter(i + rng.uniform(-0.18, 0.18, len(v)), v["dtw_planar"], s=12,
+                       facecolors="none", edgecolors="k", linewidths=0.7, zorder=3)
+        ax.set_xticks(range(len(FRAMEWORKS)), [LABELS[m] for m in FRAMEWORKS], fontsize=8)
+        ax.set_title(SCENARIOS.get(scen, scen), fontsize=9)
+        ax.set_ylabel("planar DTW [m]")
+        ax.set_ylim(bottom=0)
+    fig.suptitle(f"{title}: median, 25th-75th percentile, every run")
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path

@@ -13,7 +13,10 @@ from knode_bench.config.cli import preflight
 from knode_bench.control.mpc import MPC
 from tests.conftest import CONF, ROOT, compose_cfg
 
-GROUPS = ["vehicle", "drag", "plant", "model", "traj", "mpc"]
+GROUPS = ["vehicle", "drag", "plant", "model", "traj", "mpc", "mocap"]
+# options that belong to the cascade (physical-experiment analog): composed in conf/cascade.yaml
+CASCADE = {("plant", "rotorpy"), ("plant", "recorded"), ("model", "cf_nominal"),
+           ("model", "cf_knode"), ("model", "cf_gp"), ("mpc", "cascade")}
 
 
 def options(group: str) -> list[str]:
@@ -30,11 +33,20 @@ TINY_BY_TARGET = {
 
 @pytest.mark.parametrize("group,option", [(g, o) for g in GROUPS for o in options(g)])
 def test_every_option_composes_and_instantiates(group, option, tmp_path, monkeypatch):
-    cfg = compose_cfg(overrides=[f"{group}={option}"])
+    cascade = (group, option) in CASCADE or group == "mocap"
+    name = "cascade" if cascade else "closed_loop"
+    base = [f"{group}={option}"]
+    if (group, option) == ("plant", "recorded"):
+        from tests.test_cascade import synthetic_log
+
+        synthetic_log().to_parquet(tmp_path / "log.parquet")
+        base.append(f"plant.flights=[{{path:{tmp_path / 'log.parquet'},split:test}}]")
+    cfg = compose_cfg(name, base)
     tiny = TINY_BY_TARGET.get(cfg[group]["_target_"]) if group == "model" else None
     if tiny is not None:  # learned models: build a tiny one in a scratch cache
         monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path))
-        cfg = compose_cfg(overrides=[f"{group}={option}", *TINY_LEARNED, *tiny])
+        extra = ["model.data.validation=[{radius:0.75,speed:0.5,duration:1.0}]"] if cascade else []
+        cfg = compose_cfg(name, [*base, *TINY_LEARNED, *tiny, *extra])
     assert cfg[group]["_target_"]
     obj = instantiate(cfg[group], _convert_="all")
     if group == "mpc":
@@ -45,6 +57,21 @@ def test_every_option_composes_and_instantiates(group, option, tmp_path, monkeyp
     assert obj is not None
 
 
+@pytest.mark.parametrize("scenario", options("scenario"))
+def test_every_scenario_sets_radius_and_speed(scenario):
+    cfg = compose_cfg("cascade", [f"scenario={scenario}"])
+    assert cfg.scenario == scenario and cfg.radius > 0 and cfg.speed > 0
+    traj = instantiate(cfg.traj)
+    assert traj.radius == cfg.radius and traj.speed == cfg.speed
+
+
+def test_cascade_model_on_a_simulated_plant_is_refused(tmp_path, monkeypatch):
+    monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path))
+    cfg = compose_cfg("train", ["model=cf_knode", *TINY_LEARNED])  # plant: sim_drag
+    with pytest.raises(Exception, match="cannot provide flight logs for the cascade"):
+        instantiate(cfg.model)
+
+
 def test_short_keys_reach_the_trajectory():
     cfg = compose_cfg(overrides=["traj=lemniscate", "radius=5", "speed=1.25"])
     traj = instantiate(cfg.traj)
@@ -53,7 +80,7 @@ def test_short_keys_reach_the_trajectory():
 
 BAD = [
     (["traj=foo"], "traj=foo is not an option; allowed: circle, lemniscate"),
-    (["mpc=fast"], "mpc=fast is not an option; allowed: exact, rti, sqp"),
+    (["mpc=fast"], "mpc=fast is not an option; allowed: cascade, exact, rti, sqp"),
     (["radius=-1"], "radius=-1.0 is invalid; allowed: a number > 0 (m)"),
     (["radius=0"], "radius=0.0 is invalid"),
     (["speed=0"], "speed=0.0 is invalid; allowed: a number > 0 (m/s)"),

@@ -21,9 +21,12 @@ from tests.conftest import CONF, ROOT, compose_cfg
 
 EXPERIMENT_TASK = {"train_models": "train", "open_loop_grid": "open_loop",
                    "closed_loop_grid": "closed_loop", "fig5_trajectories": "closed_loop",
-                   "sample_complexity": "closed_loop"}
+                   "sample_complexity": "closed_loop", "physical_models": "train",
+                   "physical_analog": "cascade"}
 GRID_SIZE = {"train_models": 9, "open_loop_grid": 648, "closed_loop_grid": 864,
-             "fig5_trajectories": 9, "sample_complexity": 30}
+             "fig5_trajectories": 9, "sample_complexity": 30, "physical_models": 2,
+             "physical_analog": 180}
+SEEDS = {"physical_analog": 15, "physical_models": 1}  # seeds in the grid (default 3)
 TIMING = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "realtime_factor", "train_seconds"}
 
 
@@ -41,7 +44,8 @@ def test_every_experiment_is_listed_and_composes():
             jobs = _jobs(task, [f"+experiment={name}"])
         assert len(jobs) == GRID_SIZE[name], name
         with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-            assert len(_jobs(task, [f"+experiment={name}", "seed=0"])) == GRID_SIZE[name] // 3
+            assert (len(_jobs(task, [f"+experiment={name}", "seed=0"]))
+                    == GRID_SIZE[name] // SEEDS.get(name, 3))
 
 
 def test_preflight_checks_the_experiment_grid(capsys):
@@ -155,6 +159,53 @@ def test_report_never_invents_a_cell(tmp_path):
     assert (tmp_path / "report" / "figures" / "fig4_closed_loop.png").stat().st_size > 0
 
 
+def _fake_physical(root: Path) -> None:
+    """physical_analog: 4 seeds per framework in two scenarios; one GP-MPC run diverged."""
+    jobs, metrics = [], []
+    dtw = {"nominal": 0.10, "gp": 0.08, "knode": 0.06}
+    for scen, scale in (("training_circle", 1.0), ("large_circle", 2.0)):
+        for model in dtw:
+            for seed in range(4):
+                job = f"model=cf_{model},scenario={scen},seed={seed}"
+                jobs.append({"study": "physical_analog", "job": job, "status": "ok",
+                             "model": f"cf_{model}", "traj": "circle", "seed": seed,
+                             "scenario": scen, "seconds": 1.0, "overrides": job,
+                             "git_commit": "abc"})
+                diverged = float(model == "gp" and seed == 3 and scen == "large_circle")
+                for metric, value in (("dtw_planar", scale * dtw[model] * (1 + 0.1 * seed)),
+                                      ("dtw_3d", 1.0), ("diverged", diverged),
+                                      ("failed_solves", 0.0)):
+                    metrics.append({"run_id": job, "task": "cascade", "model": model,
+                                    "traj": "circle", "radius": 0.5, "speed": 0.5,
+                                    "plant": "rotorpy", "seed": seed, "metric": metric,
+                                    "value": value, "scenario": scen, "job_model": f"cf_{model}",
+                                    "study": "physical_analog", "job": job, "config_hash": job,
+                                    "data_fraction": 1.0})
+    write_parquet(pd.DataFrame(jobs), root / "physical_analog" / "jobs.parquet")
+    write_parquet(pd.DataFrame(metrics), root / "physical_analog" / "metrics.parquet")
+
+
+def test_physical_section_from_the_study_tables(tmp_path):
+    from reports.physical import headlines, paired_ratios, runs
+
+    _fake_physical(tmp_path)
+    table = runs(load_study(tmp_path, "physical_analog"))
+    heads = {k: v for k, _, _, v in headlines(table)}
+    # medians over seeds 0-3: factor 1.15; knode 0.06 vs nominal 0.10 -> 40 %
+    assert np.isclose(heads["train_vs_nominal"], 40.0)
+    assert np.isclose(heads["train_vs_gp"], 25.0)
+    # the diverged GP run is left out: gp median over seeds 0-2 of the large circle
+    assert np.isclose(heads["gen_vs_gp"], 100 * (1 - 0.06 * 1.15 / (0.08 * 1.1)))
+    np.testing.assert_allclose(paired_ratios(table, "large_circle"), 0.6)
+    report = build(tmp_path, tmp_path / "report").read_text()
+    assert "| training circle, KNODE-MPC vs nominal MPC | 34.1 | 40.0 |" in report
+    assert "| 0.3 m circle at 0.5 m/s | not run |" in report
+    assert "0.600 [0.600, 0.600]" in report and "| 4/3/4 |" in report
+    assert "physical_analog | `model=cf_gp,scenario=large_circle,seed=3` | diverged" in report
+    for fig in ("fig6_physical_training", "fig7_physical_generalisation"):
+        assert (tmp_path / "report" / "figures" / f"{fig}.png").stat().st_size > 0
+
+
 @pytest.mark.slow
 def test_reproduce_quick(tmp_path):
     """make reproduce-quick end to end (its own study root and report; ~3 min)."""
@@ -166,7 +217,8 @@ def test_reproduce_quick(tmp_path):
     report = (tmp_path / "report" / "REPORT.md").read_text()
     assert "## Paper vs measured" in report and "None: every job" in report
     for fig in ("fig3_open_loop", "fig4_closed_loop", "fig5_trajectories", "solve_times",
-                "table1_sample_complexity"):
+                "table1_sample_complexity", "fig6_physical_training",
+                "fig7_physical_generalisation"):
         assert (tmp_path / "report" / "figures" / f"{fig}.png").exists()
     assert (tmp_path / "report" / "flights.rrd").stat().st_size > 0
     print(f"reproduce-quick: {time.perf_counter() - start:.0f} s")

@@ -171,6 +171,7 @@ class LearnedModelConf:
     checkpoint: Optional[str] = None  # a model file; null = build (or reuse) from the config
     seed: int = "${seed}"  # type: ignore[assignment]
     data: Any = MISSING
+    base: Any = None  # physics part (config with _target_); null = the 12-D nominal model
 
 
 @dataclass
@@ -191,6 +192,94 @@ class GPModelConf(LearnedModelConf):
     n_points: int = 80
     restarts: int = 2
     ard: bool = False  # one RBF length scale per input (True) or one for all (paper, sklearn)
+
+
+@dataclass
+class RotorPyPlantConf:
+    _target_: str = "knode_bench.cascade.rotorpy_plant.RotorPyPlant"
+    name: str = "rotorpy"
+    inner_rate_hz: float = 490.0  # Hz, geometric controller + motor-command hold
+    aero: bool = True  # RotorPy's aerodynamic wrench
+    param_overrides: Dict[str, Any] = field(default_factory=dict)  # RotorPy quad_params keys
+    kp_pos: List[float] = field(default_factory=lambda: [6.5, 6.5, 15.0])  # 1/s^2
+    kd_pos: List[float] = field(default_factory=lambda: [4.0, 4.0, 9.0])  # 1/s
+
+
+@dataclass
+class RecordedFlightConf:
+    path: str = MISSING  # parquet flight log
+    split: str = MISSING  # train | val | test
+    radius: Optional[float] = None  # m, for the records only
+    speed: Optional[float] = None  # m/s, for the records only
+
+
+@dataclass
+class RecordedPlantConf:
+    _target_: str = "knode_bench.cascade.recorded.RecordedPlant"
+    name: str = "recorded"
+    flights: List[RecordedFlightConf] = MISSING
+
+
+@dataclass
+class MocapConf:
+    _target_: str = "knode_bench.cascade.mocap.MotionCapture"
+    rate_hz: float = 98.0  # Hz
+    pos_noise_std: float = 3e-4  # m
+    att_noise_std: float = 2e-3  # rad
+    latency_frames: int = 1  # frames (1 / rate_hz s each)
+    vel_cutoff_hz: Optional[float] = 12.0  # Hz, causal filter of the velocity estimate
+    vel_filter_order: int = 2
+
+
+@dataclass
+class TranslationalWeightsConf:
+    _target_: str = "knode_bench.control.ocp.TranslationalWeights"
+    pos: List[float] = field(default_factory=lambda: [20.0, 20.0, 20.0])  # 1/m^2
+    vel: List[float] = field(default_factory=lambda: [2.0, 2.0, 2.0])  # 1/(m/s)^2
+    acc: List[float] = field(default_factory=lambda: [0.1, 0.1, 0.1])  # 1/(m/s^2)^2
+    terminal_scale: float = 5.0
+
+
+@dataclass
+class AccelerationCommandConf:
+    _target_: str = "knode_bench.control.ocp.acceleration_command"
+    max_acc: float = 5.0  # m/s^2 per axis
+
+
+@dataclass
+class CascadeMPCConf:
+    _target_: str = "knode_bench.control.mpc.MPC"
+    _partial_: bool = True
+    horizon: int = 50
+    dt: float = 1.0 / 98.0  # s, = the mocap period (one solve per frame)
+    tilt_max_deg: Optional[float] = None
+    weights: TranslationalWeightsConf = field(default_factory=TranslationalWeightsConf)
+    actuation: AccelerationCommandConf = field(default_factory=AccelerationCommandConf)
+    solver: Any = MISSING
+
+
+@dataclass
+class FilterConf:
+    order: int = 5  # fifth-order Butterworth (paper)
+    cutoff_hz: float = 5.0  # Hz
+    commands: bool = False  # filter the acceleration commands too
+
+
+@dataclass
+class CascadeDataConf:
+    generator: str = "knode_bench.cascade.data.generate"
+    train: List[FlightConf] = MISSING
+    validation: List[FlightConf] = MISSING
+    duration: float = 76.0  # s per flight (paper: ~76 s)
+    seed: int = 1000  # noise seed of the first data flight (flight k uses seed + k)
+    velocity: str = "from_positions"  # from_positions | logged
+    latency_frames: int = 0  # mocap frames between pose capture and command (log alignment)
+    filter: FilterConf = field(default_factory=FilterConf)
+    traj: DataTrajConf = field(default_factory=DataTrajConf)
+    plant: Any = "${plant}"
+    vehicle: Any = "${vehicle}"
+    mocap: Any = MISSING
+    mpc: Any = MISSING
 
 
 @dataclass
@@ -234,6 +323,31 @@ class TrainConf(TaskConf):
 
 
 @dataclass
+class CascadeConf(TaskConf):
+    """Physical-experiment analog: MPC over the geometric controller on RotorPy."""
+
+    task: str = "cascade"
+    scenario: str = "training_circle"  # label of the test scenario (conf/scenario/)
+    model_seed: int = 0  # training seed of the learned model (seed only sets the run's noise)
+    radius: float = 0.5  # m
+    speed: float = 0.5  # m/s
+    duration: float = 20.0  # s
+    dtw_dt: float = 0.01  # s
+    rrd: bool = True
+    drag: Any = None
+    mocap: Any = MISSING
+    model: Any = MISSING
+    traj: Any = MISSING
+    mpc: Any = MISSING
+
+
+@dataclass
+class CascadeOpenLoopConf(CascadeConf):
+    task: str = "cascade_open_loop"
+    window: Optional[float] = 0.5  # s, re-initialisation interval (the MPC horizon)
+
+
+@dataclass
 class GenerateDataConf(TaskConf):
     task: str = "generate_data"
     data: Any = MISSING
@@ -246,6 +360,13 @@ def register_configs() -> None:
     cs.store(name="open_loop_schema", node=OpenLoopConf)
     cs.store(name="train_schema", node=TrainConf)
     cs.store(name="generate_data_schema", node=GenerateDataConf)
+    cs.store(name="cascade_schema", node=CascadeConf)
+    cs.store(name="cascade_open_loop_schema", node=CascadeOpenLoopConf)
+    cs.store(group="plant", name="rotorpy_schema", node=RotorPyPlantConf)
+    cs.store(group="plant", name="recorded_schema", node=RecordedPlantConf)
+    cs.store(group="mocap", name="mocap_schema", node=MocapConf)
+    cs.store(group="mpc", name="cascade_mpc_schema", node=CascadeMPCConf)
+    cs.store(group="data", name="cascade_data_schema", node=CascadeDataConf)
     cs.store(group="vehicle", name="vehicle_schema", node=VehicleConf)
     cs.store(group="drag", name="drag_schema", node=DragConf)
     cs.store(group="plant", name="plant_schema", node=PlantConf)

@@ -52,6 +52,13 @@ CHECKS: tuple[Check, ...] = (
     Check("model.checkpoint", _model_file, "null or an existing model file (.npz + .json "
           "written by tasks.train)"),
     Check("model.data_fraction", lambda v: _positive(v) and v <= 1, "a number in (0, 1]"),
+    Check("mocap.rate_hz", _positive, "a number > 0 (Hz)"),
+    Check("mocap.latency_frames", lambda v: isinstance(v, int) and v >= 0, "an integer >= 0"),
+    Check("mocap.pos_noise_std", lambda v: isinstance(v, (int, float)) and v >= 0,
+          "a number >= 0 (m)"),
+    Check("plant.inner_rate_hz", _positive, "a number > 0 (Hz)"),
+    Check("plant.flights", lambda v: len(v) > 0, "a list of {path, split} flight logs "
+          "(split: train, val or test)"),
 )
 
 
@@ -80,3 +87,36 @@ def validate(cfg: DictConfig) -> None:
         if abs(ratio - round(ratio)) > 1e-9:
             raise ConfigError(f"mpc.dt={mpc_dt} is invalid; allowed: a multiple of "
                               f"plant.sample_dt={sample_dt}")
+    _check_cascade_rates(cfg)
+    _check_recorded_flights(cfg)
+
+
+def _check_cascade_rates(cfg: DictConfig) -> None:
+    """The cascade runs one MPC solve per mocap frame and whole inner periods per frame."""
+    rate = OmegaConf.select(cfg, "mocap.rate_hz", default=None)
+    if not rate:
+        return
+    inner = OmegaConf.select(cfg, "plant.inner_rate_hz", default=None)
+    if inner and abs(inner / rate - round(inner / rate)) > 1e-6:
+        raise ConfigError(f"plant.inner_rate_hz={inner} is invalid; allowed: a multiple of "
+                          f"mocap.rate_hz={rate}")
+    dt = OmegaConf.select(cfg, "mpc.dt", default=None)
+    if dt and abs(dt - 1.0 / rate) > 1e-6:
+        raise ConfigError(f"mpc.dt={dt} is invalid; allowed: 1/mocap.rate_hz = {1.0 / rate:.6g}"
+                          " s (one MPC solve per mocap frame)")
+
+
+def _check_recorded_flights(cfg: DictConfig) -> None:
+    """plant=recorded: every listed log exists and has a known split (before any work)."""
+    flights = OmegaConf.select(cfg, "plant.flights", default=None)
+    if flights is None or OmegaConf.is_missing(cfg.plant, "flights"):
+        return
+    from knode_bench.cascade.recorded import SPLITS
+
+    for i, f in enumerate(flights):
+        if f.get("split") not in SPLITS:
+            raise ConfigError(f"plant.flights[{i}].split={f.get('split')} is invalid; allowed: "
+                              f"{', '.join(SPLITS)}")
+        if not Path(str(f.get("path"))).exists():
+            raise ConfigError(f"plant.flights[{i}].path={f.get('path')} does not exist; allowed:"
+                              " a flight log (parquet, schema in knode_bench/cascade/logs.py)")

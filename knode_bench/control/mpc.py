@@ -81,8 +81,13 @@ class MPC:
         forces = np.vstack([forces[1:], forces[-1:]])
         return self.ocp.pack(xs, forces)
 
-    def step(self, x: np.ndarray, xref: np.ndarray) -> MPCStep:
-        """Solve at state x (nx,) for the reference xref (N+1, nx) and return the input."""
+    def step(self, x: np.ndarray, xref: np.ndarray,
+             uref: Optional[np.ndarray] = None) -> MPCStep:
+        """Solve at state x (nx,) for the reference xref (N+1, nx) and return the input.
+
+        ``uref`` (N, nu): the input each stage is regularised towards (default: the
+        actuation's u_ref, e.g. hover, at every stage).
+        """
         if xref.shape != (self.horizon + 1, self.ocp.nx):
             raise ValueError(f"xref must have shape {(self.horizon + 1, self.ocp.nx)}, got {xref.shape}")
         if self._w is None:
@@ -90,7 +95,7 @@ class MPC:
         xs, forces = self.ocp.unpack(self._w)
         xs[0] = x
         w0 = self.ocp.pack(xs, forces)
-        p = self.ocp.params(x, xref, self.actuation.u_ref)
+        p = self.ocp.params(x, xref, self.actuation.u_ref if uref is None else uref)
         t0 = time.perf_counter()
         out = self.solver.solve(w0, p, self._lam)
         elapsed = time.perf_counter() - t0

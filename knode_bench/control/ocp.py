@@ -4,8 +4,9 @@ Decision variables, interleaved per stage:  w = [x_0, F_0, x_1, F_1, ..., F_{N-1
 with F_k the actuation variables: by default the four motor forces (N), so the rotor limits
 are simple bounds, and the model input u_k = A F_k (A the mixing matrix of Eq. 3); for the
 cascade's translational model, the acceleration command itself (A = I) with its limits.
-Parameters p = [x(k), Xref (N+1 x nx), u_ref].
-Cost: sum_k |x_k - xref_k|_Q^2 + |u_k - u_ref|_R^2 + |x_N - xref_N|_P^2.
+Parameters p = [x(k), Xref (N+1 x nx), Uref (N x nu)] (Uref: hover input, or the
+reference's feed-forward acceleration in the cascade).
+Cost: sum_k |x_k - xref_k|_Q^2 + |u_k - uref_k|_R^2 + |x_N - xref_N|_P^2.
 Constraints: x_0 = x(k); x_{k+1} = RK4(model, x_k, u_k, dt) (gaps); optionally the tilt
 bound |phi|, |theta| <= tilt_max on every predicted state x_1..x_N: simple bounds, linear
 in the decision variables, so every real-time-iteration QP honours them exactly.
@@ -136,6 +137,9 @@ class OCP:
         return np.concatenate([body, xs[-1]])
 
     def params(self, x0: np.ndarray, xref: np.ndarray, u_ref: np.ndarray) -> np.ndarray:
+        """p from x0 (nx,), xref (N+1, nx) and u_ref (nu,) for every stage or (N, nu)."""
+        u_ref = np.broadcast_to(np.asarray(u_ref, dtype=float),
+                                (self.horizon, self.mixing.shape[0]))
         return np.concatenate([np.ravel(x0), np.ravel(xref), np.ravel(u_ref)])
 
 
@@ -173,13 +177,13 @@ def build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: fl
     stages = step.map(n)
 
     w = ca.MX.sym("w", n * (nx + nu) + nx)
-    p = ca.MX.sym("p", nx + nx * (n + 1) + model.layout.nu)
+    p = ca.MX.sym("p", nx + nx * (n + 1) + model.layout.nu * n)
     body = ca.reshape(w[: n * (nx + nu)], nx + nu, n)
     X = ca.horzcat(body[:nx, :], w[n * (nx + nu):])
     Fm = body[nx:, :]
     x0 = p[:nx]
     Xref = ca.reshape(p[nx: nx + nx * (n + 1)], nx, n + 1)
-    u_ref = p[nx + nx * (n + 1):]
+    u_ref = ca.reshape(p[nx + nx * (n + 1):], model.layout.nu, n)
 
     P = weights.terminal_scale * Q
     U = ca.mtimes(ca.DM(mixing), Fm)

@@ -77,6 +77,7 @@ def job_identity(cfg: DictConfig) -> dict:
         "speed": float(cfg.get("speed", float("nan"))),
         "seed": int(cfg.seed),
         "data_fraction": float(model.get("data_fraction", 1.0)) if model is not None else 1.0,
+        "scenario": cfg.get("scenario") or "",
     }
     if hc is not None:
         ids["overrides"] = " ".join(hc.overrides.task)

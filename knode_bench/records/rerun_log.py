@@ -3,18 +3,22 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 
 
 def save_flight_recording(path: Path, run_id: str, t: np.ndarray, pos: np.ndarray,
                           pos_ref: np.ndarray, t_ctrl: np.ndarray, u: np.ndarray,
-                          solve_ms: np.ndarray) -> Path:
+                          solve_ms: np.ndarray,
+                          input_names: Sequence[str] = ("thrust_N", "mx_Nm", "my_Nm", "mz_Nm"),
+                          ) -> Path:
     """Write an .rrd with the flown vs reference path and time series; no viewer is spawned.
 
     Args:
         t, pos, pos_ref: dense samples (M,), (M, 3), (M, 3); s and m.
-        t_ctrl, u, solve_ms: per control step (K,), (K, 4), (K,); s, [N, N*m], ms.
+        t_ctrl, u, solve_ms: per control step (K,), (K, nu), (K,); s, input units, ms.
+        input_names: one entity name (with its unit) per input column.
     """
     import rerun as rr
 
@@ -27,7 +31,7 @@ def save_flight_recording(path: Path, run_id: str, t: np.ndarray, pos: np.ndarra
     rec.send_columns("errors/position_m", indexes=[rr.TimeColumn("time", duration=t[::stride])],
                      columns=rr.Scalars.columns(scalars=err[::stride]))
     idx = [rr.TimeColumn("time", duration=t_ctrl)]
-    for j, name in enumerate(("thrust_N", "mx_Nm", "my_Nm", "mz_Nm")):
+    for j, name in enumerate(input_names):
         rec.send_columns(f"inputs/{name}", indexes=idx, columns=rr.Scalars.columns(scalars=u[:, j]))
     rec.send_columns("solver/solve_ms", indexes=idx, columns=rr.Scalars.columns(scalars=solve_ms))
     rec.flush()

@@ -20,7 +20,7 @@ from knode_bench.experiments.jobs import MARKER, SWEEP_INFO, read_marker
 from knode_bench.records.tables import write_parquet
 
 JOB_COLUMNS = ("study", "job", "status", "error", "reused", "config_hash", "git_commit",
-               "task", "model", "traj", "radius", "speed", "seed", "data_fraction", "seconds", "overrides")
+               "task", "model", "traj", "radius", "speed", "seed", "data_fraction", "scenario", "seconds", "overrides")
 IDENTITY = ("study", "job", "config_hash", "data_fraction")
 
 
@@ -32,7 +32,7 @@ def _sweep_info(sweep_dir: Path) -> dict:
 
 
 _OVERRIDE_KEYS = {"model": str, "traj": str, "radius": float, "speed": float, "seed": int,
-                  "model.data_fraction": float}
+                  "model.data_fraction": float, "scenario": str}
 
 
 def _identity(overrides: list[str]) -> dict:

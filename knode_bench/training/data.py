@@ -119,7 +119,17 @@ def generate(spec: DictConfig) -> pd.DataFrame:
 
 
 def dataset_key(spec: DictConfig) -> str:
-    return spec_hash(spec, salt=f"data-v{DATA_VERSION}")
+    """Hash of the data spec; with recorded logs (plant.flights) also of the files' bytes,
+    so that an edited log is never served from the cache."""
+    salt = f"data-v{DATA_VERSION}"
+    flights = OmegaConf.select(spec, "plant.flights", default=None)
+    if flights is not None and not OmegaConf.is_missing(spec.plant, "flights"):
+        digest = hashlib.sha256()
+        for f in flights:
+            path = Path(str(f.get("path")))
+            digest.update(path.read_bytes() if path.exists() else str(path).encode())
+        salt += "-" + digest.hexdigest()[:16]
+    return spec_hash(spec, salt=salt)
 
 
 def save_dataset(frame: pd.DataFrame, spec: DictConfig, directory: Path,

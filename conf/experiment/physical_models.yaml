@@ -1,0 +1,21 @@
+# @package _global_
+# The learned models of the physical-experiment analog (Sec. IV-A), trained on RotorPy
+# flight logs; run one after the other so that the second reuses the first's dataset.
+#   python -m tasks.train -m +experiment=physical_models
+defaults:
+  - override /plant: rotorpy
+
+study: physical_models
+progress: false
+
+hydra:
+  sweep:
+    dir: ${study_root}/${study}
+    subdir: ${hydra.job.override_dirname}
+  job:
+    config:
+      override_dirname:
+        exclude_keys: [experiment, study_root, progress]
+  sweeper:
+    params:
+      model: cf_knode,cf_gp

@@ -1,0 +1,15 @@
+# GP of the physical experiments (Sec. IV-A): the simulation's kernel (ConstantKernel x RBF
+# on the whole [x, u]), 80 equally spaced points of the training flights.
+defaults:
+  - gp_schema
+  - /data@data: crazyflie
+  - _self_
+name: gp
+seed: ${oc.select:model_seed,${seed}}  # one model for all noise seeds in the cascade tasks
+base:
+  _target_: knode_bench.models.TranslationalModel
+inputs: [x, y, z, vx, vy, vz, ax, ay, az]
+outputs: [vx, vy, vz]
+n_points: 80
+restarts: 2
+ard: false

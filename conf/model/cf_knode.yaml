@@ -1,0 +1,22 @@
+# KNODE of the physical experiments (Sec. IV-A): one hidden layer of 32 tanh units on top of
+# the translational nominal model; the residual reads the velocity and adds to the velocity
+# derivative (as model=knode in simulation). Reading the acceleration command too
+# (model.architecture.inputs=[vx,vy,vz,ax,ay,az]) fits the logs better but flies worse:
+# on circles the command is nearly a rotated copy of the velocity, and the fit trades one
+# for the other (README, "Physical-experiment analog").
+defaults:
+  - knode_schema
+  - /data@data: crazyflie
+  - _self_
+name: knode
+seed: ${oc.select:model_seed,${seed}}  # one model for all noise seeds in the cascade tasks
+base:
+  _target_: knode_bench.models.TranslationalModel
+architecture:
+  inputs: [vx, vy, vz]
+  outputs: [vx, vy, vz]
+  hidden: [32]
+  activation: tanh
+training:
+  epochs: 100
+  batch_size: 500

@@ -1,0 +1,176 @@
+"""The cascade in closed loop: MPC at the mocap rate over the on-board controller and plant.
+
+Per motion-capture frame (period T = 1 / mocap.rate_hz):
+  1. the mocap captures the true pose and delivers a (noisy, delayed) frame;
+  2. the MPC solves from x = [frame position, estimated velocity] for the reference over
+     its horizon (inputs regularised towards the path's acceleration) and returns an
+     acceleration command a (m/s^2) and its plan;
+  3. on board, for T / plant.sample_dt inner periods, the geometric controller tracks the
+     plan's position/velocity (interpolated between its first two nodes) with a as the
+     feed-forward acceleration, and the plant integrates.
+Every frame is written as one flight-log row (``logs.py``) plus the simulator's truth.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import numpy as np
+import pandas as pd
+
+from knode_bench.cascade import logs
+from knode_bench.cascade.mocap import MotionCapture
+from knode_bench.cascade.rotorpy_plant import RotorPyPlant, SetPoint
+from knode_bench.control.mpc import MPC
+from knode_bench.physics.layout import T_POS, T_VEL, TRANSLATIONAL_LAYOUT
+from knode_bench.trajectories.base import Reference
+
+
+@dataclass
+class CascadeFlight:
+    """One flight: per-frame log (flight-log schema + true_* columns) and dense truth.
+
+    log: one row per MPC update (K rows) with solve records (solve_time_ms, iterations,
+    status, success, fallback); t_dense (M,), pos_dense (M, 3) true positions at the plant
+    rate and pos_ref_dense (M, 3); wall_time s; diverged: stopped early.
+    """
+
+    log: pd.DataFrame
+    t_dense: np.ndarray
+    pos_dense: np.ndarray
+    pos_ref_dense: np.ndarray
+    wall_time: float
+    diverged: bool = False
+
+
+def translational_reference(reference: Reference, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Reference states (K, 6) (position, velocity) and accelerations (K, 3) at times t."""
+    s = reference.sample(np.asarray(t, dtype=float))
+    xr = np.zeros((len(s.t), TRANSLATIONAL_LAYOUT.nx))
+    xr[:, T_POS], xr[:, T_VEL] = s.pos, s.vel
+    return xr, s.acc
+
+
+def inner_periods(mocap: MotionCapture, plant: RotorPyPlant) -> int:
+    """Inner-loop periods per mocap frame; the two rates must be commensurate."""
+    ratio = mocap.period / plant.sample_dt
+    if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
+        raise ValueError(f"plant.inner_rate_hz={1 / plant.sample_dt:g} is invalid; allowed: a "
+                         f"multiple of mocap.rate_hz={mocap.rate_hz:g}")
+    return int(round(ratio))
+
+
+def fly_cascade(plant: RotorPyPlant, mocap: MotionCapture, mpc: MPC, reference: Reference,
+                duration: float, rng: np.random.Generator,
+                progress: Optional[Callable[[int, int], None]] = None,
+                divergence_m: float = 2.0) -> CascadeFlight:
+    """Fly ``reference`` for ``duration`` s from hover at its start; never raises on a blow-up."""
+    if not duration > 0:
+        raise ValueError(f"duration must be > 0 s, got {duration}")
+    if abs(mpc.dt - mocap.period) > 1e-6:
+        raise ValueError(f"mpc.dt={mpc.dt:g} is invalid; allowed: the mocap period "
+                         f"1/mocap.rate_hz={mocap.period:.6g} s (the MPC runs per frame)")
+    sub = inner_periods(mocap, plant)
+    start_pos = reference.sample(np.array([0.0])).pos[0]
+    plant.reset(start_pos)
+    mocap.reset(rng)
+    for _ in range(mocap.latency_frames):  # pre-roll: frames of the hover before t = 0
+        mocap.capture(0.0, plant.position, plant.quaternion)
+    n = int(round(duration / mocap.period))
+    horizon_t = mpc.dt * np.arange(mpc.horizon + 1)
+    rows, dense_t, dense_p = [], [np.array([0.0])], [start_pos[None]]
+    mpc.reset(np.concatenate([start_pos, np.zeros(3)]), translational_reference(reference, horizon_t)[0])
+    wall0, diverged = time.perf_counter(), False
+    for k in range(n):
+        t = k * mocap.period
+        true_pos, true_vel = plant.position, plant.velocity
+        frame = mocap.capture(t, true_pos, plant.quaternion)
+        x_est = np.concatenate([frame.pos, frame.vel])
+        xref, aref = translational_reference(reference, t + horizon_t)
+        step = mpc.step(x_est, xref, aref[:-1])  # inputs regularised to the path's acceleration
+        rows.append({"t": t, **dict(zip(logs.POSITION, frame.pos)),
+                     **dict(zip(logs.ATTITUDE, frame.quat)),
+                     **dict(zip(logs.VELOCITY, frame.vel)),
+                     **dict(zip(logs.BODY_RATES, plant.body_rates)),
+                     **dict(zip(logs.COMMAND, step.u)),
+                     **{f"true_{c}": v for c, v in zip(logs.POSITION + logs.VELOCITY,
+                                                      np.concatenate([true_pos, true_vel]))},
+                     **{f"ref_{c}": v for c, v in zip(logs.POSITION + logs.VELOCITY, xref[0])},
+                     "solve_time_ms": 1e3 * step.solve_time, "iterations": step.iterations,
+                     "status": str(step.status), "success": bool(step.success),
+                     "fallback": bool(step.fallback)})
+        plan = step.plan
+        try:
+            for j in range(sub):
+                w = j / sub
+                node = (1.0 - w) * plan[0] + w * plan[1]
+                plant.step(SetPoint(pos=node[T_POS], vel=node[T_VEL], acc=step.u))
+                dense_t.append(np.array([plant.t]))
+                dense_p.append(plant.position[None])
+        except RuntimeError:
+            diverged = True
+            break
+        if progress is not None:
+            progress(k + 1, n)
+        if np.linalg.norm(plant.position - xref[1, T_POS]) > divergence_m:
+            diverged = True
+            break
+    t_dense = np.concatenate(dense_t)
+    return CascadeFlight(log=pd.DataFrame(rows), t_dense=t_dense, pos_dense=np.vstack(dense_p),
+                         pos_ref_dense=reference.sample(t_dense).pos,
+                         wall_time=time.perf_counter() - wall0, diverged=diverged)
+
+
+def fly_spec_logs(plant: RotorPyPlant, spec) -> list[tuple[str, dict, pd.DataFrame]]:
+    """Fly every circle of a data spec with the nominal MPC; (split, meta, log) per flight.
+
+    The noise of flight k is drawn from seed spec.seed + k (train flights first).
+    """
+    import logging
+
+    from hydra.utils import instantiate
+
+    from knode_bench.models.physical import TranslationalModel
+
+    log = logging.getLogger(__name__)
+    vehicle = instantiate(spec.vehicle)
+    out, k = [], 0
+    for split, flights in (("train", spec.train), ("val", spec.validation)):
+        for i, f in enumerate(flights):
+            reference = instantiate(spec.traj, radius=f.radius, speed=f.speed,
+                                    phase=f.get("phase", spec.traj.phase), _convert_="all")
+            mocap = instantiate(spec.mocap, _convert_="all")
+            mpc = instantiate(spec.mpc, _convert_="all")(model=TranslationalModel(vehicle),
+                                                         vehicle=vehicle)
+            duration = float(f.get("duration") or spec.duration)
+            log.info(f"flying {split} circle r={f.radius} m v={f.speed} m/s on {plant.name} "
+                     f"for {duration} s (nominal MPC, noise seed {int(spec.seed) + k})")
+            flight = fly_cascade(plant, mocap, mpc, reference, duration,
+                                 np.random.default_rng(int(spec.seed) + k))
+            if flight.diverged:
+                raise RuntimeError(f"data flight {split}{i} (r={f.radius} m) diverged on "
+                                   f"{plant.name}; check plant/mpc settings")
+            meta = {"traj_id": f"{split}{i}_circle_r{f.radius:g}_v{f.speed:g}",
+                    "radius": float(f.radius), "speed": float(f.speed)}
+            out.append((split, meta, flight.log))
+            k += 1
+    return out
+
+
+def fly_test_log(plant: RotorPyPlant, cfg) -> tuple[str, dict, pd.DataFrame]:
+    """Fly the task's reference (cfg.traj, cfg.duration) with the nominal MPC; noise seed cfg.seed."""
+    from hydra.utils import instantiate
+
+    from knode_bench.models.physical import TranslationalModel
+
+    vehicle = instantiate(cfg.vehicle)
+    reference = instantiate(cfg.traj, _convert_="all")
+    mocap = instantiate(cfg.mocap, _convert_="all")
+    mpc = instantiate(cfg.mpc, _convert_="all")(model=TranslationalModel(vehicle), vehicle=vehicle)
+    flight = fly_cascade(plant, mocap, mpc, reference, float(cfg.duration),
+                         np.random.default_rng(int(cfg.seed)))
+    meta = {"traj_id": f"test_{reference.name}_r{cfg.radius:g}_v{cfg.speed:g}",
+            "radius": float(cfg.radius), "speed": float(cfg.speed)}
+    return "test", meta, flight.log

@@ -1,0 +1,99 @@
+"""Motion-capture emulation (paper Sec. IV-A: Vicon at ~98 Hz, velocities from positions).
+
+Each frame captures the true position and attitude, adds Gaussian noise, and is delivered
+``latency_frames`` frames later. The base station's velocity estimate is the backward
+difference of consecutive delivered positions passed through a causal low-pass
+Butterworth filter (order ``vel_filter_order``, cutoff ``vel_cutoff_hz``); with
+``vel_cutoff_hz`` null the raw difference is used.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+from scipy.signal import butter, lfilter, lfilter_zi
+
+
+@dataclass(frozen=True)
+class MocapFrame:
+    """One delivered frame: t_capture s, pos m (3,), quat [qx, qy, qz, qw], vel m/s (3,)."""
+
+    t_capture: float
+    pos: np.ndarray
+    quat: np.ndarray
+    vel: np.ndarray
+
+
+def _noisy_quat(q: np.ndarray, std: float, rng: np.random.Generator) -> np.ndarray:
+    """q rotated by a small random rotation with per-axis angle std ``std`` rad."""
+    if std <= 0:
+        return q
+    from scipy.spatial.transform import Rotation
+
+    return (Rotation.from_rotvec(rng.normal(0.0, std, 3)) * Rotation.from_quat(q)).as_quat()
+
+
+class MotionCapture:
+    """Noisy, delayed pose at ``rate_hz`` and the base station's velocity estimate.
+
+    Args:
+        rate_hz: frame rate, Hz (paper: ~98 Hz); also the MPC's update rate.
+        pos_noise_std: per-axis position noise, m.
+        att_noise_std: per-axis attitude noise, rad.
+        latency_frames: frames between capture and delivery (latency = frames / rate_hz).
+        vel_cutoff_hz: cutoff of the causal velocity filter, Hz (null: unfiltered).
+        vel_filter_order: order of that Butterworth filter.
+    """
+
+    def __init__(self, rate_hz: float = 98.0, pos_noise_std: float = 3e-4,
+                 att_noise_std: float = 2e-3, latency_frames: int = 1,
+                 vel_cutoff_hz: Optional[float] = 12.0, vel_filter_order: int = 2) -> None:
+        if not rate_hz > 0:
+            raise ValueError(f"mocap.rate_hz must be > 0 Hz, got {rate_hz}")
+        if latency_frames < 0:
+            raise ValueError(f"mocap.latency_frames must be >= 0, got {latency_frames}")
+        if vel_cutoff_hz is not None and not 0 < vel_cutoff_hz < rate_hz / 2:
+            raise ValueError(f"mocap.vel_cutoff_hz must be in (0, rate_hz/2) Hz or null, "
+                             f"got {vel_cutoff_hz}")
+        self.rate_hz, self.period = float(rate_hz), 1.0 / float(rate_hz)
+        self.pos_noise_std, self.att_noise_std = float(pos_noise_std), float(att_noise_std)
+        self.latency_frames = int(latency_frames)
+        self._ba = (butter(int(vel_filter_order), vel_cutoff_hz, fs=rate_hz)
+                    if vel_cutoff_hz is not None else None)
+        self.reset(np.random.default_rng(0))
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Forget all frames; noise from ``rng`` (one generator per run, from its seed)."""
+        self.rng = rng
+        self._queue: deque = deque()
+        self._last_pos: Optional[np.ndarray] = None
+        self._zi: Optional[np.ndarray] = None
+
+    @property
+    def latency(self) -> float:
+        """Capture-to-delivery delay, s."""
+        return self.latency_frames * self.period
+
+    def capture(self, t: float, pos: np.ndarray, quat: np.ndarray) -> Optional[MocapFrame]:
+        """Capture the true pose at t; return the frame delivered now (None while filling)."""
+        noisy = (np.asarray(pos, float) + self.rng.normal(0.0, self.pos_noise_std, 3),
+                 _noisy_quat(np.asarray(quat, float), self.att_noise_std, self.rng))
+        self._queue.append((t, *noisy))
+        if len(self._queue) <= self.latency_frames:
+            return None
+        t_cap, p, q = self._queue.popleft()
+        return MocapFrame(t_cap, p, q, self._velocity(p))
+
+    def _velocity(self, pos: np.ndarray) -> np.ndarray:
+        raw = np.zeros(3) if self._last_pos is None else (pos - self._last_pos) / self.period
+        self._last_pos = pos
+        if self._ba is None:
+            return raw
+        b, a = self._ba
+        if self._zi is None:  # start the filter at rest on the first difference
+            self._zi = np.outer(lfilter_zi(b, a), raw)
+        out, self._zi = lfilter(b, a, raw[None, :], axis=0, zi=self._zi)
+        return out[0]

@@ -1,0 +1,153 @@
+"""RotorPy's Crazyflie as the true plant, flown by RotorPy's SE(3) controller (Mellinger & Kumar).
+
+RotorPy (UPenn, MIT licence) supplies the vehicle dynamics (rigid body, first-order motor
+dynamics, rotor drag, induced inflow, parasitic drag, translational lift, flapping moment)
+with the Crazyflie 2.0 parameters in ``rotorpy.vehicles.crazyflie_params`` and the
+geometric controller ``rotorpy.controllers.quadrotor_control.SE3Control``. This module
+only integrates them: each inner-loop period the controller turns the set-point (position,
+velocity and the MPC's acceleration command as feed-forward) into motor-speed commands,
+which are held while RotorPy's state derivative is integrated with classical RK4 (RotorPy's
+own ``step`` calls ``solve_ivp`` each period: ~2x slower for the same result, tested).
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from typing import Optional, Sequence
+
+import numpy as np
+
+ROTORPY_STATE_KEYS = ("x", "v", "q", "w", "wind", "rotor_speeds")
+
+
+@dataclass(frozen=True)
+class SetPoint:
+    """What the base station sends on board: world-frame pos (m), vel (m/s), acc (m/s^2)."""
+
+    pos: np.ndarray
+    vel: np.ndarray
+    acc: np.ndarray
+    yaw: float = 0.0  # rad
+
+
+class RotorPyPlant:
+    """RotorPy Multirotor (Crazyflie) + SE3Control, stepped at ``inner_rate_hz``.
+
+    Args:
+        inner_rate_hz: rate of the geometric controller and of the plant's zero-order hold
+            of motor commands, Hz (Crazyflie firmware loop ~500 Hz).
+        aero: RotorPy's aerodynamic wrench on (rotor drag, induced inflow, parasitic drag,
+            translational lift, flapping; the last three are zero in the Crazyflie file).
+        param_overrides: entries of RotorPy's ``quad_params`` to replace in the *vehicle*
+            (units as there); the on-board controller keeps the file's values (its model of
+            the vehicle), so e.g. ``mass: 0.032`` is a Crazyflie carrying mocap markers.
+        kp_pos, kd_pos: position/velocity gains of the geometric controller on the error to
+            the set-point, 1/s^2 and 1/s per axis (RotorPy's defaults); zero gains give a
+            pure acceleration-command interface.
+        name: recorded in every result row.
+    """
+
+    def __init__(self, inner_rate_hz: float = 490.0, aero: bool = True,
+                 param_overrides: Optional[dict] = None,
+                 kp_pos: Sequence[float] = (6.5, 6.5, 15.0),
+                 kd_pos: Sequence[float] = (4.0, 4.0, 9.0), name: str = "rotorpy") -> None:
+        from rotorpy.controllers.quadrotor_control import SE3Control
+        from rotorpy.vehicles.crazyflie_params import quad_params
+        from rotorpy.vehicles.multirotor import Multirotor
+
+        if not inner_rate_hz > 0:
+            raise ValueError(f"plant.inner_rate_hz must be > 0 Hz, got {inner_rate_hz}")
+        params = copy.deepcopy(quad_params)
+        unknown = sorted(set(param_overrides or {}) - set(params))
+        if unknown:
+            raise ValueError(f"plant.param_overrides: unknown RotorPy parameters {unknown}; "
+                             f"allowed: {', '.join(sorted(params))}")
+        self.controller = SE3Control(copy.deepcopy(params))
+        params.update(param_overrides or {})
+        self.params = params
+        self.vehicle = Multirotor(params, control_abstraction="cmd_motor_speeds", aero=aero)
+        self.controller.kp_pos = np.asarray(kp_pos, dtype=float)
+        self.controller.kd_pos = np.asarray(kd_pos, dtype=float)
+        self.sample_dt = 1.0 / float(inner_rate_hz)  # s
+        self.aero, self.name = bool(aero), name
+        self.gravity = float(self.vehicle.g)  # m/s^2
+        self.hover_rotor_speed = float(np.sqrt(params["mass"] * self.gravity
+                                               / (params["num_rotors"] * params["k_eta"])))
+        self.t = 0.0
+        self._s = np.zeros(20)
+
+    # --- state -----------------------------------------------------------------------
+    def reset(self, pos: np.ndarray) -> None:
+        """Hover at pos (m): level, at rest, rotors at hover speed; t = 0."""
+        state = {"x": np.asarray(pos, float), "v": np.zeros(3), "q": np.array([0.0, 0, 0, 1]),
+                 "w": np.zeros(3), "wind": np.zeros(3),
+                 "rotor_speeds": np.full(4, self.hover_rotor_speed)}
+        self._s = self.vehicle._pack_state(state)
+        self.t = 0.0
+
+    @property
+    def state(self) -> dict:
+        """RotorPy's state dict (copies): x m, v m/s, q [i,j,k,w], w rad/s, rotor_speeds rad/s."""
+        return {k: np.array(v) for k, v in self.vehicle._unpack_state(self._s).items()}
+
+    @property
+    def position(self) -> np.ndarray:
+        return self._s[0:3].copy()
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return self._s[3:6].copy()
+
+    @property
+    def quaternion(self) -> np.ndarray:
+        """Attitude [qx, qy, qz, qw] (scalar last, RotorPy's convention)."""
+        return self._s[6:10].copy()
+
+    @property
+    def body_rates(self) -> np.ndarray:
+        return self._s[10:13].copy()
+
+    # --- dynamics ----------------------------------------------------------------------
+    def motor_command(self, setpoint: SetPoint) -> np.ndarray:
+        """SE3Control's motor-speed command (4,) rad/s for the set-point, clipped to limits."""
+        flat = {"x": setpoint.pos, "x_dot": setpoint.vel, "x_ddot": setpoint.acc,
+                "x_dddot": np.zeros(3), "x_ddddot": np.zeros(3), "yaw": setpoint.yaw,
+                "yaw_dot": 0.0}
+        cmd = self.controller.update(self.t, self.state, flat)["cmd_motor_speeds"]
+        return np.clip(cmd, self.vehicle.rotor_speed_min, self.vehicle.rotor_speed_max)
+
+    def step(self, setpoint: SetPoint) -> None:
+        """One inner-loop period: controller update, then RK4 of RotorPy's ODE over sample_dt."""
+        cmd = self.motor_command(setpoint)
+        f = lambda s: self.vehicle._s_dot_fn(0.0, s, cmd)  # noqa: E731
+        h, s = self.sample_dt, self._s
+        k1 = f(s)
+        k2 = f(s + 0.5 * h * k1)
+        k3 = f(s + 0.5 * h * k2)
+        k4 = f(s + h * k3)
+        s = s + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        s[6:10] = s[6:10] / np.linalg.norm(s[6:10])  # as RotorPy's step: renormalise q
+        if not np.all(np.isfinite(s)):
+            raise RuntimeError(f"RotorPy state became non-finite at t={self.t:.3f}s")
+        self._s, self.t = s, self.t + h
+
+    def describe(self) -> dict:
+        """The aerodynamic effects and their values, for the records and the README."""
+        keys = ("c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_h", "k_flap", "tau_m", "mass")
+        return {"aero": self.aero, **{k: float(self.params[k]) for k in keys},
+                "inner_rate_hz": 1.0 / self.sample_dt,
+                "kp_pos": self.controller.kp_pos.tolist(),
+                "kd_pos": self.controller.kd_pos.tolist()}
+
+    def logs(self, spec):
+        """Training logs for a data spec: fly its circles with the nominal MPC (see data.py)."""
+        from knode_bench.cascade.loop import fly_spec_logs
+
+        return fly_spec_logs(self, spec)
+
+    def test_logs(self, cfg):
+        """The open-loop test flight of a task config: its circle flown with the nominal MPC."""
+        from knode_bench.cascade.loop import fly_test_log
+
+        return [fly_test_log(self, cfg)]

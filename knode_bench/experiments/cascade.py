@@ -1,0 +1,124 @@
+"""Cascade tasks (physical-experiment analog): closed-loop flights and open-loop prediction.
+
+``run_cascade``: one flight of cfg.model's MPC over the geometric controller on the plant
+(RotorPy), noise seed cfg.seed; writes the flight log (schema of cascade/logs.py plus the
+simulator's truth and solver records), metrics (planar/3-D DTW of the true path against the
+reference, RMSE, solve times) and optionally run.rrd.
+``run_cascade_open_loop``: the plant's test logs (a nominal-MPC flight on RotorPy, or the
+``test`` logs of plant=recorded) predicted by cfg.model and by the nominal model.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from hydra.utils import instantiate
+from omegaconf import DictConfig
+
+from knode_bench.cascade import logs
+from knode_bench.cascade.data import log_to_samples
+from knode_bench.cascade.loop import fly_cascade
+from knode_bench.evaluation.metrics import solver_metrics, tracking_metrics
+from knode_bench.evaluation.open_loop import predict_recorded
+from knode_bench.experiments.common import Progress, build, output_dir, prepare
+from knode_bench.models.physical import TranslationalModel
+from knode_bench.physics.layout import T_POS
+from knode_bench.records.provenance import config_hash, write_provenance
+from knode_bench.records.rerun_log import save_flight_recording
+from knode_bench.records.tables import metrics_frame, write_parquet
+
+log = logging.getLogger(__name__)
+
+
+def _ids(cfg: DictConfig, model_name: str, plant_name: str) -> dict:
+    return {"run_id": f"{cfg.task}-{config_hash(cfg)}", "task": str(cfg.task),
+            "model": model_name, "traj": "circle", "radius": float(cfg.radius),
+            "speed": float(cfg.speed), "plant": plant_name, "seed": int(cfg.seed)}
+
+
+def run_cascade(cfg: DictConfig) -> dict:
+    """Fly one scenario with one framework; returns {'out_dir', 'metrics', 'run_id'}."""
+    prepare(cfg)
+    out = output_dir(cfg)
+    plant = build(cfg, "plant")
+    if not hasattr(plant, "step"):
+        raise ValueError(f"plant={plant.name} cannot be flown in closed loop; allowed: "
+                         "plant=rotorpy (recorded logs: tasks.cascade_open_loop)")
+    vehicle = build(cfg, "vehicle")
+    mocap = build(cfg, "mocap")
+    reference = build(cfg, "traj")
+    model = build(cfg, "model")
+    mpc = build(cfg, "mpc")(model=model, vehicle=vehicle)
+    ids = _ids(cfg, model.name, plant.name)
+    label = f"{model.name}-MPC {cfg.scenario} r={cfg.radius} v={cfg.speed} seed={cfg.seed}"
+    flight = fly_cascade(plant, mocap, mpc, reference, float(cfg.duration),
+                         np.random.default_rng(int(cfg.seed)),
+                         progress=Progress(label, bool(cfg.progress)))
+    lg = flight.log
+    metrics = tracking_metrics(flight.t_dense, flight.pos_dense, flight.pos_ref_dense,
+                               float(cfg.dtw_dt))
+    metrics.update(solver_metrics(1e-3 * lg.solve_time_ms.to_numpy(), lg.success.to_numpy()))
+    metrics.update(fallback_steps=float(lg.fallback.sum()), diverged=float(flight.diverged),
+                   realtime_factor=float(flight.t_dense[-1] / flight.wall_time))
+    if getattr(model, "train_seconds", None) is not None:
+        metrics["train_seconds"] = float(model.train_seconds)
+    table = metrics_frame(ids, metrics)
+    table["scenario"] = str(cfg.scenario)
+    logs.write_log(lg.assign(run_id=ids["run_id"], seed=ids["seed"]), out / "flight_log.parquet")
+    write_parquet(table, out / "metrics.parquet")
+    if cfg.rrd:
+        save_flight_recording(out / "run.rrd", ids["run_id"], flight.t_dense, flight.pos_dense,
+                              flight.pos_ref_dense, lg.t.to_numpy(),
+                              lg[list(logs.COMMAND)].to_numpy(), lg.solve_time_ms.to_numpy(),
+                              input_names=("ax_mps2", "ay_mps2", "az_mps2"))
+    write_provenance(out, cfg, {"run_id": ids["run_id"], "solver": mpc.solver.name,
+                                "plant": plant.describe()})
+    log.info(f"[{label}] dtw_planar={metrics['dtw_planar']:.4f} rmse={metrics['rmse']:.4f} m "
+             f"solve median={metrics['solve_ms_median']:.3f} ms "
+             f"failed={int(metrics['failed_solves'])} diverged={flight.diverged} -> {Path(out)}")
+    return {"out_dir": out, "metrics": metrics, "run_id": ids["run_id"]}
+
+
+def run_cascade_open_loop(cfg: DictConfig) -> dict:
+    """Predict the plant's test logs with cfg.model and the nominal model, window by window."""
+    prepare(cfg)
+    out = output_dir(cfg)
+    plant = build(cfg, "plant")
+    vehicle = build(cfg, "vehicle")
+    model = instantiate(cfg.model)
+    nominal = TranslationalModel(vehicle)
+    models = [nominal] if model.name == "nominal" else [nominal, model]
+    window = None if cfg.window is None else float(cfg.window)
+    data = cfg.model.get("data") or {}
+    velocity = str(data.get("velocity", "from_positions"))
+    filt = data.get("filter") or {"cutoff_hz": 5.0, "order": 5}
+    frames = []
+    for split, meta, lg in plant.test_logs(cfg):
+        s = log_to_samples(lg, velocity, float(filt["cutoff_hz"]), int(filt["order"]),
+                           meta["traj_id"])
+        t = s.t.to_numpy()
+        x = s[list(nominal.layout.state)].to_numpy()
+        u = s[list(nominal.layout.inputs)].to_numpy()
+        results = {}
+        for m in models:
+            pred = predict_recorded(m, t, x, u, window)
+            results[m.name] = tracking_metrics(pred.t, pred.x_pred[:, T_POS],
+                                               pred.x_true[:, T_POS], float(cfg.dtw_dt))
+        base = results["nominal"]
+        for name, metrics in results.items():
+            metrics["dtw_3d_vs_nominal"] = metrics["dtw_3d"] / base["dtw_3d"]
+            metrics["dtw_planar_vs_nominal"] = metrics["dtw_planar"] / base["dtw_planar"]
+            ids = _ids(cfg, name, plant.name)
+            ids.update(radius=float(meta["radius"]), speed=float(meta["speed"]))
+            table = metrics_frame(ids, metrics)
+            table["log"] = meta["traj_id"]
+            frames.append(table)
+            log.info(f"[open loop {name} {meta['traj_id']} window={window}] dtw_3d="
+                     f"{metrics['dtw_3d']:.4f} ({metrics['dtw_3d_vs_nominal']:.3f} x nominal)")
+    table = pd.concat(frames, ignore_index=True)
+    write_parquet(table, out / "metrics.parquet")
+    write_provenance(out, cfg, {"window_s": window})
+    return {"out_dir": out, "metrics": table}
