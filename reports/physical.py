@@ -34,7 +34,7 @@ PAPER = (("train_vs_nominal", "training circle, KNODE-MPC vs nominal MPC", 34.1)
 def runs(study: Study) -> pd.DataFrame:
     """One row per finished run: scenario, model, seed, dtw_planar, ok (finite, not diverged)."""
     m = study.metrics
-    cols = ["scenario", "model", "seed", "dtw_planar", "diverged", "failed_solves", "ok"]
+    cols = ["scenario", "model", "seed", "dtw_planar", "rmse", "diverged", "failed_solves", "ok"]
     if m.empty or "scenario" not in m:
         return pd.DataFrame(columns=cols)
     m = m[m["model"] == m["job_model"].str.replace("cf_", "", regex=False)] \
@@ -44,6 +44,8 @@ def runs(study: Study) -> pd.DataFrame:
     for c in ("diverged", "failed_solves"):
         if c not in wide:
             wide[c] = 0.0
+    if "rmse" not in wide:
+        wide["rmse"] = np.nan
     wide["ok"] = np.isfinite(wide["dtw_planar"]) & (wide["diverged"] == 0)
     return wide[cols]
 
@@ -93,6 +95,10 @@ def paired_ratios(table: pd.DataFrame, scenario: str, model: str = "knode",
     return (a[common] / b[common]).to_numpy(float)
 
 
+def figure_label(model: str) -> str:
+    return {"nominal": "nominal MPC", "gp": "GP-MPC", "knode": "KNODE-MPC"}[model]
+
+
 def _f(v: float, digits: int = 1) -> str:
     return "n/a" if not np.isfinite(v) else f"{v:.{digits}f}"
 
@@ -132,6 +138,17 @@ def section(study: Study, fig_dir: Path, bars) -> list[str]:
         counts = "/".join(str(int(r["n"].iloc[0])) if len(r) else "0" for r in row.values())
         lines.append(f"| {label} | {cell['nominal']} | {cell['gp']} | {cell['knode']} | {rtxt} "
                      f"| {_f(imp)} | {counts} |")
+    lines += ["", "Secondary (not a paper metric): 3-D position RMSE [m], median over runs. The "
+              "vertical error is mostly the markers' 2 g that the on-board controller does "
+              "not know about; the planar DTW above does not see it.", "",
+              "| scenario | " + " | ".join(figure_label(m) for m in FRAMEWORKS) + " |",
+              "|---" * (1 + len(FRAMEWORKS)) + "|"]
+    for scen, label in SCENARIOS.items():
+        vals = [table[(table["scenario"] == scen) & (table["model"] == m) & table["ok"]]["rmse"]
+                for m in FRAMEWORKS]
+        if any(len(v) for v in vals):
+            lines.append(f"| {label} | " + " | ".join(
+                f"{np.median(v):.4f}" if len(v) else "no run" for v in vals) + " |")
     bars(st, table, (TRAINING,), "Training circle (Fig. 6)", fig_dir / "fig6_physical_training.png")
     bars(st, table, GENERALISATION, "Generalisation (Fig. 7)",
          fig_dir / "fig7_physical_generalisation.png")

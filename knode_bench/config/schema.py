@@ -323,7 +323,7 @@ class TrainConf(TaskConf):
 
 
 @dataclass
-class CascadeConf(TaskConf):
+class CascadeConf(ClosedLoopConf):
     """Physical-experiment analog: MPC over the geometric controller on RotorPy."""
 
     task: str = "cascade"
@@ -331,14 +331,8 @@ class CascadeConf(TaskConf):
     model_seed: int = 0  # training seed of the learned model (seed only sets the run's noise)
     radius: float = 0.5  # m
     speed: float = 0.5  # m/s
-    duration: float = 20.0  # s
-    dtw_dt: float = 0.01  # s
-    rrd: bool = True
     drag: Any = None
     mocap: Any = MISSING
-    model: Any = MISSING
-    traj: Any = MISSING
-    mpc: Any = MISSING
 
 
 @dataclass

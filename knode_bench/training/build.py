@@ -31,7 +31,8 @@ MODEL_VERSION = "1"
 def _setup(cfg: DictConfig) -> dict:
     """The training setup: the resolved model config without checkpoint and Hydra keys."""
     node = OmegaConf.to_container(cfg, resolve=True)
-    return {k: v for k, v in node.items() if k != "checkpoint" and not k.startswith("_")}
+    return {k: v for k, v in node.items() if k != "checkpoint" and not k.startswith("_")
+            and not (k == "base" and v is None)}  # no base = the 12-D nominal (old hashes)
 
 
 def model_key(kind: str, cfg: DictConfig) -> str:
@@ -74,7 +75,7 @@ def knode_model(name: str, vehicle: DictConfig, checkpoint, seed: int, data_frac
     node = {"name": name, "vehicle": vehicle, "checkpoint": checkpoint, "seed": seed,
             "data_fraction": data_fraction, "architecture": architecture, "training": training,
             "data": data}
-    if base is not None:  # absent = the 12-D nominal model (keeps existing setup hashes)
+    if base is not None:
         node["base"] = base
     cfg = OmegaConf.create(node)
 
