@@ -296,3 +296,22 @@ def test_edited_log_is_not_served_from_the_dataset_cache(tmp_path):
     key = dataset_key(compose_cfg("cascade", over).model.data)
     synthetic_log(radius=0.6).to_parquet(path)
     assert dataset_key(compose_cfg("cascade", over).model.data) != key
+
+
+def test_generate_data_task_accepts_recorded_logs(tmp_path, monkeypatch):
+    import json
+
+    from knode_bench.experiments.generate_data import run_generate_data
+
+    monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "cache"))
+    for name, radius in (("a", 0.5), ("b", 1.0)):
+        synthetic_log(radius=radius).to_parquet(tmp_path / f"{name}.parquet")
+    flights = (f"[{{path:{tmp_path / 'a.parquet'},split:train,radius:0.5,speed:0.5}},"
+               f"{{path:{tmp_path / 'b.parquet'},split:val}}]")
+    cfg = compose_cfg("generate_data", ["data=crazyflie", "plant=recorded",
+                                        f"plant.flights={flights}", f"output_dir={tmp_path / 'o'}"])
+    ds = run_generate_data(cfg)["dataset"]
+    meta = json.loads((tmp_path / "o" / "data.json").read_text())
+    assert meta["layout"]["inputs"] == ["ax", "ay", "az"] and ds.layout.nx == 6
+    assert set(ds.frame.split) == {"train", "val"} and (ds.frame[ds.frame.split == "train"].radius == 0.5).all()
+    assert len(ds.trajectories("train")[0].t) == 299  # one frame of latency alignment

@@ -18,7 +18,7 @@ def run_generate_data(cfg: DictConfig) -> dict:
     prepare(cfg)
     out = output_dir(cfg)
     ds = load_or_generate(cfg.data)
-    save_dataset(ds.frame, cfg.data, out)
+    save_dataset(ds.frame, cfg.data, out, ds.layout)
     write_provenance(out, cfg, {"dataset_hash": ds.content_hash, "spec_hash": ds.spec_hash})
     counts = ds.frame.groupby("traj_id").size()
     for tid, n in counts.items():
