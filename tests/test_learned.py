@@ -165,3 +165,22 @@ def test_generate_data_and_open_loop_tasks(cache, tmp_path):
     m = res["metrics"]
     assert m["nominal"]["dtw_3d_vs_nominal"] == 1.0
     assert m["gp"]["dtw_3d"] < m["nominal"]["dtw_3d"]
+
+
+def test_a_regenerated_dataset_retrains_the_cached_model(cache, tmp_path, caplog):
+    """A cached model trained on other dataset numbers (e.g. before a code change that
+    regenerated the dataset) is rebuilt, never reused."""
+    import json
+
+    from hydra.utils import instantiate
+
+    cfg = compose_cfg(overrides=["model=knode", *TINY_KNODE])
+    instantiate(cfg.model)
+    (meta_path,) = (cache / "models").glob("*.json")
+    meta = json.loads(meta_path.read_text())
+    meta["dataset_hash"] = "0123456789abcdef"
+    meta_path.write_text(json.dumps(meta))
+    with caplog.at_level("INFO"):
+        instantiate(cfg.model)
+    assert "was trained on dataset content 0123456789abcdef" in caplog.text
+    assert json.loads(meta_path.read_text())["dataset_hash"] != "0123456789abcdef"

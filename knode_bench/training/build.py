@@ -16,11 +16,11 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from knode_bench.experiments.common import Progress
-from knode_bench.models.io import load_model, save_model
+from knode_bench.models.io import load_model, read_meta, save_model
 from knode_bench.models.physical import NominalModel
 from knode_bench.models.residual import ResidualModel
 from knode_bench.records.cache import cache_root, spec_hash
-from knode_bench.training.data import load_or_generate
+from knode_bench.training.data import cached_content_hash, load_or_generate
 from knode_bench.training.gp import fit_gp
 from knode_bench.training.knode import train_knode
 
@@ -59,7 +59,12 @@ def _load_or_build(kind: str, cfg: DictConfig, build: Callable[[], tuple[Residua
     key = model_key(kind, cfg)
     path = cached_model_path(kind, cfg)
     if path.with_suffix(".json").exists() and not force:
-        return load_model(path, vehicle, expect_kind=kind, base=base)
+        built_on = read_meta(path).get("dataset_hash")
+        current = cached_content_hash(cfg.data)
+        if current is None or built_on == current:
+            return load_model(path, vehicle, expect_kind=kind, base=base)
+        log.info(f"model {cfg.name} ({key}) was trained on dataset content {built_on}, but the "
+                 f"cached dataset is now {current}: rebuilding it")
     log.info(f"model {cfg.name} ({key}) is not built yet for this training setup: "
              f"{'re' if force else ''}building it -> {path}.npz")
     model, extra = build()

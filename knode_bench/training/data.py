@@ -160,6 +160,15 @@ def load_dataset(directory: Path) -> Dataset:
     return Dataset(frame, got, meta["spec_hash"], lay)
 
 
+def cached_content_hash(spec: DictConfig) -> str | None:
+    """Content hash of the cached dataset of spec, or None when it is not cached."""
+    meta = cache_root() / "datasets" / dataset_key(spec) / "data.json"
+    try:
+        return json.loads(meta.read_text())["content_hash"]
+    except (OSError, ValueError, KeyError):
+        return None
+
+
 DEFAULT_GENERATOR = "knode_bench.training.data.generate"
 
 
