@@ -48,16 +48,16 @@ define studies
 	$(RUN) tasks.closed_loop -m +experiment=closed_loop_grid  study_root=$(1) $(4)
 	$(RUN) tasks.closed_loop -m +experiment=fig5_trajectories study_root=$(1) $(2)
 	$(RUN) tasks.closed_loop -m +experiment=sample_complexity study_root=$(1) $(5)
-	$(RUN) tasks.train       -m +experiment=physical_models   study_root=$(1)
-	$(RUN) tasks.cascade     -m +experiment=physical_analog   study_root=$(1) $(7)
+	$(RUN) tasks.train       -m +experiment=physical_models   study_root=$(1) $(7)
+	$(RUN) tasks.cascade     -m +experiment=physical_analog   study_root=$(1) $(7) $(8)
 	$(RUN) reports.build --studies $(1) --out $(6)
 endef
 
-reproduce-paper: $(STAMP)  ## every study of the paper + reports/paper/REPORT.md (~24 min on 2 cores)
+reproduce-paper: $(STAMP)  ## every study of the paper + reports/paper/REPORT.md (~46 min on 2 cores)
 	$(call studies,$(STUDIES),,,,,$(REPORT))
 
-reproduce-quick: $(STAMP)  ## the same pipeline on a reduced grid, 1 seed (~3 min) -> outputs/quick
-	$(call studies,$(QUICK),seed=0,seed=0 radius=3 speed=0.5$(comma)1.0,seed=0 radius=3$(comma)4 speed=1.0,seed=0 model.data_fraction=0.0625$(comma)1.0,$(QUICK)/report,seed=0$(comma)1 duration=10)
+reproduce-quick: $(STAMP)  ## the same pipeline on a reduced grid, 1 seed (~5 min) -> outputs/quick
+	$(call studies,$(QUICK),seed=0,seed=0 radius=3 speed=0.5$(comma)1.0,seed=0 radius=3$(comma)4 speed=1.0,seed=0 model.data_fraction=0.0625$(comma)1.0,$(QUICK)/report,+cascade_data_duration=20 +cascade_val_duration=5,seed=0 duration=8 scenario=training_circle$(comma)large_circle)
 
 clean:  ## remove run outputs (keeps .venv and the committed report)
 	rm -rf outputs multirun .pytest_cache

@@ -26,9 +26,8 @@ FRAMEWORKS = ("nominal", "gp", "knode")
 # (key, description, paper %) from Sec. IV-C
 PAPER = (("train_vs_nominal", "training circle, KNODE-MPC vs nominal MPC", 34.1),
          ("train_vs_gp", "training circle, KNODE-MPC vs GP-MPC", 12.4),
-         ("gen_vs_nominal", "generalisation (3 scenarios, combined), KNODE-MPC vs nominal MPC",
-          21.0),
-         ("gen_vs_gp", "generalisation (3 scenarios, combined), KNODE-MPC vs GP-MPC", 14.6))
+         ("gen_vs_nominal", "generalisation (combined), KNODE-MPC vs nominal MPC", 21.0),
+         ("gen_vs_gp", "generalisation (combined), KNODE-MPC vs GP-MPC", 14.6))
 
 
 def runs(study: Study) -> pd.DataFrame:
@@ -110,13 +109,16 @@ def section(study: Study, fig_dir: Path, bars) -> list[str]:
         return lines + ["Not run (`python -m tasks.cascade -m +experiment=physical_analog`).", ""]
     table = runs(study)
     st = stats(table)
+    seeds = int(table.groupby(["scenario", "model"]).size().max()) if len(table) else 0
+    gen = sorted(set(table["scenario"]) & set(GENERALISATION), key=GENERALISATION.index)
     lines += ["RotorPy's Crazyflie (aerodynamics on, 32 g with markers) flown by an MPC that "
               "sends 3-D acceleration commands at the mocap rate (98 Hz) to RotorPy's SE(3) "
               "geometric controller running at 490 Hz; poses from an emulated Vicon (noise, "
-              "one frame of latency), velocity estimated from positions; training logs of the "
-              "0.5 m and 1 m circles at 0.5 m/s (76 s each), velocities Butterworth-filtered "
+              "one frame of latency), velocity estimated from positions; models trained on "
+              "logs of the 0.5 m and 1 m circles at 0.5 m/s, velocities Butterworth-filtered "
               "(README, 'Physical-experiment analog'). Planar DTW of the true path against "
-              "the reference over each 20 s run; 15 noise seeds per framework and scenario.",
+              f"the reference; up to {seeds} noise seed(s) per framework and scenario; "
+              f"generalisation = the {len(gen)} scenario(s) {', '.join(gen) or 'none'} combined.",
               "", "| paper number | paper [%] | measured [%] |", "|---|---|---|"]
     for _, note, paper, measured in headlines(table):
         lines.append(f"| {note} | {paper:.1f} | {_f(measured)} |")

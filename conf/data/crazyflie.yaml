@@ -12,8 +12,10 @@ train:
   - {radius: 0.5, speed: 0.5}
   - {radius: 1.0, speed: 0.5}
 validation:
-  - {radius: 0.75, speed: 0.5, duration: 20.0}
-duration: 76.0
+  - {radius: 0.75, speed: 0.5, duration: "${oc.select:cascade_val_duration,20.0}"}
+# s per training flight; `+cascade_data_duration=20 +cascade_val_duration=5` shortens both
+# for every cascade task at once (make reproduce-quick)
+duration: ${oc.select:cascade_data_duration,76.0}
 seed: 1000
 velocity: from_positions
 latency_frames: ${.mocap.latency_frames}  # align poses with the commands they answer (known latency)
