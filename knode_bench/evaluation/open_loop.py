@@ -17,6 +17,7 @@ from typing import Optional
 
 import numpy as np
 
+from knode_bench.evaluation.metrics import tracking_metrics
 from knode_bench.integrators import rk4_step
 from knode_bench.models.base import DynamicsModel
 
@@ -55,3 +56,22 @@ def predict_recorded(model: DynamicsModel, t: np.ndarray, x: np.ndarray, u: np.n
         pred[:, k] = state
     flat = pred.reshape(-1, x.shape[1])[valid.reshape(-1)]
     return Prediction(t=t, x_pred=flat, x_true=x, window_starts=starts)
+
+
+def score_models(models, t: np.ndarray, x: np.ndarray, u: np.ndarray, window: Optional[float],
+                 dtw_dt: float, pos: slice = slice(0, 3)) -> dict[str, dict[str, float]]:
+    """Tracking metrics of each model's prediction of the recorded flight, by model name.
+
+    ``models`` must hold one named "nominal": every model's DTW and RMSE are also given
+    divided by nominal's (``*_vs_nominal``). ``pos``: the position slice of the state.
+    """
+    results = {}
+    for m in models:
+        pred = predict_recorded(m, t, x, u, window)
+        results[m.name] = tracking_metrics(pred.t, pred.x_pred[:, pos], pred.x_true[:, pos],
+                                           dtw_dt)
+    base = results["nominal"]
+    for metrics in results.values():
+        for key in ("dtw_3d", "dtw_planar", "rmse"):
+            metrics[f"{key}_vs_nominal"] = metrics[key] / base[key]
+    return results

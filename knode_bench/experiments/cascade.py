@@ -22,7 +22,7 @@ from knode_bench.cascade import logs
 from knode_bench.cascade.data import log_to_samples
 from knode_bench.cascade.loop import fly_cascade
 from knode_bench.evaluation.metrics import solver_metrics, tracking_metrics
-from knode_bench.evaluation.open_loop import predict_recorded
+from knode_bench.evaluation.open_loop import score_models
 from knode_bench.experiments.common import Progress, build, output_dir, prepare
 from knode_bench.models.physical import TranslationalModel
 from knode_bench.physics.layout import T_POS
@@ -102,15 +102,8 @@ def run_cascade_open_loop(cfg: DictConfig) -> dict:
         t = s.t.to_numpy()
         x = s[list(nominal.layout.state)].to_numpy()
         u = s[list(nominal.layout.inputs)].to_numpy()
-        results = {}
-        for m in models:
-            pred = predict_recorded(m, t, x, u, window)
-            results[m.name] = tracking_metrics(pred.t, pred.x_pred[:, T_POS],
-                                               pred.x_true[:, T_POS], float(cfg.dtw_dt))
-        base = results["nominal"]
+        results = score_models(models, t, x, u, window, float(cfg.dtw_dt), T_POS)
         for name, metrics in results.items():
-            metrics["dtw_3d_vs_nominal"] = metrics["dtw_3d"] / base["dtw_3d"]
-            metrics["dtw_planar_vs_nominal"] = metrics["dtw_planar"] / base["dtw_planar"]
             ids = _ids(cfg, name, plant.name)
             ids.update(radius=float(meta["radius"]), speed=float(meta["speed"]))
             table = metrics_frame(ids, metrics)

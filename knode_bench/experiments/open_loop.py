@@ -8,8 +8,7 @@ import pandas as pd
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from knode_bench.evaluation.metrics import tracking_metrics
-from knode_bench.evaluation.open_loop import predict_recorded
+from knode_bench.evaluation.open_loop import score_models
 from knode_bench.experiments.common import build, output_dir, prepare
 from knode_bench.models.physical import NominalModel
 from knode_bench.physics.layout import POS
@@ -32,17 +31,11 @@ def run_open_loop(cfg: DictConfig) -> dict:
     mpc = build(cfg, "mpc")(model=nominal, vehicle=vehicle)
     t, x, u = record_flight(plant, mpc, reference, float(cfg.duration))
     window = None if cfg.window is None else float(cfg.window)
-    results = {}
-    for m in ([nominal] if model.name == "nominal" else [nominal, model]):
-        pred = predict_recorded(m, t, x, u, window)
-        results[m.name] = tracking_metrics(pred.t, pred.x_pred[:, POS], pred.x_true[:, POS],
-                                           float(cfg.dtw_dt))
-    base = results["nominal"]
+    models = [nominal] if model.name == "nominal" else [nominal, model]
+    results = score_models(models, t, x, u, window, float(cfg.dtw_dt), POS)
     frames = []
     chash = config_hash(cfg)
     for name, metrics in results.items():
-        metrics["dtw_3d_vs_nominal"] = metrics["dtw_3d"] / base["dtw_3d"]
-        metrics["rmse_vs_nominal"] = metrics["rmse"] / base["rmse"]
         ids = {"run_id": f"open_loop-{chash}", "task": "open_loop", "model": name,
                "traj": reference.name, "radius": float(cfg.radius), "speed": float(cfg.speed),
                "plant": plant.name, "seed": int(cfg.seed)}
