@@ -13,19 +13,24 @@ Every frame is written as one flight-log row (``logs.py``) plus the simulator's 
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass
 from typing import Callable, Optional
 
 import numpy as np
 import pandas as pd
+from hydra.utils import instantiate
 
 from knode_bench.cascade import logs
 from knode_bench.cascade.mocap import MotionCapture
 from knode_bench.cascade.rotorpy_plant import RotorPyPlant, SetPoint
 from knode_bench.control.mpc import MPC
+from knode_bench.models.physical import TranslationalModel
 from knode_bench.physics.layout import T_POS, T_VEL, TRANSLATIONAL_LAYOUT
 from knode_bench.trajectories.base import Reference
+
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -123,32 +128,30 @@ def fly_cascade(plant: RotorPyPlant, mocap: MotionCapture, mpc: MPC, reference: 
                          wall_time=time.perf_counter() - wall0, diverged=diverged)
 
 
+def nominal_flight(plant: RotorPyPlant, node, reference: Reference, duration: float,
+                   seed: int) -> CascadeFlight:
+    """Fly ``reference`` with the nominal MPC; mocap, MPC and vehicle from ``node`` (a data
+    spec or a task config), mocap noise from ``seed``."""
+    vehicle = instantiate(node.vehicle)
+    mocap = instantiate(node.mocap, _convert_="all")
+    mpc = instantiate(node.mpc, _convert_="all")(model=TranslationalModel(vehicle), vehicle=vehicle)
+    return fly_cascade(plant, mocap, mpc, reference, duration, np.random.default_rng(seed))
+
+
 def fly_spec_logs(plant: RotorPyPlant, spec) -> list[tuple[str, dict, pd.DataFrame]]:
     """Fly every circle of a data spec with the nominal MPC; (split, meta, log) per flight.
 
     The noise of flight k is drawn from seed spec.seed + k (train flights first).
     """
-    import logging
-
-    from hydra.utils import instantiate
-
-    from knode_bench.models.physical import TranslationalModel
-
-    log = logging.getLogger(__name__)
-    vehicle = instantiate(spec.vehicle)
     out, k = [], 0
     for split, flights in (("train", spec.train), ("val", spec.validation)):
         for i, f in enumerate(flights):
             reference = instantiate(spec.traj, radius=f.radius, speed=f.speed,
                                     phase=f.get("phase", spec.traj.phase), _convert_="all")
-            mocap = instantiate(spec.mocap, _convert_="all")
-            mpc = instantiate(spec.mpc, _convert_="all")(model=TranslationalModel(vehicle),
-                                                         vehicle=vehicle)
             duration = float(f.get("duration") or spec.duration)
             log.info(f"flying {split} circle r={f.radius} m v={f.speed} m/s on {plant.name} "
                      f"for {duration} s (nominal MPC, noise seed {int(spec.seed) + k})")
-            flight = fly_cascade(plant, mocap, mpc, reference, duration,
-                                 np.random.default_rng(int(spec.seed) + k))
+            flight = nominal_flight(plant, spec, reference, duration, int(spec.seed) + k)
             if flight.diverged:
                 raise RuntimeError(f"data flight {split}{i} (r={f.radius} m) diverged on "
                                    f"{plant.name}; check plant/mpc settings")
@@ -161,16 +164,8 @@ def fly_spec_logs(plant: RotorPyPlant, spec) -> list[tuple[str, dict, pd.DataFra
 
 def fly_test_log(plant: RotorPyPlant, cfg) -> tuple[str, dict, pd.DataFrame]:
     """Fly the task's reference (cfg.traj, cfg.duration) with the nominal MPC; noise seed cfg.seed."""
-    from hydra.utils import instantiate
-
-    from knode_bench.models.physical import TranslationalModel
-
-    vehicle = instantiate(cfg.vehicle)
     reference = instantiate(cfg.traj, _convert_="all")
-    mocap = instantiate(cfg.mocap, _convert_="all")
-    mpc = instantiate(cfg.mpc, _convert_="all")(model=TranslationalModel(vehicle), vehicle=vehicle)
-    flight = fly_cascade(plant, mocap, mpc, reference, float(cfg.duration),
-                         np.random.default_rng(int(cfg.seed)))
+    flight = nominal_flight(plant, cfg, reference, float(cfg.duration), int(cfg.seed))
     meta = {"traj_id": f"test_{reference.name}_r{cfg.radius:g}_v{cfg.speed:g}",
             "radius": float(cfg.radius), "speed": float(cfg.speed)}
     return "test", meta, flight.log

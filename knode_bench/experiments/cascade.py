@@ -33,9 +33,9 @@ from knode_bench.records.tables import metrics_frame, write_parquet
 log = logging.getLogger(__name__)
 
 
-def _ids(cfg: DictConfig, model_name: str, plant_name: str) -> dict:
+def _ids(cfg: DictConfig, model_name: str, plant_name: str, traj: str) -> dict:
     return {"run_id": f"{cfg.task}-{config_hash(cfg)}", "task": str(cfg.task),
-            "model": model_name, "traj": "circle", "radius": float(cfg.radius),
+            "model": model_name, "traj": traj, "radius": float(cfg.radius),
             "speed": float(cfg.speed), "plant": plant_name, "seed": int(cfg.seed)}
 
 
@@ -52,7 +52,7 @@ def run_cascade(cfg: DictConfig) -> dict:
     reference = build(cfg, "traj")
     model = build(cfg, "model")
     mpc = build(cfg, "mpc")(model=model, vehicle=vehicle)
-    ids = _ids(cfg, model.name, plant.name)
+    ids = _ids(cfg, model.name, plant.name, reference.name)
     label = f"{model.name}-MPC {cfg.scenario} r={cfg.radius} v={cfg.speed} seed={cfg.seed}"
     flight = fly_cascade(plant, mocap, mpc, reference, float(cfg.duration),
                          np.random.default_rng(int(cfg.seed)),
@@ -104,7 +104,7 @@ def run_cascade_open_loop(cfg: DictConfig) -> dict:
         u = s[list(nominal.layout.inputs)].to_numpy()
         results = score_models(models, t, x, u, window, float(cfg.dtw_dt), T_POS)
         for name, metrics in results.items():
-            ids = _ids(cfg, name, plant.name)
+            ids = _ids(cfg, name, plant.name, meta["traj_id"])
             ids.update(radius=float(meta["radius"]), speed=float(meta["speed"]))
             table = metrics_frame(ids, metrics)
             table["log"] = meta["traj_id"]
