@@ -45,12 +45,25 @@ def bench_case(overrides: list[str], duration: float) -> dict:
             "failed": int((~flight.success).sum())}
 
 
-LEARNED = ["nominal", "knode", "knode_xu", "knode_paper", "gp"]
+LEARNED = [(m, [f"model={m}"]) for m in ("nominal", "knode", "knode_xu", "knode_paper", "gp")]
+# the same KNODE-MPC with its MLP left to CasADi's expanded scalar code (no C kernel)
+LEARNED.insert(2, ("knode (CasADi MLP)", ["model=knode", "mpc.solver.compiled_residual=false"]))
 
 
 def bench_learned(duration: float) -> None:
-    """Solve time of MPC with each model (default RTI scheme) and the ratio to nominal's."""
-    rows = {m: bench_case([f"model={m}"], duration) for m in LEARNED}
+    """Solve time of MPC with each model (default RTI scheme) and the ratio to nominal's.
+
+    The cases run interleaved (one flight each, in turn, ``repeats`` times; reported: the
+    median over the flights of each flight's median), so a slow spell of this shared machine
+    hits every model alike.
+    """
+    repeats = 3
+    runs = {label: [] for label, _ in LEARNED}
+    for _ in range(repeats):
+        for label, overrides in LEARNED:
+            runs[label].append(bench_case(overrides, duration))
+    rows = {label: {**r[0], "median": float(np.median([x["median"] for x in r])),
+                    "p99": float(np.median([x["p99"] for x in r]))} for label, r in runs.items()}
     nom = rows["nominal"]["median"]
     print(f"\n{'model in the MPC':18s} {'median ms':>9s} {'p99 ms':>8s} {'x nominal':>9s} "
           f"{'DTW 3-D':>8s} {'DTW/nominal':>11s} {'failed':>6s}")

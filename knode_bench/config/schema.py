@@ -92,6 +92,7 @@ class RTISolverConf:
     jit: bool = True
     riccati: bool = True
     hold_residual_jacobian: bool = True  # learned residual's Jacobian held over an RK4 step
+    compiled_residual: bool = True  # KNODE MLP as generated C loops in the compiled step
     qp_options: Dict[str, Any] = field(default_factory=dict)
 
 

@@ -4,6 +4,10 @@ CasADi's own JIT recompiles in every process (seconds per MPC build); here the g
 source is hashed (with the compiler flags and machine), compiled with gcc -O3 once into
 ``$KNODE_BENCH_CACHE/casadi`` (default ``~/.cache/knode_bench/casadi``) and loaded with
 ``casadi.external``. The cache only holds build artefacts, never results.
+
+Extra C sources (the KNODE MLP kernel of :mod:`knode_bench.models.mlp_kernel`) are
+compiled into the same library, first with vectorised libm (glibc's libmvec:
+``-fopenmp-simd``), and without it where that does not build (other C libraries).
 """
 
 from __future__ import annotations
@@ -22,36 +26,83 @@ import casadi as ca
 from knode_bench.records.cache import cache_root
 
 FLAGS = ("-O3", "-march=native", "-fPIC", "-shared")
+# tried first for builds with extra sources: vectorised tanh/exp from glibc's libmvec
+SIMD_MATH = (("-fopenmp-simd", "-DKNODE_SIMD_MATH"), ("-lmvec",))
 
 
 def cache_dir() -> Path:
     return cache_root() / "casadi"
 
 
-def compiled(fn: ca.Function) -> ca.Function:
-    """Return a compiled twin of fn (same name, inputs, outputs) from the cache."""
-    compiler = shutil.which("gcc") or shutil.which("cc")
+def _compiler() -> str | None:
+    return shutil.which("gcc") or shutil.which("cc")
+
+
+def _build(name: str, sources: list[bytes], simd: bool) -> Path | None:
+    """Compile sources into a cached shared library; None if the compiler fails.
+
+    Returns the library path, built once per content hash (sources, flags, machine).
+    """
+    compiler = _compiler()
     if compiler is None:
+        return None
+    variants = [SIMD_MATH, ((), ())] if simd else [((), ())]
+    targets = []
+    for cflags, libs in variants:
+        key = hashlib.sha256(b"\0".join(sources) + " ".join(FLAGS + cflags + libs).encode()
+                             + platform.machine().encode() + ca.__version__.encode()).hexdigest()[:20]
+        targets.append(cache_dir() / f"{name}_{key}.so")
+    for target in targets:
+        if target.exists():
+            return target
+    last_error = ""
+    for (cflags, libs), target in zip(variants, targets):
+        with tempfile.TemporaryDirectory() as tmp:
+            paths = []
+            for i, src in enumerate(sources):
+                paths.append(Path(tmp) / f"{name}_{i}.c")
+                paths[-1].write_bytes(src)
+            tmp_so = Path(tmp) / f"{name}.so"
+            proc = subprocess.run([compiler, *FLAGS, *cflags, *map(str, paths), "-o", str(tmp_so),
+                                   *libs, "-lm"], capture_output=True, text=True)
+            if proc.returncode != 0:
+                last_error = proc.stderr.strip()[:200]
+                continue
+            target.parent.mkdir(parents=True, exist_ok=True)
+            staged = target.with_suffix(f".{os.getpid()}.tmp")
+            shutil.copyfile(tmp_so, staged)
+            os.replace(staged, target)  # atomic: concurrent builders never see half a file
+            return target
+    warnings.warn(f"compiling {name} failed ({last_error}); using CasADi's virtual machine "
+                  "instead", RuntimeWarning)
+    return None
+
+
+def can_compile() -> bool:
+    """Whether a C compiler is available (compiled functions and kernels)."""
+    return _compiler() is not None
+
+
+def compiled(fn: ca.Function, extra_sources: tuple[str, ...] = ()) -> ca.Function:
+    """Return a compiled twin of fn (same name, inputs, outputs) from the cache.
+
+    ``extra_sources``: C code of the external functions fn calls (linked into the library).
+    """
+    if _compiler() is None:
         return fn  # no C compiler: fall back to CasADi's virtual machine (slower, same result)
     name = fn.name()
     with tempfile.TemporaryDirectory() as tmp:
         cg = ca.CodeGenerator(f"{name}.c", {"with_header": False})
         cg.add(fn)
-        src_path = Path(cg.generate(tmp + os.sep))
-        source = src_path.read_bytes()
-        key = hashlib.sha256(source + " ".join(FLAGS).encode()
-                             + platform.machine().encode() + ca.__version__.encode()).hexdigest()[:20]
-        target = cache_dir() / f"{name}_{key}.so"
-        if not target.exists():
-            target.parent.mkdir(parents=True, exist_ok=True)
-            tmp_so = Path(tmp) / f"{name}.so"
-            proc = subprocess.run([compiler, *FLAGS, str(src_path), "-o", str(tmp_so), "-lm"],
-                                  capture_output=True, text=True)
-            if proc.returncode != 0:
-                warnings.warn(f"compiling {name} failed ({proc.stderr.strip()[:200]}); "
-                              "using CasADi's virtual machine instead", RuntimeWarning)
-                return fn
-            staged = target.with_suffix(f".{os.getpid()}.tmp")
-            shutil.copyfile(tmp_so, staged)
-            os.replace(staged, target)  # atomic: concurrent builders never see half a file
-    return ca.external(name, str(target))
+        source = Path(cg.generate(tmp + os.sep)).read_bytes()
+    target = _build(name, [source, *(s.encode() for s in extra_sources)], bool(extra_sources))
+    return fn if target is None else ca.external(name, str(target))
+
+
+def external_library(name: str, source: str, functions: tuple[str, ...]) -> tuple | None:
+    """Compile a C source exporting CasADi external functions; load each named one.
+
+    Returns the loaded Functions in order, or None without a working compiler.
+    """
+    target = _build(name, [source.encode()], True)
+    return None if target is None else tuple(ca.external(f, str(target)) for f in functions)

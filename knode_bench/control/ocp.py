@@ -22,6 +22,7 @@ import numpy as np
 
 from knode_bench.integrators import rk4_step
 from knode_bench.models.base import DynamicsModel
+from knode_bench.models.residual import ResidualKernel
 from knode_bench.physics import layout
 from knode_bench.physics.params import VehicleParams
 
@@ -119,6 +120,7 @@ class OCP:
     hessians: tuple
     nx: int = layout.NX
     nf: int = layout.NU
+    residual_kernel: Optional[ResidualKernel] = None  # the residual with a C core, if any
     meta: dict = field(default_factory=dict)
 
     @property
@@ -214,4 +216,5 @@ def build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: fl
                lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), lbw=lbw, ubw=ubw,
                mixing=mixing, n_eq=nx * (n + 1), stage_step=step, continuous=cont, split=split,
                hessians=(2 * Q, 2 * mixing.T @ R @ mixing, 2 * P), nx=nx, nf=nu,
+               residual_kernel=model.residual_kernel(),
                meta={"model": model.name, "tilt_max_deg": tilt_max_deg})

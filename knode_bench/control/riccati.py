@@ -16,6 +16,32 @@ from typing import Optional
 import casadi as ca
 
 from knode_bench.control.ocp import OCP
+from knode_bench.models.residual import ResidualKernel
+
+
+def _rk4_chain(x, dt: float, stages):
+    """x_next and its Jacobians by the chain rule through the four RK4 stages.
+
+    ``stages[i](x_i) -> (k_i, dk_i/dx_i, dk_i/dF)`` evaluates stage i at its point x_i.
+    """
+    eye = ca.SX.eye(x.shape[0])
+    k1, a1, b1 = stages[0](x)
+    k2, a2, b2 = stages[1](x + 0.5 * dt * k1)
+    k2x, k2u = ca.mtimes(a2, eye + 0.5 * dt * a1), ca.mtimes(a2, 0.5 * dt * b1) + b2
+    k3, a3, b3 = stages[2](x + 0.5 * dt * k2)
+    k3x, k3u = ca.mtimes(a3, eye + 0.5 * dt * k2x), ca.mtimes(a3, 0.5 * dt * k2u) + b3
+    k4, a4, b4 = stages[3](x + dt * k3)
+    k4x, k4u = ca.mtimes(a4, eye + dt * k3x), ca.mtimes(a4, dt * k3u) + b4
+    x_next = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    jac_x = eye + dt / 6.0 * (a1 + 2 * k2x + 2 * k3x + k4x)
+    jac_u = dt / 6.0 * (b1 + 2 * k2u + 2 * k3u + k4u)
+    return x_next, jac_x, jac_u
+
+
+def _with_jacobians(fn: ca.Function, name: str) -> ca.Function:
+    x, u = ca.SX.sym("x", fn.size1_in(0)), ca.SX.sym("F", fn.size1_in(1))
+    fx = fn(x, u)
+    return ca.Function(name, [x, u], [fx, ca.jacobian(fx, x), ca.jacobian(fx, u)])
 
 
 def rk4_linearisation(base: ca.Function, dt: float, residual: Optional[ca.Function] = None,
@@ -32,36 +58,83 @@ def rk4_linearisation(base: ca.Function, dt: float, residual: Optional[ca.Functi
     """
     nx, nu = base.size1_in(0), base.size1_in(1)
     x, u = ca.SX.sym("x", nx), ca.SX.sym("F", nu)
-    fx = base(x, u) if residual is None else base(x, u) + residual(x, u)
-    jf = ca.Function("f_jac", [x, u], [fx, ca.jacobian(fx, x), ca.jacobian(fx, u)])
-    if residual is not None and hold_residual_jacobian:
-        bx = base(x, u)
-        jb = ca.Function("b_jac", [x, u], [bx, ca.jacobian(bx, x), ca.jacobian(bx, u)])
-        rx = residual(x, u)
-        _, rjx, rju = ca.Function("r_jac", [x, u], [rx, ca.jacobian(rx, x), ca.jacobian(rx, u)])(x, u)
+    if residual is None or not hold_residual_jacobian:
+        total = base if residual is None else ca.Function(
+            "f", [x, u], [base(x, u) + residual(x, u)])
+        jf = _with_jacobians(total, "f_jac")
+        stages = [lambda xi: jf(xi, u)] * 4
+    else:
+        jb = _with_jacobians(base, "b_jac")
+        _, rjx, rju = _with_jacobians(residual, "r_jac")(x, u)
 
-        def stage(xi):
+        def held(xi):
             b, bjx, bju = jb(xi, u)
             return b + residual(xi, u), bjx + rjx, bju + rju
-    else:
-        def stage(xi):
-            return jf(xi, u)
-    eye = ca.SX.eye(nx)
-    k1, a1, b1 = stage(x)
-    k2, a2, b2 = stage(x + 0.5 * dt * k1)
-    k2x, k2u = ca.mtimes(a2, eye + 0.5 * dt * a1), ca.mtimes(a2, 0.5 * dt * b1) + b2
-    k3, a3, b3 = stage(x + 0.5 * dt * k2)
-    k3x, k3u = ca.mtimes(a3, eye + 0.5 * dt * k2x), ca.mtimes(a3, 0.5 * dt * k2u) + b3
-    k4, a4, b4 = stage(x + dt * k3)
-    k4x, k4u = ca.mtimes(a4, eye + dt * k3x), ca.mtimes(a4, dt * k3u) + b4
-    x_next = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-    jac_x = eye + dt / 6.0 * (a1 + 2 * k2x + 2 * k3x + k4x)
-    jac_u = dt / 6.0 * (b1 + 2 * k2u + 2 * k3u + k4u)
-    return ca.Function("rk4_lin", [x, u], [x_next, jac_x, jac_u])
+        stages = [held] * 4
+    return ca.Function("rk4_lin", [x, u], list(_rk4_chain(x, dt, stages)))
 
 
-def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool = False) -> ca.Function:
+def rk4_linearisation_kernel(base: ca.Function, dt: float, kernel: ResidualKernel,
+                             mixing, core: tuple[ca.Function, ca.Function],
+                             hold_residual_jacobian: bool = False) -> ca.Function:
+    """The same step as :func:`rk4_linearisation`, with the residual's core (the MLP) in C.
+
+    ``core`` = (z -> y, z -> (y, dy/dz)): the compiled kernel as CasADi external functions.
+    The normalisation, the physics and the chain rule stay CasADi expressions (SX); only
+    the network evaluations at the four stage points call the kernel, so the result equals
+    :func:`rk4_linearisation` on the same model to rounding (tested).
+    """
+    val, jac = core
+    nx, nf = base.size1_in(0), base.size1_in(1)
+    m, k = len(kernel.out_idx), len(kernel.in_idx)
+    x, F = ca.SX.sym("x", nx), ca.SX.sym("F", nf)
+    feats = ca.vertcat(x, ca.mtimes(ca.DM(mixing), F))
+    z = (feats[list(kernel.in_idx)] - kernel.in_offset) / kernel.in_scale
+
+    def scatter(v):  # v (m, ...) -> rows out_idx of an (nx, ...) matrix, times out_scale
+        rows = [ca.SX.zeros(1, v.shape[1])] * nx
+        for j, i in enumerate(kernel.out_idx):
+            rows[i] = kernel.out_scale[j] * v[j, :]
+        return ca.vertcat(*rows)
+
+    ys = [ca.SX.sym(f"y{i}", m) for i in range(4)]
+    n_jac = 1 if hold_residual_jacobian else 4
+    js = [ca.SX.sym(f"J{i}", m, k) for i in range(n_jac)]
+    zf = ca.Function("res_features", [x, F], [z])
+    kf = ca.Function("stage_rate", [x, F, ys[0]], [base(x, F) + scatter(ys[0])])
+    lin_res = scatter(ca.mtimes(js[0], z))  # linear in (x, F): its Jacobians are the chain rule
+    rj = ca.Function("res_jac", [js[0], x, F], [ca.jacobian(lin_res, x), ca.jacobian(lin_res, F)])
+    jb = _with_jacobians(base, "b_jac")
+
+    def stage(i):
+        def f(xi):
+            b, bjx, bju = jb(xi, F)
+            rjx, rju = rj(js[min(i, n_jac - 1)], xi, F)
+            return b + scatter(ys[i]), bjx + rjx, bju + rju
+        return f
+    assemble = ca.Function("rk4_assemble", [x, F, *ys, *js],
+                           list(_rk4_chain(x, dt, [stage(i) for i in range(4)])))
+
+    xm, Fm = ca.MX.sym("x", nx), ca.MX.sym("F", nf)
+    y_vals, j_vals, xi = [], [], xm
+    for i, c in enumerate((0.5, 0.5, 1.0, None)):
+        if i < n_jac:
+            y, J = jac(zf(xi, Fm))
+            j_vals.append(J)
+        else:
+            y = val(zf(xi, Fm))
+        y_vals.append(y)
+        if c is not None:
+            xi = xm + c * dt * kf(xi, Fm, y)
+    return ca.Function("rk4_lin", [xm, Fm], list(assemble(xm, Fm, *y_vals, *j_vals)))
+
+
+def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool = False,
+                          core: Optional[tuple[ca.Function, ca.Function]] = None) -> ca.Function:
     """Function (w, p) -> (dw, lin_viol) for the RTI QP linearised at w.
+
+    ``core``: the compiled kernel of ``ocp.residual_kernel`` (see
+    :func:`rk4_linearisation_kernel`); None evaluates the residual as CasADi expressions.
 
     Outputs: dw (equality-constrained QP step), viol (max violation of the simple bounds
     (rotor limits, tilt) by w + dw; <= 0 means dw solves the full QP).
@@ -76,7 +149,11 @@ def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool = False) -> ca.
     gbody = ca.reshape(grad[: n * (nx + nu)], nx + nu, n)
     gq, gr, gN = gbody[:nx, :], gbody[nx:, :], grad[n * (nx + nu):]
     base, residual = ocp.split
-    lin = rk4_linearisation(base, ocp.dt, residual, hold_residual_jacobian)
+    if core is not None and ocp.residual_kernel is not None:
+        lin = rk4_linearisation_kernel(base, ocp.dt, ocp.residual_kernel, ocp.mixing, core,
+                                       hold_residual_jacobian)
+    else:
+        lin = rk4_linearisation(base, ocp.dt, residual, hold_residual_jacobian)
     x_next, A_all, B_all = lin.map(n)(X[:, :n], F)
     c = x_next - X[:, 1:]
 
@@ -109,5 +186,6 @@ def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool = False) -> ca.
     dw = ca.vertcat(*parts)
     w_new = w + dw
     viol = ca.mmax(ca.fmax(ocp.lbw - w_new, w_new - ocp.ubw))
-    name = f"riccati_rti_{ocp.meta['model']}{'_held' if hold_residual_jacobian else ''}"
+    name = (f"riccati_rti_{ocp.meta['model']}{'_held' if hold_residual_jacobian else ''}"
+            f"{'_kernel' if core is not None else ''}")
     return ca.Function(name, [w, p], [dw, viol])

@@ -12,7 +12,7 @@ from typing import Optional
 import casadi as ca
 import numpy as np
 
-from knode_bench.control.codegen import compiled
+from knode_bench.control.codegen import compiled, external_library
 from knode_bench.control.ocp import OCP
 from knode_bench.control.riccati import riccati_step_function
 
@@ -45,7 +45,7 @@ class RTISolver:
 
     def __init__(self, qp_solver: str = "qrqp", iterations: int = 1, jit: bool = True,
                  riccati: bool = True, hold_residual_jacobian: bool = False,
-                 qp_options: Optional[dict] = None) -> None:
+                 compiled_residual: bool = True, qp_options: Optional[dict] = None) -> None:
         if iterations < 1:
             raise ValueError(f"mpc.solver.iterations must be >= 1, got {iterations}")
         if not ca.has_conic(qp_solver):
@@ -54,6 +54,7 @@ class RTISolver:
         self.qp_solver, self.iterations, self.jit = qp_solver, iterations, jit
         self.riccati = riccati
         self.hold_residual_jacobian = hold_residual_jacobian
+        self.compiled_residual = compiled_residual
         self.qp_fallbacks = 0  # steps where an active inequality needed the general QP
         self.qp_options = dict(qp_options or {})
         self.name = "rti" if iterations == 1 else f"gn-sqp{iterations}"
@@ -78,9 +79,19 @@ class RTISolver:
         self._qp = ca.conic("qp", self.qp_solver, {"h": hess.sparsity(), "a": jac.sparsity()},
                             opts)
         self._ocp = ocp
-        self._riccati = (_maybe_compiled(riccati_step_function(ocp, self.hold_residual_jacobian),
-                                         self.jit)
-                         if self.riccati else None)
+        self._riccati = self._riccati_function(ocp) if self.riccati else None
+
+    def _riccati_function(self, ocp: OCP) -> ca.Function:
+        """The Riccati step; with a learned MLP (and jit), its network is the C kernel of
+        :mod:`knode_bench.models.mlp_kernel` compiled into the same library."""
+        kern = ocp.residual_kernel if (self.compiled_residual and self.jit) else None
+        source = None if kern is None else kern.core.c_source(kern.name)
+        core = None if kern is None else external_library(
+            kern.name, source, (f"{kern.name}_val", f"{kern.name}_jac"))
+        fn = riccati_step_function(ocp, self.hold_residual_jacobian, core)
+        if core is None:
+            return _maybe_compiled(fn, self.jit)
+        return compiled(fn, (source,))
 
     def solve(self, w0: np.ndarray, p: np.ndarray, lam_g0: Optional[np.ndarray]) -> SolveOutcome:
         ocp = self._ocp

@@ -42,6 +42,12 @@ class DynamicsModel(ABC):
         """
         return self.casadi_function(), None
 
+    def residual_kernel(self):
+        """The learned residual as normalise -> compiled core -> scale
+        (:class:`~knode_bench.models.residual.ResidualKernel`), or None (no learned part, or
+        one without a C kernel): the MPC's fast path then uses :meth:`casadi_split`."""
+        return None
+
     def describe(self) -> dict:
         """Metadata recorded with every run."""
         return {"model": self.name, "layout": self.layout.as_dict()}

@@ -8,12 +8,14 @@ z -> normalised residual: an MLP (KNODE) or a GP posterior mean written as a ker
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from typing import Optional, Sequence
 
 import numpy as np
 
 from knode_bench.models.base import DynamicsModel
+from knode_bench.models.mlp_kernel import MLPKernel
 from knode_bench.models.physical import NominalModel
 from knode_bench.physics.layout import QUADROTOR_LAYOUT, Layout
 from knode_bench.physics.ops import Array, Ops, ops_for
@@ -67,6 +69,22 @@ class ResidualSpec:
         return {"inputs": list(self.inputs), "outputs": list(self.outputs)}
 
 
+@dataclass(frozen=True)
+class ResidualKernel:
+    """A residual as the MPC's fast path sees it (see ResidualModel.residual):
+    residual[out_idx] = out_scale * core((features[in_idx] - in_offset) / in_scale), with
+    features = [x, u] and ``core`` an :class:`MLPKernel`; ``name`` is a C identifier unique
+    to the weights (a content hash), so two models never share a symbol."""
+
+    in_idx: tuple[int, ...]
+    out_idx: tuple[int, ...]
+    in_offset: np.ndarray
+    in_scale: np.ndarray
+    out_scale: np.ndarray
+    core: MLPKernel
+    name: str
+
+
 class ResidualModel(DynamicsModel):
     """A first-principles base model plus a learned residual on chosen derivative components.
 
@@ -118,6 +136,21 @@ class ResidualModel(DynamicsModel):
         residual = ca.Function(f"{self.name}_residual", [x, u], [ca.vertcat(*parts)])
         return nominal, residual
 
+    def compiled_core(self) -> Optional[MLPKernel]:
+        """C kernel of the map z -> normalised residual, if this residual has one."""
+        return None
+
+    def residual_kernel(self) -> Optional[ResidualKernel]:
+        core = self.compiled_core()
+        if core is None:
+            return None
+        digest = hashlib.sha256(core.c_source("k").encode() + repr(
+            (self._in_idx, self._out_idx, self.layout.as_dict())).encode()).hexdigest()[:16]
+        s = self.spec
+        return ResidualKernel(tuple(self._in_idx), tuple(self._out_idx),
+                              np.asarray(s.in_offset, float), np.asarray(s.in_scale, float),
+                              np.asarray(s.out_scale, float), core, f"mlp_{digest}")
+
     def spec_arrays(self) -> dict[str, np.ndarray]:
         s = self.spec
         return {"in_offset": s.in_offset, "in_scale": s.in_scale, "out_scale": s.out_scale}
@@ -155,6 +188,11 @@ class KNODEModel(ResidualModel):
 
     def normalised_residual(self, ops: Ops, z: Array) -> Array:
         return mlp_forward(ops, z, self.layers, self.act)
+
+    def compiled_core(self) -> MLPKernel:
+        as_np = [tuple(np.asarray(a.detach() if hasattr(a, "detach") else a, float) for a in wb)
+                 for wb in self.layers]
+        return MLPKernel(as_np, self.act)
 
     def arrays(self) -> dict[str, np.ndarray]:
         out = self.spec_arrays()

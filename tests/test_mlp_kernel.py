@@ -1,0 +1,139 @@
+"""The KNODE MLP as generated C (the MPC's fast path) equals the network written once."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from knode_bench.control import codegen
+from knode_bench.control.mpc import MPC
+from knode_bench.control.ocp import CostWeights, TranslationalWeights, acceleration_command, build_ocp
+from knode_bench.control.riccati import rk4_linearisation, rk4_linearisation_kernel
+from knode_bench.control.solvers import RTISolver
+from knode_bench.evaluation.closed_loop import fly
+from knode_bench.models.mlp_kernel import MLPKernel
+from knode_bench.models.physical import TranslationalModel
+from knode_bench.models.residual import KNODEModel, ResidualSpec, mlp_forward
+from knode_bench.physics.ops import ops_for
+from knode_bench.physics.params import DragParams, VehicleParams
+from knode_bench.plants import SimulatedPlant
+from knode_bench.trajectories import Circle
+
+
+@pytest.fixture(autouse=True)
+def cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "cache"))
+
+
+def random_layers(dims, rng, gain=0.5):
+    return [(gain * rng.normal(size=(o, i)) / np.sqrt(i), 0.1 * rng.normal(size=o))
+            for i, o in zip(dims[:-1], dims[1:])]
+
+
+def load(kernel: MLPKernel, name: str):
+    return codegen.external_library(name, kernel.c_source(name), (f"{name}_val", f"{name}_jac"))
+
+
+@pytest.mark.parametrize("dims", [[3, 64, 16, 3], [16, 32, 3], [3, 3], [4, 5, 6, 7, 2]])
+def test_kernel_equals_the_network_and_its_jacobian(dims, rng):
+    layers = random_layers(dims, rng)
+    kernel = MLPKernel(layers)
+    val, jac = load(kernel, f"probe_{'_'.join(map(str, dims))}")
+    z_sym = ca.SX.sym("z", dims[0])
+    y_sym = mlp_forward(ops_for(z_sym), z_sym, layers)
+    ref = ca.Function("ref", [z_sym], [y_sym, ca.jacobian(y_sym, z_sym)])
+    for _ in range(5):
+        z = rng.normal(size=dims[0]) * 2.0
+        y_ref, j_ref = (np.array(a) for a in ref(z))
+        y, j = (np.array(a) for a in jac(z))
+        np.testing.assert_allclose(y, y_ref, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(j, j_ref, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(np.array(val(z)), y_ref, rtol=1e-12, atol=1e-14)
+        y_np, j_np = kernel.evaluate(z)
+        np.testing.assert_allclose(y_np, y_ref.ravel(), rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(j_np, j_ref, rtol=1e-12, atol=1e-14)
+
+
+def test_bad_weights_and_activations_are_refused(rng):
+    layers = random_layers([3, 4, 3], rng)
+    layers[0][0][1, 2] = np.nan
+    with pytest.raises(ValueError, match="not finite"):
+        MLPKernel(layers).c_source("bad")
+    with pytest.raises(ValueError, match="no C kernel for activation 'relu'; allowed: tanh"):
+        MLPKernel(random_layers([3, 3], rng), act="relu")
+
+
+def knode(rng, inputs=("vx", "vy", "vz"), hidden=(64, 16), base=None, outputs=("vx", "vy", "vz")):
+    k = len(inputs)
+    spec = ResidualSpec(tuple(inputs), tuple(outputs), 0.1 * rng.normal(size=k),
+                        rng.uniform(0.3, 2.0, k), rng.uniform(0.05, 0.5, len(outputs)))
+    return KNODEModel(VehicleParams(), spec, random_layers([k, *hidden, len(outputs)], rng),
+                      base=base)
+
+
+def test_kernel_names_follow_the_weights(rng):
+    a, b = knode(np.random.default_rng(1)), knode(np.random.default_rng(2))
+    assert a.residual_kernel().name == knode(np.random.default_rng(1)).residual_kernel().name
+    assert a.residual_kernel().name != b.residual_kernel().name
+
+
+CASES = {
+    "velocity residual (model=knode)": dict(),
+    "[x, u] inputs, 12 outputs (knode_paper)": dict(
+        inputs=("x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi", "p", "q", "r",
+                "thrust", "mx", "my", "mz"),
+        outputs=("x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi", "p", "q", "r")),
+    "cascade: translational base, [v, a] inputs": dict(
+        inputs=("vx", "vy", "vz", "ax", "ay", "az"), hidden=(32,), base=TranslationalModel()),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+@pytest.mark.parametrize("hold", [True, False])
+def test_kernel_linearisation_equals_the_casadi_one(case, hold, rng):
+    model = knode(rng, **CASES[case])
+    v = VehicleParams()
+    translational = model.layout.nx == 6
+    ocp = build_ocp(model, v, 3, 0.02 if translational else 0.05,
+                    TranslationalWeights() if translational else CostWeights(),
+                    actuation=acceleration_command() if translational else None)
+    kern = ocp.residual_kernel
+    core = load(kern.core, kern.name)
+    base, residual = ocp.split
+    sx = rk4_linearisation(base, ocp.dt, residual, hold)
+    ours = rk4_linearisation_kernel(base, ocp.dt, kern, ocp.mixing, core, hold)
+    xs, fs = ca.SX.sym("x", ocp.nx), ca.SX.sym("F", ocp.nf)
+    xn = ocp.stage_step(xs, fs)
+    ad = ca.Function("ad", [xs, fs], [xn, ca.jacobian(xn, xs), ca.jacobian(xn, fs)])
+    for _ in range(4):
+        x = rng.normal(size=ocp.nx) * 0.3
+        F = rng.uniform(-1, 1, 3) if translational else rng.uniform(0.05, 0.1, 4)
+        for a, b in zip(sx(x, F), ours(x, F)):
+            np.testing.assert_allclose(np.array(b), np.array(a), rtol=1e-10, atol=1e-12)
+        if not hold:  # the exact scheme is automatic differentiation of the RK4 step
+            for a, b in zip(ad(x, F), ours(x, F)):
+                np.testing.assert_allclose(np.array(b), np.array(a), rtol=1e-10, atol=1e-12)
+
+
+def short_knode_flight(model, solver, duration=0.3):
+    v = VehicleParams()
+    return fly(SimulatedPlant(v, DragParams()), MPC(model, v, solver), Circle(4.0, 1.0), duration)
+
+
+def test_knode_mpc_flies_the_same_with_and_without_the_kernel(rng):
+    model = knode(rng)
+    fast = short_knode_flight(model, RTISolver(hold_residual_jacobian=True))
+    ref = short_knode_flight(model, RTISolver(hold_residual_jacobian=True, compiled_residual=False))
+    np.testing.assert_allclose(fast.u, ref.u, rtol=1e-8, atol=1e-12)
+    assert fast.success.all()
+
+
+def test_without_a_compiler_the_casadi_residual_is_used(rng, monkeypatch):
+    model = knode(rng)
+    ref = short_knode_flight(model, RTISolver(hold_residual_jacobian=True), duration=0.15)
+    monkeypatch.setattr(codegen, "_compiler", lambda: None)
+    solver = RTISolver(hold_residual_jacobian=True)
+    flight = short_knode_flight(model, solver, duration=0.15)
+    assert "kernel" not in solver._riccati.name()
+    np.testing.assert_allclose(flight.u, ref.u, rtol=1e-8, atol=1e-12)
