@@ -53,7 +53,7 @@ define studies
 	$(RUN) reports.build --studies $(1) --out $(6)
 endef
 
-reproduce-paper: $(STAMP)  ## every study of the paper + reports/paper/REPORT.md (~46 min on 2 cores)
+reproduce-paper: $(STAMP)  ## every study of the paper + reports/paper/REPORT.md (~37 min on 2 cores)
 	$(call studies,$(STUDIES),,,,,$(REPORT))
 
 reproduce-quick: $(STAMP)  ## the same pipeline on a reduced grid, 1 seed (~5 min) -> outputs/quick
