@@ -104,6 +104,23 @@ def test_model_files_round_trip_in_every_backend(dataset, tmp_path):
         np.testing.assert_allclose(got_c, ref, rtol=1e-10, atol=1e-12)
 
 
+
+def test_torch_autograd_matches_the_casadi_jacobian(dataset):
+    """Both learned models are differentiable in torch (no silent detour through numpy) and
+    autograd's Jacobian of xdot equals CasADi's."""
+    vehicle, knode, gp = _models(dataset)
+    rng = np.random.default_rng(4)
+    x0 = rng.normal(size=12) * 0.5
+    u0 = np.array([0.3, 1e-4, -1e-4, 2e-5])
+    for model in (knode, gp):
+        jac_t = torch.autograd.functional.jacobian(
+            lambda xu: model.xdot(xu[:12], xu[12:]), torch.tensor(np.r_[x0, u0]))
+        xs, us = ca.SX.sym("x", 12), ca.SX.sym("u", 4)
+        expr = model.casadi_function()(xs, us)
+        jac_c = ca.Function("j", [xs, us], [ca.jacobian(expr, ca.vertcat(xs, us))])(x0, u0)
+        np.testing.assert_allclose(jac_t.numpy(), np.array(jac_c), rtol=1e-9, atol=1e-12,
+                                   err_msg=model.name)
+
 def test_bad_model_files_fail_clearly(dataset, tmp_path):
     vehicle, knode, gp = _models(dataset)
     path = save_model(knode, tmp_path / "k", {"config_hash": "t"})

@@ -236,13 +236,14 @@ class GPModel(ResidualModel):
         self._Xs_sq = np.sum(self._Xs**2, axis=1)
 
     def normalised_residual(self, ops: Ops, z: Array) -> Array:
-        # 1-D numpy constants broadcast along the feature axis in every backend (CasADi
-        # reads them as columns)
-        zs = z * (1.0 / self.length_scale)
-        d2 = ops.sumsq(zs) - 2.0 * ops.linear(zs, self._Xs, np.zeros(len(self.X))) + self._Xs_sq
+        # numpy constants go through ops.const: a bare ndarray times a torch tensor goes
+        # through numpy (no autograd, and an error for tensors that require grad)
+        zs = z * ops.const(1.0 / self.length_scale, z)
+        d2 = (ops.sumsq(zs) - 2.0 * ops.linear(zs, self._Xs, np.zeros(len(self.X)))
+              + ops.const(self._Xs_sq, z))
         k = self.constant * ops.exp(-0.5 * d2)
-        # array-like first: numpy constants on the right work with torch tensors too
-        return ops.linear(k, self.alpha.T, np.zeros(self.alpha.shape[1])) * self.y_std + self.y_mean
+        out = ops.linear(k, self.alpha.T, np.zeros(self.alpha.shape[1]))
+        return out * ops.const(self.y_std, out) + ops.const(self.y_mean, out)
 
     def arrays(self) -> dict[str, np.ndarray]:
         return {**self.spec_arrays(), "X": self.X, "alpha": self.alpha,

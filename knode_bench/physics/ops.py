@@ -35,6 +35,9 @@ class Ops:
         stack: ``stack(components)`` -> array with the components along the last axis.
         linear: ``linear(h, W, b)`` -> h @ W.T + b for h (..., k), W (m, k), b (m,).
         sumsq: ``sumsq(h)`` -> sum of squares over the feature axis, keeping it (..., 1).
+        const: ``const(c, like)`` -> the numpy constant c (k,) as a value of ``like``'s
+            backend, to combine elementwise with a feature vector (torch: a tensor of like's
+            dtype and device, so that autograd sees it; CasADi: a (k, 1) DM column).
     """
 
     name: str
@@ -49,6 +52,7 @@ class Ops:
     stack: Callable[[Sequence[Array]], Array]
     linear: Callable[[Array, np.ndarray, np.ndarray], Array]
     sumsq: Callable[[Array], Array]
+    const: Callable[[np.ndarray, Array], Array]
 
 
 def _np_split(x: Array, n: int) -> list:
@@ -65,7 +69,8 @@ def _np_stack(parts: Sequence[Array]) -> Array:
 NUMPY = Ops("numpy", np.sin, np.cos, np.tan, np.abs, np.sqrt, np.exp, np.tanh,
             _np_split, _np_stack,
             lambda h, W, b: np.asarray(h) @ np.asarray(W).T + np.asarray(b),
-            lambda h: np.sum(np.asarray(h) ** 2, axis=-1, keepdims=True))
+            lambda h: np.sum(np.asarray(h) ** 2, axis=-1, keepdims=True),
+            lambda c, like: np.asarray(c, dtype=float))
 
 
 def _math_split(x: Array, n: int) -> list:
@@ -78,7 +83,8 @@ def _math_split(x: Array, n: int) -> list:
 # Scalar fast path for one state at a time (the ODE right-hand side of the plant): the same
 # physics on Python floats, ~5x faster than numpy's per-call overhead; vectors are numpy.
 MATH = Ops("math", math.sin, math.cos, math.tan, abs, math.sqrt, math.exp, math.tanh,
-           _math_split, lambda parts: np.array(parts, dtype=float), NUMPY.linear, NUMPY.sumsq)
+           _math_split, lambda parts: np.array(parts, dtype=float), NUMPY.linear, NUMPY.sumsq,
+           NUMPY.const)
 
 
 def _ca_split(x: Array, n: int) -> list:
@@ -90,7 +96,8 @@ def _ca_split(x: Array, n: int) -> list:
 CASADI = Ops("casadi", ca.sin, ca.cos, ca.tan, ca.fabs, ca.sqrt, ca.exp, ca.tanh,
              _ca_split, lambda parts: ca.vertcat(*parts),
              lambda h, W, b: ca.mtimes(ca.DM(np.asarray(W)), h) + ca.DM(np.asarray(b)),
-             lambda h: ca.sumsqr(h))
+             lambda h: ca.sumsqr(h),
+             lambda c, like: ca.DM(np.asarray(c, dtype=float)))
 
 
 @functools.lru_cache(maxsize=1)
@@ -116,7 +123,8 @@ def torch_ops() -> Ops:
 
     return Ops("torch", torch.sin, torch.cos, torch.tan, torch.abs, torch.sqrt, torch.exp,
                torch.tanh, split, stack, linear,
-               lambda h: torch.sum(h**2, dim=-1, keepdim=True))
+               lambda h: torch.sum(h**2, dim=-1, keepdim=True),
+               lambda c, like: torch.as_tensor(c, dtype=like.dtype, device=like.device))
 
 
 def ops_for(x: Array) -> Ops:
