@@ -37,6 +37,8 @@ def test_records_are_complete(tmp_path):
     assert (metrics.radius == 3.0).all() and (metrics.model == "nominal").all()
     prov = json.loads((tmp_path / "provenance.json").read_text())
     assert prov["seed"] == 7 and prov["git_commit"] and prov["config_hash"]
+    assert prov["packages"]["torch"] != "absent" and prov["packages"]["casadi"] == prov["casadi"]
+    assert prov["machine"]["arch"] and prov["machine"]["simd"]
     assert (tmp_path / "config.yaml").read_text().count("radius: 3.0") >= 1
     assert (tmp_path / "run.rrd").stat().st_size > 1000
     assert res["metrics"]["failed_solves"] == 0

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import platform
 import subprocess
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +32,40 @@ def git_commit(cwd: Path | None = None) -> str:
         return "unknown"
 
 
+# Packages whose version can change a run's numbers (floating point paths, solvers, defaults).
+_NUMERIC_PACKAGES = ("numpy", "scipy", "casadi", "torch", "scikit-learn", "tslearn", "rotorpy")
+
+
+def package_versions() -> dict[str, str]:
+    """Installed versions of the packages that produce the numbers ("absent" if missing)."""
+    out = {}
+    for name in _NUMERIC_PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "absent"
+    return out
+
+
+def machine() -> dict[str, str]:
+    """CPU model and widest vector extension: float results (BLAS, torch, libmvec) can differ
+    in the last bits between CPUs with different SIMD, so results record where they ran."""
+    model, flags = platform.processor() or platform.machine(), set()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            key, _, value = line.partition(":")
+            if key.strip() == "model name":
+                model = value.strip()
+            elif key.strip() == "flags":
+                flags = set(value.split())
+                break
+    except OSError:
+        pass
+    simd = next((f for f in ("avx512f", "avx2", "avx", "sse4_2", "neon", "asimd") if f in flags),
+                "unknown")
+    return {"arch": platform.machine(), "cpu": model, "simd": simd}
+
+
 def write_provenance(out_dir: Path, cfg: DictConfig, extra: dict[str, Any]) -> dict[str, Any]:
     """Write config.yaml (resolved) and provenance.json into out_dir; returns the record."""
     import casadi
@@ -45,6 +80,8 @@ def write_provenance(out_dir: Path, cfg: DictConfig, extra: dict[str, Any]) -> d
         "python": platform.python_version(),
         "numpy": numpy.__version__,
         "casadi": casadi.__version__,
+        "packages": package_versions(),
+        "machine": machine(),
         **extra,
     }
     (out_dir / "provenance.json").write_text(json.dumps(record, indent=2, default=str))
