@@ -104,7 +104,6 @@ def test_model_files_round_trip_in_every_backend(dataset, tmp_path):
         np.testing.assert_allclose(got_c, ref, rtol=1e-10, atol=1e-12)
 
 
-
 def test_torch_autograd_matches_the_casadi_jacobian(dataset):
     """Both learned models are differentiable in torch (no silent detour through numpy) and
     autograd's Jacobian of xdot equals CasADi's."""
@@ -120,6 +119,7 @@ def test_torch_autograd_matches_the_casadi_jacobian(dataset):
         jac_c = ca.Function("j", [xs, us], [ca.jacobian(expr, ca.vertcat(xs, us))])(x0, u0)
         np.testing.assert_allclose(jac_t.numpy(), np.array(jac_c), rtol=1e-9, atol=1e-12,
                                    err_msg=model.name)
+
 
 def test_bad_model_files_fail_clearly(dataset, tmp_path):
     vehicle, knode, gp = _models(dataset)

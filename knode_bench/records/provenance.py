@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import platform
 import subprocess
@@ -36,8 +37,12 @@ def git_commit(cwd: Path | None = None) -> str:
 _NUMERIC_PACKAGES = ("numpy", "scipy", "casadi", "torch", "scikit-learn", "tslearn", "rotorpy")
 
 
+@functools.cache
 def package_versions() -> dict[str, str]:
-    """Installed versions of the packages that produce the numbers ("absent" if missing)."""
+    """Installed versions of the packages that produce the numbers ("absent" if missing).
+
+    Constant for a process (cached: a sweep worker writes hundreds of records); callers
+    must not mutate the returned dict."""
     out = {}
     for name in _NUMERIC_PACKAGES:
         try:
@@ -47,9 +52,11 @@ def package_versions() -> dict[str, str]:
     return out
 
 
+@functools.cache
 def machine() -> dict[str, str]:
     """CPU model and widest vector extension: float results (BLAS, torch, libmvec) can differ
-    in the last bits between CPUs with different SIMD, so results record where they ran."""
+    in the last bits between CPUs with different SIMD, so results record where they ran.
+    Cached like :func:`package_versions`."""
     model, flags = platform.processor() or platform.machine(), set()
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -68,9 +75,7 @@ def machine() -> dict[str, str]:
 
 def write_provenance(out_dir: Path, cfg: DictConfig, extra: dict[str, Any]) -> dict[str, Any]:
     """Write config.yaml (resolved) and provenance.json into out_dir; returns the record."""
-    import casadi
-    import numpy
-
+    versions = package_versions()
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     record = {
@@ -78,10 +83,10 @@ def write_provenance(out_dir: Path, cfg: DictConfig, extra: dict[str, Any]) -> d
         "git_commit": git_commit(),
         "seed": int(cfg.seed),
         "python": platform.python_version(),
-        "numpy": numpy.__version__,
-        "casadi": casadi.__version__,
-        "packages": package_versions(),
-        "machine": machine(),
+        "numpy": versions["numpy"],    # top-level keys of earlier records
+        "casadi": versions["casadi"],
+        "packages": dict(versions),
+        "machine": dict(machine()),
         **extra,
     }
     (out_dir / "provenance.json").write_text(json.dumps(record, indent=2, default=str))
