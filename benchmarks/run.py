@@ -14,6 +14,8 @@ import numpy as np
 from hydra import compose, initialize_config_dir
 from hydra.utils import instantiate
 
+from knode_bench.experiments.common import build
+
 from knode_bench.config.cli import CONF_DIR
 from knode_bench.config.schema import register_configs
 from knode_bench.evaluation.closed_loop import fly
@@ -34,7 +36,7 @@ def bench_case(overrides: list[str], duration: float) -> dict:
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = compose(config_name="closed_loop", overrides=overrides)
     vehicle = instantiate(cfg.vehicle)
-    model = instantiate(cfg.model, _convert_="all")
+    model = build(cfg, "model")
     mpc = instantiate(cfg.mpc, _convert_="all")(model=model, vehicle=vehicle)
     flight = fly(instantiate(cfg.plant, _convert_="all"), mpc,
                  instantiate(cfg.traj, _convert_="all"), duration)

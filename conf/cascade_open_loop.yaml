@@ -26,4 +26,4 @@ hydra:
     subdir: ${hydra.job.num}_${hydra.job.override_dirname}
   callbacks:
     sweep_summary:
-      _target_: knode_bench.records.callbacks.SweepSummary
+      _target_: knode_bench.experiments.callbacks.SweepSummary

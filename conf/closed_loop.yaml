@@ -20,7 +20,7 @@ hydra:
     chdir: false
   callbacks:
     sweep_summary:
-      _target_: knode_bench.records.callbacks.SweepSummary
+      _target_: knode_bench.experiments.callbacks.SweepSummary
   run:
     dir: outputs/${task}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:

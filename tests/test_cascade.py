@@ -8,11 +8,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from knode_bench.cascade import logs
-from knode_bench.cascade.data import log_to_samples, lowpass
-from knode_bench.cascade.loop import fly_cascade
-from knode_bench.cascade.mocap import MotionCapture
-from knode_bench.cascade.rotorpy_plant import RotorPyPlant, SetPoint
+from knode_bench.evaluation.cascade import fly_cascade
+from knode_bench.plants.base import SetPoint
+from knode_bench.plants.rotorpy import RotorPyPlant
+from knode_bench.records import flight_log as logs
+from knode_bench.sensors.mocap import MotionCapture
+from knode_bench.training.cascade_data import log_to_samples, lowpass
 from knode_bench.control.mpc import MPC
 from knode_bench.control.ocp import TranslationalWeights, acceleration_command
 from knode_bench.control.solvers import RTISolver
@@ -89,7 +90,7 @@ def test_rotorpy_plant_hovers_and_reports_its_aerodynamics():
 def test_marker_mass_is_the_vehicles_not_the_controllers():
     plant = RotorPyPlant(param_overrides={"mass": 0.032})
     assert plant.vehicle.mass == 0.032 and plant.controller.mass == 0.03
-    with pytest.raises(ValueError, match="plant.param_overrides: unknown RotorPy parameters"):
+    with pytest.raises(ValueError, match=r"plant.param_overrides=\[.mas.\] is invalid; allowed: keys of RotorPy.s quad_params"):
         RotorPyPlant(param_overrides={"mas": 0.032})
 
 
@@ -209,8 +210,7 @@ def test_cascade_task_end_to_end(tmp_path):
 
 def test_recorded_plant_trains_and_predicts_from_logs(tmp_path, monkeypatch):
     """Logs recorded from plant=rotorpy go through plant=recorded: data, training, open loop."""
-    from hydra.utils import instantiate
-
+    from knode_bench.experiments.common import build
     from knode_bench.experiments.cascade import run_cascade_open_loop
 
     monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "cache"))
@@ -223,7 +223,7 @@ def test_recorded_plant_trains_and_predicts_from_logs(tmp_path, monkeypatch):
     over = ["plant=recorded", f"plant.flights=[{flights}]", "model=cf_knode",
             "model.training.epochs=3", f"output_dir={tmp_path / 'out'}", "progress=false"]
     cfg = compose_cfg("cascade_open_loop", over)
-    model = instantiate(cfg.model)
+    model = build(cfg, "model")
     assert model.layout.state == ("x", "y", "z", "vx", "vy", "vz") and model.name == "knode"
     res = run_cascade_open_loop(cfg)
     table = res["metrics"]
@@ -234,7 +234,7 @@ def test_recorded_plant_trains_and_predicts_from_logs(tmp_path, monkeypatch):
                                             f"plant.flights=[{{path:{tmp_path}/nope.parquet,split:test}}]"])
     from knode_bench.config.validation import ConfigError, validate
 
-    with pytest.raises(ConfigError, match=r"plant.flights\[0\].path=.*nope.parquet does not exist"):
+    with pytest.raises(ConfigError, match=r"plant.flights\[0\].path=.*nope.parquet is invalid; allowed: an existing flight log"):
         validate(bad)
 
 
@@ -253,7 +253,7 @@ def test_model_file_for_another_layout_fails_clearly(tmp_path):
 
 
 def test_closed_loop_refuses_a_recorded_plant(tmp_path):
-    from knode_bench.experiments.cascade import run_cascade
+    from knode_bench.config.validation import ConfigError, validate
 
     paths = []
     for i in range(2):
@@ -261,14 +261,15 @@ def test_closed_loop_refuses_a_recorded_plant(tmp_path):
         synthetic_log().to_parquet(paths[-1])
     cfg = compose_cfg("cascade", ["plant=recorded", f"plant.flights=[{{path:{paths[0]},split:test}}]",
                                   f"output_dir={tmp_path / 'o'}"])
-    with pytest.raises(ValueError, match="plant=recorded cannot be flown in closed loop"):
-        run_cascade(cfg)
+    with pytest.raises(ConfigError, match="plant=recorded is invalid for tasks.cascade; allowed: "
+                                          "rotorpy"):
+        validate(cfg)
 
 
 BAD_CASCADE = [
     (["scenario=foo"], "scenario=foo is not an option; allowed: large_circle, slow_circle, "
                        "small_circle, training_circle"),
-    (["plant=recorded"], "plant.flights is not set; allowed: a list of {path, split}"),
+    (["plant=recorded"], "plant.flights is not set; allowed: a list of {path, split} flight logs"),
     (["plant.inner_rate_hz=500"], "plant.inner_rate_hz=500.0 is invalid; allowed: a multiple of "
                                   "mocap.rate_hz=98.0"),
     (["mpc.dt=0.02"], "mpc.dt=0.02 is invalid; allowed: 1/mocap.rate_hz"),

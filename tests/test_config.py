@@ -9,6 +9,8 @@ from pathlib import Path
 import pytest
 from hydra.utils import instantiate
 
+from knode_bench.experiments.common import build
+
 from knode_bench.config.cli import preflight
 from knode_bench.control.mpc import MPC
 from tests.conftest import CONF, ROOT, compose_cfg
@@ -48,10 +50,10 @@ def test_every_option_composes_and_instantiates(group, option, tmp_path, monkeyp
         extra = ["model.data.validation=[{radius:0.75,speed:0.5,duration:1.0}]"] if cascade else []
         cfg = compose_cfg(name, [*base, *TINY_LEARNED, *tiny, *extra])
     assert cfg[group]["_target_"]
-    obj = instantiate(cfg[group], _convert_="all")
+    obj = build(cfg, group)
     if group == "mpc":
         vehicle = instantiate(cfg.vehicle)
-        model = instantiate(cfg.model, _convert_="all")
+        model = build(cfg, "model")
         obj = obj(model=model, vehicle=vehicle)
         assert isinstance(obj, MPC) and obj.horizon == cfg.mpc.horizon
     assert obj is not None
@@ -65,11 +67,13 @@ def test_every_scenario_sets_radius_and_speed(scenario):
     assert traj.radius == cfg.radius and traj.speed == cfg.speed
 
 
-def test_cascade_model_on_a_simulated_plant_is_refused(tmp_path, monkeypatch):
-    monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path))
+def test_cascade_model_on_a_simulated_plant_is_refused():
+    from knode_bench.config.validation import ConfigError, validate
+
     cfg = compose_cfg("train", ["model=cf_knode", *TINY_LEARNED])  # plant: sim_drag
-    with pytest.raises(Exception, match="cannot provide flight logs for the cascade"):
-        instantiate(cfg.model)
+    with pytest.raises(ConfigError, match="plant=sim_drag is invalid for the data of model.data; "
+                                          "allowed: recorded, rotorpy"):
+        validate(cfg)
 
 
 def test_short_keys_reach_the_trajectory():

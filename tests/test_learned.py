@@ -10,6 +10,8 @@ import pytest
 import torch
 from hydra.utils import instantiate
 
+from knode_bench.experiments.common import build
+
 from knode_bench.experiments.closed_loop import run_closed_loop
 from knode_bench.experiments.generate_data import run_generate_data
 from knode_bench.experiments.open_loop import run_open_loop
@@ -192,12 +194,12 @@ def test_a_regenerated_dataset_retrains_the_cached_model(cache, tmp_path, caplog
     from hydra.utils import instantiate
 
     cfg = compose_cfg(overrides=["model=knode", *TINY_KNODE])
-    instantiate(cfg.model)
+    build(cfg, "model")
     (meta_path,) = (cache / "models").glob("*.json")
     meta = json.loads(meta_path.read_text())
     meta["dataset_hash"] = "0123456789abcdef"
     meta_path.write_text(json.dumps(meta))
     with caplog.at_level("INFO"):
-        instantiate(cfg.model)
+        build(cfg, "model")
     assert "was trained on dataset content 0123456789abcdef" in caplog.text
     assert json.loads(meta_path.read_text())["dataset_hash"] != "0123456789abcdef"

@@ -69,13 +69,14 @@ def sweep(root: Path, *overrides: str, duration: float = 1.0) -> subprocess.Comp
 
 
 def test_sweep_survives_a_failing_job_and_skips_done_ones(tmp_path):
-    proc = sweep(tmp_path, "seed=0", "mpc.solver.qp_solver=qrqp,bogus")
+    broken = "traj._target_=knode_bench.trajectories.Circle,tests.helpers.BrokenCircle"
+    proc = sweep(tmp_path, "seed=0", broken)
     assert proc.returncode == 0, proc.stderr[-2000:]
     jobs = pd.read_parquet(tmp_path / "fig5_trajectories" / "jobs.parquet")
-    status = dict(zip(jobs["overrides"].str.contains("bogus"), jobs["status"]))
+    status = dict(zip(jobs["overrides"].str.contains("Broken"), jobs["status"]))
     assert status == {False: "ok", True: "failed"}
     assert "bogus" in jobs.loc[jobs["status"] == "failed", "error"].iloc[0]
-    again = sweep(tmp_path, "seed=0", "mpc.solver.qp_solver=qrqp,bogus")
+    again = sweep(tmp_path, "seed=0", broken)
     assert "skipped: results for config" in again.stderr + again.stdout
     jobs2 = pd.read_parquet(tmp_path / "fig5_trajectories" / "jobs.parquet")
     assert jobs2.set_index("job").loc[jobs.loc[jobs.status == "ok", "job"].iloc[0], "reused"]

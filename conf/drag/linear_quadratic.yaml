@@ -3,6 +3,7 @@
 defaults:
   - drag_schema
   - _self_
+_target_: knode_bench.physics.params.DragParams
 fuselage_cd: 0.0105   # kg/m   (C_D:     0.35 m/s^2 at 1 m/s for m = 0.03 kg)
 rotor_form: linear
 rotor_k: 0.0075       # kg/s   (k_rotor: 0.25 m/s^2 per m/s, body x/y)

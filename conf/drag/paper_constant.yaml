@@ -2,6 +2,7 @@
 defaults:
   - drag_schema
   - _self_
+_target_: knode_bench.physics.params.DragParams
 fuselage_cd: 0.0105   # kg/m
 rotor_form: constant
 rotor_k: 0.0          # kg/s   (unused by the constant form)

@@ -3,6 +3,7 @@
 defaults:
   - mocap_schema
   - _self_
+_target_: knode_bench.sensors.mocap.MotionCapture
 rate_hz: 98.0
 pos_noise_std: 3.0e-4   # m
 att_noise_std: 2.0e-3   # rad

@@ -4,6 +4,7 @@ defaults:
   - gp_schema
   - /data@data: crazyflie
   - _self_
+_target_: knode_bench.training.build.gp_model
 name: gp
 seed: ${oc.select:model_seed,${seed}}  # one model for all noise seeds in the cascade tasks
 base:

@@ -8,6 +8,7 @@ defaults:
   - knode_schema
   - /data@data: crazyflie
   - _self_
+_target_: knode_bench.training.build.knode_model
 name: knode
 seed: ${oc.select:model_seed,${seed}}  # one model for all noise seeds in the cascade tasks
 base:

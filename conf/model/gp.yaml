@@ -5,6 +5,7 @@ defaults:
   - gp_schema
   - /data@data: paper
   - _self_
+_target_: knode_bench.training.build.gp_model
 name: gp
 inputs: [x, y, z, vx, vy, vz, phi, theta, psi, p, q, r, thrust, mx, my, mz]
 outputs: [vx, vy, vz]

@@ -5,6 +5,7 @@ defaults:
   - knode_schema
   - /data@data: extended
   - _self_
+_target_: knode_bench.training.build.knode_model
 name: knode
 architecture:
   inputs: [vx, vy, vz]

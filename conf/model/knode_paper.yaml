@@ -5,6 +5,7 @@ defaults:
   - knode_schema
   - /data@data: paper
   - _self_
+_target_: knode_bench.training.build.knode_model
 name: knode_paper
 architecture:
   inputs: [x, y, z, vx, vy, vz, phi, theta, psi, p, q, r, thrust, mx, my, mz]

@@ -2,3 +2,4 @@
 defaults:
   - nominal_schema
   - _self_
+_target_: knode_bench.models.NominalModel

@@ -4,5 +4,6 @@ defaults:
   - cascade_mpc_schema
   - solver: rti
   - _self_
+_target_: knode_bench.control.mpc.MPC
 horizon: 50
 dt: 0.01020408163265306  # s, = 1 / mocap.rate_hz

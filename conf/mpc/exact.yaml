@@ -3,3 +3,4 @@ defaults:
   - mpc_schema
   - solver: ipopt
   - _self_
+_target_: knode_bench.control.mpc.MPC

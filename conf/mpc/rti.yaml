@@ -3,3 +3,4 @@ defaults:
   - mpc_schema
   - solver: rti
   - _self_
+_target_: knode_bench.control.mpc.MPC

@@ -3,5 +3,6 @@ defaults:
   - mpc_schema
   - solver: rti
   - _self_
+_target_: knode_bench.control.mpc.MPC
 solver:
   iterations: 5

@@ -4,5 +4,6 @@
 defaults:
   - recorded_schema
   - _self_
+_target_: knode_bench.plants.recorded.RecordedPlant
 name: recorded
 flights: ???

@@ -5,6 +5,7 @@
 defaults:
   - rotorpy_schema
   - _self_
+_target_: knode_bench.plants.rotorpy.RotorPyPlant
 name: rotorpy
 inner_rate_hz: 490.0
 aero: true

@@ -2,6 +2,6 @@
 defaults:
   - plant_schema
   - _self_
-_target_: knode_bench.plants.SimulatedPlant
+_target_: knode_bench.plants.sim.SimulatedPlant
 name: sim_nodrag
 drag: null

@@ -2,6 +2,7 @@
 defaults:
   - vehicle_schema
   - _self_
+_target_: knode_bench.physics.params.VehicleParams
 mass: 0.03              # kg
 Jxx: 1.43e-5            # kg*m^2
 Jyy: 1.43e-5            # kg*m^2

@@ -2,105 +2,48 @@
 
 Every option YAML in ``conf/<group>/`` starts from one of these schemas (its defaults list
 names ``<group>_schema`` or a more specific one), so a misspelt key fails at composition.
-``???`` marks choices with no sensible default.
+``???`` marks choices with no sensible default. Component schemas are generated from the
+runtime classes' signatures (``builds``); the composite ones below (MPC, learned models,
+data specs) are checked against their targets' signatures by a test. Task schemas carry
+their value rules (``rules``, ``cross``) and the plant interfaces they can fly.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional
+from typing import Any, ClassVar, Dict, List, Mapping, Optional, Sequence
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import MISSING
+from omegaconf import MISSING, DictConfig, OmegaConf
+
+from knode_bench.config.checks import (Rule, in_range, integer, optional, positive)
+from knode_bench.config.structured import builds
+
+MAX_DURATION_S = 3600.0  # s of simulated flight: more is a typo (hours of compute)
 
 
-@dataclass
-class VehicleConf:
-    _target_: str = "knode_bench.physics.params.VehicleParams"
-    mass: float = MISSING  # kg
-    Jxx: float = MISSING  # kg*m^2
-    Jyy: float = MISSING  # kg*m^2
-    Jzz: float = MISSING  # kg*m^2
-    arm_length: float = MISSING  # m
-    k_thrust: float = MISSING  # N/(rad/s)^2
-    k_drag: float = MISSING  # N*m/(rad/s)^2
-    rotor_speed_min: float = 0.0  # rad/s
-    rotor_speed_max: float = MISSING  # rad/s
-    gravity: float = 9.81  # m/s^2
-
-
-@dataclass
-class DragConf:
-    _target_: str = "knode_bench.physics.params.DragParams"
-    fuselage_cd: float = MISSING  # kg/m
-    rotor_form: str = MISSING  # linear | constant
-    rotor_k: float = 0.0  # kg/s
-    rotor_cd: float = 0.0  # m/s^2
-
-
-@dataclass
-class PlantConf:
-    _target_: str = MISSING
-    name: str = MISSING
-    vehicle: Any = "${vehicle}"
-    drag: Any = None
-    sample_dt: float = 0.002  # s
-    rtol: float = 1e-8
-    atol: float = 1e-10
-
-
-@dataclass
-class NominalModelConf:
-    _target_: str = "knode_bench.models.NominalModel"
-    vehicle: Any = "${vehicle}"
-
-
-@dataclass
-class OracleModelConf:
-    _target_: str = "knode_bench.models.OracleModel"
-    vehicle: Any = "${vehicle}"
-    drag: Any = "${drag}"
-
-
-@dataclass
-class TrajConf:
-    _target_: str = MISSING
-    radius: float = "${radius}"  # type: ignore[assignment]  # m
-    speed: float = "${speed}"  # type: ignore[assignment]  # m/s along the path
-    height: float = 1.0  # m
-    phase: float = 0.0  # rad, start point on the curve
-    ramp_time: float = 2.0  # s, smooth start from hover
-
-
-@dataclass
-class WeightsConf:
-    _target_: str = "knode_bench.control.ocp.CostWeights"
-    pos: List[float] = field(default_factory=lambda: [20.0, 20.0, 20.0])
-    vel: List[float] = field(default_factory=lambda: [2.0, 2.0, 2.0])
-    euler: List[float] = field(default_factory=lambda: [1.0, 1.0, 1.0])
-    rates: List[float] = field(default_factory=lambda: [0.1, 0.1, 0.1])
-    thrust: float = 10.0
-    moments: List[float] = field(default_factory=lambda: [1e4, 1e4, 1e4])
-    terminal_scale: float = 5.0
-
-
-@dataclass
-class RTISolverConf:
-    _target_: str = "knode_bench.control.solvers.RTISolver"
-    qp_solver: str = "qrqp"
-    iterations: int = 1
-    jit: bool = True
-    riccati: bool = True
-    hold_residual_jacobian: bool = True  # learned residual's Jacobian held over an RK4 step
-    compiled_residual: bool = True  # KNODE MLP as generated C loops in the compiled step
-    qp_options: Dict[str, Any] = field(default_factory=dict)
-
-
-@dataclass
-class NLPSolverConf:
-    _target_: str = "knode_bench.control.solvers.NLPSolver"
-    plugin: str = "ipopt"
-    options: Dict[str, Any] = field(default_factory=dict)
+# Component schemas generated from the runtime signatures (config/structured.py): the
+# runtime class is the one declaration of every default.
+P = "knode_bench."
+VehicleConf = builds(P + "physics.params.VehicleParams")
+DragConf = builds(P + "physics.params.DragParams")
+PlantConf = builds(P + "plants.sim.SimulatedPlant", vehicle=(Any, "${vehicle}"), drag=(Any, None))
+TrajConf = builds(P + "trajectories.base.PathReference", radius=(float, "${radius}"),
+                  speed=(float, "${speed}"))
+WeightsConf = builds(P + "control.ocp.CostWeights")
+RTISolverConf = builds(P + "control.solvers.RTISolver")
+NLPSolverConf = builds(P + "control.solvers.NLPSolver")
+NominalModelConf = builds(P + "models.NominalModel", vehicle=(Any, "${vehicle}"),
+                          display=(Any, None))
+OracleModelConf = builds(P + "models.OracleModel", vehicle=(Any, "${vehicle}"),
+                         drag=(Any, "${drag}"), display=(Any, None))
+KNODETrainingConf = builds(P + "training.knode.KNODETraining")
+RotorPyPlantConf = builds(P + "plants.rotorpy.RotorPyPlant")
+RecordedPlantConf = builds(P + "plants.recorded.RecordedPlant")
+MocapConf = builds(P + "sensors.mocap.MotionCapture")
+TranslationalWeightsConf = builds(P + "control.ocp.TranslationalWeights")
+AccelerationCommandConf = builds(P + "control.ocp.acceleration_command")
 
 
 @dataclass
@@ -110,7 +53,7 @@ class MPCConf:
     horizon: int = 20
     dt: float = 0.05  # s
     tilt_max_deg: Optional[float] = None  # deg
-    weights: WeightsConf = field(default_factory=WeightsConf)
+    weights: Any = field(default_factory=WeightsConf)
     solver: Any = MISSING
 
 
@@ -132,6 +75,7 @@ class DataTrajConf:
 
 @dataclass
 class DataConf:
+    generator: str = "knode_bench.training.data.generate"  # builds the table from the spec
     train: List[FlightConf] = MISSING
     validation: List[FlightConf] = MISSING
     duration: float = 8.0  # s per flight
@@ -150,18 +94,6 @@ class ArchitectureConf:
 
 
 @dataclass
-class KNODETrainingConf:
-    _target_: str = "knode_bench.training.knode.KNODETraining"
-    epochs: int = 100
-    lr: float = 3e-2
-    lr_final: float = 1e-5
-    batch_size: int = 1000  # 0 = full batch
-    val_every: int = 5
-    weight_decay: float = 0.0
-    last_layer_init: float = 0.1
-
-
-@dataclass
 class LearnedModelConf:
     """Keys every learned model shares; built by its _target_ (load or train)."""
 
@@ -173,6 +105,7 @@ class LearnedModelConf:
     seed: int = "${seed}"  # type: ignore[assignment]
     data: Any = MISSING
     base: Any = None  # physics part (config with _target_); null = the 12-D nominal model
+    display: Any = None  # {label, mpc_label, colour, note}: for the report, in no hash
 
 
 @dataclass
@@ -196,67 +129,9 @@ class GPModelConf(LearnedModelConf):
 
 
 @dataclass
-class RotorPyPlantConf:
-    _target_: str = "knode_bench.cascade.rotorpy_plant.RotorPyPlant"
-    name: str = "rotorpy"
-    inner_rate_hz: float = 490.0  # Hz, geometric controller + motor-command hold
-    aero: bool = True  # RotorPy's aerodynamic wrench
-    param_overrides: Dict[str, Any] = field(default_factory=dict)  # RotorPy quad_params keys
-    kp_pos: List[float] = field(default_factory=lambda: [6.5, 6.5, 15.0])  # 1/s^2
-    kd_pos: List[float] = field(default_factory=lambda: [4.0, 4.0, 9.0])  # 1/s
-
-
-@dataclass
-class RecordedFlightConf:
-    path: str = MISSING  # parquet flight log
-    split: str = MISSING  # train | val | test
-    radius: Optional[float] = None  # m, for the records only
-    speed: Optional[float] = None  # m/s, for the records only
-
-
-@dataclass
-class RecordedPlantConf:
-    _target_: str = "knode_bench.cascade.recorded.RecordedPlant"
-    name: str = "recorded"
-    flights: List[RecordedFlightConf] = MISSING
-
-
-@dataclass
-class MocapConf:
-    _target_: str = "knode_bench.cascade.mocap.MotionCapture"
-    rate_hz: float = 98.0  # Hz
-    pos_noise_std: float = 3e-4  # m
-    att_noise_std: float = 2e-3  # rad
-    latency_frames: int = 1  # frames (1 / rate_hz s each)
-    vel_cutoff_hz: Optional[float] = 12.0  # Hz, causal filter of the velocity estimate
-    vel_filter_order: int = 2
-
-
-@dataclass
-class TranslationalWeightsConf:
-    _target_: str = "knode_bench.control.ocp.TranslationalWeights"
-    pos: List[float] = field(default_factory=lambda: [20.0, 20.0, 20.0])  # 1/m^2
-    vel: List[float] = field(default_factory=lambda: [2.0, 2.0, 2.0])  # 1/(m/s)^2
-    acc: List[float] = field(default_factory=lambda: [0.1, 0.1, 0.1])  # 1/(m/s^2)^2
-    terminal_scale: float = 5.0
-
-
-@dataclass
-class AccelerationCommandConf:
-    _target_: str = "knode_bench.control.ocp.acceleration_command"
-    max_acc: float = 5.0  # m/s^2 per axis
-
-
-@dataclass
-class CascadeMPCConf:
-    _target_: str = "knode_bench.control.mpc.MPC"
-    _partial_: bool = True
-    horizon: int = 50
-    dt: float = 1.0 / 98.0  # s, = the mocap period (one solve per frame)
-    tilt_max_deg: Optional[float] = None
-    weights: TranslationalWeightsConf = field(default_factory=TranslationalWeightsConf)
-    actuation: AccelerationCommandConf = field(default_factory=AccelerationCommandConf)
-    solver: Any = MISSING
+class CascadeMPCConf(MPCConf):
+    weights: Any = field(default_factory=TranslationalWeightsConf)
+    actuation: Any = field(default_factory=AccelerationCommandConf)
 
 
 @dataclass
@@ -268,7 +143,7 @@ class FilterConf:
 
 @dataclass
 class CascadeDataConf:
-    generator: str = "knode_bench.cascade.data.generate"
+    generator: str = "knode_bench.training.cascade_data.generate"
     train: List[FlightConf] = MISSING
     validation: List[FlightConf] = MISSING
     duration: float = 76.0  # s per flight (paper: ~76 s)
@@ -283,9 +158,32 @@ class CascadeDataConf:
     mpc: Any = MISSING
 
 
+def _get(cfg: DictConfig, key: str) -> Any:
+    return OmegaConf.select(cfg, key, default=None)
+
+
+def _multiple(a: float, b: float, tol: float = 1e-9) -> bool:
+    """a is a whole multiple (>= 1) of b."""
+    ratio = a / b
+    return round(ratio) >= 1 and abs(ratio - round(ratio)) <= tol * max(1.0, ratio)
+
+
 @dataclass
 class TaskConf:
-    """Keys every task shares."""
+    """Keys every task shares.
+
+    Class attributes (not config keys): ``rules`` for the task's own keys, ``cross`` for
+    rules relating components, ``plant_interfaces`` the plants it can use (empty: decided
+    by the data spec's generator).
+    """
+
+    rules: ClassVar[Mapping[str, Rule]] = {"seed": integer(0)}
+    plant_interfaces: ClassVar[Sequence[str]] = ()
+
+    @classmethod
+    def cross(cls, cfg: DictConfig) -> Optional[str]:
+        """The first violated rule that relates several components, or None."""
+        return None
 
     task: str = MISSING
     seed: int = 0
@@ -298,8 +196,25 @@ class TaskConf:
     plant: Any = MISSING
 
 
+FLIGHT_RULES: Mapping[str, Rule] = {
+    "radius": positive("m"), "speed": positive("m/s"),
+    "duration": in_range(0, MAX_DURATION_S, "s", lo_open=True), "dtw_dt": positive("s"),
+    "window": optional(positive("s"))}
+
+
 @dataclass
 class ClosedLoopConf(TaskConf):
+    rules: ClassVar[Mapping[str, Rule]] = {**TaskConf.rules, **FLIGHT_RULES}
+    plant_interfaces: ClassVar[Sequence[str]] = ("sampled",)
+
+    @classmethod
+    def cross(cls, cfg: DictConfig) -> Optional[str]:
+        mpc_dt, sample_dt = _get(cfg, "mpc.dt"), _get(cfg, "plant.sample_dt")
+        if mpc_dt and sample_dt and not _multiple(mpc_dt, sample_dt):
+            return (f"mpc.dt={mpc_dt} is invalid; allowed: a multiple of "
+                    f"plant.sample_dt={sample_dt}")
+        return None
+
     task: str = "closed_loop"
     radius: float = 4.0  # m
     speed: float = 1.0  # m/s
@@ -327,6 +242,24 @@ class TrainConf(TaskConf):
 class CascadeConf(ClosedLoopConf):
     """Physical-experiment analog: MPC over the geometric controller on RotorPy."""
 
+    plant_interfaces: ClassVar[Sequence[str]] = ("setpoint",)
+
+    @classmethod
+    def cross(cls, cfg: DictConfig) -> Optional[str]:
+        """One MPC solve per mocap frame, whole inner-loop periods per frame."""
+        rate = _get(cfg, "mocap.rate_hz")
+        if not rate:
+            return None
+        inner = _get(cfg, "plant.inner_rate_hz")
+        if inner and not _multiple(inner, rate, 1e-6):
+            return (f"plant.inner_rate_hz={inner} is invalid; allowed: a multiple of "
+                    f"mocap.rate_hz={rate}")
+        dt = _get(cfg, "mpc.dt")
+        if dt and not math.isclose(dt, 1.0 / rate, abs_tol=1e-6):
+            return (f"mpc.dt={dt} is invalid; allowed: 1/mocap.rate_hz = {1.0 / rate:.6g} s "
+                    "(one MPC solve per mocap frame)")
+        return None
+
     task: str = "cascade"
     scenario: str = "training_circle"  # label of the test scenario (conf/scenario/)
     model_seed: int = 0  # training seed of the learned model (seed only sets the run's noise)
@@ -338,6 +271,8 @@ class CascadeConf(ClosedLoopConf):
 
 @dataclass
 class CascadeOpenLoopConf(CascadeConf):
+    plant_interfaces: ClassVar[Sequence[str]] = ("setpoint", "logs")
+
     task: str = "cascade_open_loop"
     window: Optional[float] = 0.5  # s, re-initialisation interval (the MPC horizon)
 
@@ -348,15 +283,17 @@ class GenerateDataConf(TaskConf):
     data: Any = MISSING
 
 
+TASK_SCHEMAS: Mapping[str, type] = {
+    "closed_loop": ClosedLoopConf, "open_loop": OpenLoopConf, "train": TrainConf,
+    "generate_data": GenerateDataConf, "cascade": CascadeConf,
+    "cascade_open_loop": CascadeOpenLoopConf}
+
+
 def register_configs() -> None:
     """Register every schema; idempotent (the store keys are fixed)."""
     cs = ConfigStore.instance()
-    cs.store(name="closed_loop_schema", node=ClosedLoopConf)
-    cs.store(name="open_loop_schema", node=OpenLoopConf)
-    cs.store(name="train_schema", node=TrainConf)
-    cs.store(name="generate_data_schema", node=GenerateDataConf)
-    cs.store(name="cascade_schema", node=CascadeConf)
-    cs.store(name="cascade_open_loop_schema", node=CascadeOpenLoopConf)
+    for task, schema in TASK_SCHEMAS.items():
+        cs.store(name=f"{task}_schema", node=schema)
     cs.store(group="plant", name="rotorpy_schema", node=RotorPyPlantConf)
     cs.store(group="plant", name="recorded_schema", node=RecordedPlantConf)
     cs.store(group="mocap", name="mocap_schema", node=MocapConf)

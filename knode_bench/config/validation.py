@@ -1,122 +1,128 @@
-"""Value checks on a composed config, run before any work; each failure is one line."""
+"""One pass of value checks over a composed config, before any work; each failure is one line.
+
+What is checked, and where each rule is declared:
+* every number anywhere in the config is finite (here);
+* the task's own keys (radius, speed, duration, ...) by the rules on its schema class
+  (``config.schema``, ``TaskConf.rules`` and subclasses), and its cross-key rules;
+* every component, i.e. every node with a ``_target_`` (or a data spec's ``generator``), by
+  the rules its class or function declares beside itself (``config.checks.declare``);
+* the plant against what the task (or the data spec's generator) can fly: every plant class
+  declares its ``interface`` (``plants.base``).
+Components are looked up by their dotted name, as Hydra's instantiate would, so this module
+imports nothing from the layers above it.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Iterator, Optional, Sequence
 
-from omegaconf import DictConfig, OmegaConf
+from hydra.utils import get_object
+from omegaconf import DictConfig, ListConfig, OmegaConf
 
+from knode_bench.config.checks import ConfigError, check_node, rules_of
 
-class ConfigError(ValueError):
-    """A bad configuration value; its message is one line naming the key and what is allowed."""
-
-
-@dataclass(frozen=True)
-class Check:
-    key: str
-    ok: Callable[[Any], bool]
-    allowed: str
+__all__ = ["ConfigError", "validate", "plant_options"]
+CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
 
-def _positive(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0
+def _resolve(dotted: str, key: str) -> Any:
+    try:
+        return get_object(dotted)
+    except Exception as exc:  # ImportError, AttributeError, Hydra's wrapped errors
+        raise ConfigError(f"{key}={dotted} is invalid; allowed: an importable class or "
+                          f"function ({type(exc).__name__})") from None
 
 
-def _int_at_least_1(v: Any) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool) and v >= 1
-
-
-def _model_file(v: Any) -> bool:
-    if v is None:
-        return True
-    stem = Path(str(v))
-    stem = stem.with_suffix("") if stem.suffix in (".npz", ".json") else stem
-    return stem.with_suffix(".npz").exists() and stem.with_suffix(".json").exists()
-
-
-CHECKS: tuple[Check, ...] = (
-    Check("radius", _positive, "a number > 0 (m)"),
-    Check("speed", _positive, "a number > 0 (m/s)"),
-    Check("duration", _positive, "a number > 0 (s)"),
-    Check("dtw_dt", _positive, "a number > 0 (s)"),
-    Check("mpc.horizon", _int_at_least_1, "an integer >= 1"),
-    Check("mpc.dt", _positive, "a number > 0 (s)"),
-    Check("plant.sample_dt", _positive, "a number > 0 (s)"),
-    Check("traj.height", lambda v: isinstance(v, (int, float)), "a number (m)"),
-    Check("traj.ramp_time", lambda v: isinstance(v, (int, float)) and v >= 0, "a number >= 0 (s)"),
-    Check("window", lambda v: v is None or _positive(v), "a number > 0 (s) or null"),
-    Check("model.n_points", _int_at_least_1, "an integer >= 1"),
-    Check("model.training.epochs", _int_at_least_1, "an integer >= 1"),
-    Check("model.checkpoint", _model_file, "null or an existing model file (.npz + .json "
-          "written by tasks.train)"),
-    Check("model.data_fraction", lambda v: _positive(v) and v <= 1, "a number in (0, 1]"),
-    Check("mocap.rate_hz", _positive, "a number > 0 (Hz)"),
-    Check("mocap.latency_frames", lambda v: isinstance(v, int) and v >= 0, "an integer >= 0"),
-    Check("mocap.pos_noise_std", lambda v: isinstance(v, (int, float)) and v >= 0,
-          "a number >= 0 (m)"),
-    Check("plant.inner_rate_hz", _positive, "a number > 0 (Hz)"),
-    Check("plant.flights", lambda v: len(v) > 0, "a list of {path, split} flight logs "
-          "(split: train, val or test)"),
-)
-
-
-def _present(cfg: DictConfig, key: str) -> bool:
-    parent, _, leaf = key.rpartition(".")
-    node = OmegaConf.select(cfg, parent) if parent else cfg
-    return isinstance(node, DictConfig) and leaf in node and node[leaf] is not None
-
-
-def validate(cfg: DictConfig) -> None:
-    """Raise ConfigError for the first check that fails (keys absent from cfg are skipped)."""
-    for check in CHECKS:
-        try:
-            value = OmegaConf.select(cfg, check.key, throw_on_missing=True)
-        except Exception as exc:  # missing mandatory value
-            raise ConfigError(f"{check.key} is not set; allowed: {check.allowed}") from exc
-        if value is None and (check.key in ("window", "model.checkpoint")
-                              or not _present(cfg, check.key)):
+def _walk(node: Any, path: str = "") -> Iterator[tuple[str, Any]]:
+    """(dotted key, value) of every node and leaf below ``node`` (interpolations resolved;
+    a mandatory value that is not set is reported as '???')."""
+    if isinstance(node, DictConfig):
+        items = [(f"{path}.{k}" if path else str(k), node, k) for k in node.keys()]
+    elif isinstance(node, ListConfig):
+        items = [(f"{path}[{i}]", node, i) for i in range(len(node))]
+    else:
+        return
+    for full, parent, key in items:
+        if OmegaConf.is_missing(parent, key):
+            yield full, "???"
             continue
-        if not check.ok(value):
-            raise ConfigError(f"{check.key}={value} is invalid; allowed: {check.allowed}")
-    mpc_dt = OmegaConf.select(cfg, "mpc.dt")
-    sample_dt = OmegaConf.select(cfg, "plant.sample_dt")
-    if mpc_dt and sample_dt:
-        ratio = mpc_dt / sample_dt
-        if abs(ratio - round(ratio)) > 1e-9:
-            raise ConfigError(f"mpc.dt={mpc_dt} is invalid; allowed: a multiple of "
-                              f"plant.sample_dt={sample_dt}")
-    _check_cascade_rates(cfg)
-    _check_recorded_flights(cfg)
+        value = parent[key]
+        yield full, value
+        yield from _walk(value, full)
 
 
-def _check_cascade_rates(cfg: DictConfig) -> None:
-    """The cascade runs one MPC solve per mocap frame and whole inner periods per frame."""
-    rate = OmegaConf.select(cfg, "mocap.rate_hz", default=None)
-    if not rate:
+def _finite(cfg: DictConfig) -> None:
+    for key, value in _walk(cfg):
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ConfigError(f"{key}={value} is invalid; allowed: a finite number")
+
+
+def _components(cfg: DictConfig) -> Iterator[tuple[str, DictConfig, Any]]:
+    """(key, node, target) of every node with a _target_ or a data generator."""
+    nodes = [("", cfg)] + [(k, v) for k, v in _walk(cfg) if isinstance(v, DictConfig)]
+    for key, node in nodes:
+        for field in ("_target_", "generator"):
+            if field in node and isinstance(node.get(field), str):
+                where = f"{key}.{field}" if key else field
+                yield key, node, _resolve(node[field], where)
+
+
+def plant_options(interfaces: Sequence[str]) -> list[str]:
+    """The conf/plant options whose class implements one of ``interfaces``."""
+    out = []
+    for path in sorted((CONF_DIR / "plant").glob("*.yaml")):
+        target = OmegaConf.load(path).get("_target_")
+        if target is None:  # the target comes from the option's schema
+            continue
+        try:
+            iface = getattr(get_object(str(target)), "interface", "")
+        except Exception:
+            continue
+        if iface in interfaces:
+            out.append(path.stem)
+    return out
+
+
+def _plant_option(cfg: DictConfig, node: DictConfig) -> str:
+    return str(node.get("name") or OmegaConf.select(cfg, "plant.name") or node.get("_target_"))
+
+
+def _check_plant(cfg: DictConfig, plant: Optional[DictConfig], interfaces: Sequence[str],
+                 who: str) -> None:
+    if plant is None or not isinstance(plant, DictConfig) or "_target_" not in plant:
         return
-    inner = OmegaConf.select(cfg, "plant.inner_rate_hz", default=None)
-    if inner and abs(inner / rate - round(inner / rate)) > 1e-6:
-        raise ConfigError(f"plant.inner_rate_hz={inner} is invalid; allowed: a multiple of "
-                          f"mocap.rate_hz={rate}")
-    dt = OmegaConf.select(cfg, "mpc.dt", default=None)
-    if dt and abs(dt - 1.0 / rate) > 1e-6:
-        raise ConfigError(f"mpc.dt={dt} is invalid; allowed: 1/mocap.rate_hz = {1.0 / rate:.6g}"
-                          " s (one MPC solve per mocap frame)")
+    iface = getattr(_resolve(plant._target_, "plant._target_"), "interface", "")
+    if iface not in interfaces:
+        raise ConfigError(f"plant={_plant_option(cfg, plant)} is invalid for {who}; allowed: "
+                          f"{', '.join(plant_options(interfaces)) or 'none'}")
 
 
-def _check_recorded_flights(cfg: DictConfig) -> None:
-    """plant=recorded: every listed log exists and has a known split (before any work)."""
-    flights = OmegaConf.select(cfg, "plant.flights", default=None)
-    if flights is None or OmegaConf.is_missing(cfg.plant, "flights"):
-        return
-    from knode_bench.cascade.recorded import SPLITS
+def validate(cfg: DictConfig, task_rules: Any = None) -> None:
+    """Raise ConfigError for the first failing check.
 
-    for i, f in enumerate(flights):
-        if f.get("split") not in SPLITS:
-            raise ConfigError(f"plant.flights[{i}].split={f.get('split')} is invalid; allowed: "
-                              f"{', '.join(SPLITS)}")
-        if not Path(str(f.get("path"))).exists():
-            raise ConfigError(f"plant.flights[{i}].path={f.get('path')} does not exist; allowed:"
-                              " a flight log (parquet, schema in knode_bench/cascade/logs.py)")
+    ``task_rules``: the task's schema class (its ``rules``, ``cross`` and
+    ``plant_interfaces``); default: looked up from cfg.task in config.schema.
+    """
+    from knode_bench.config.schema import TASK_SCHEMAS
+
+    _finite(cfg)
+    schema = task_rules or TASK_SCHEMAS.get(str(cfg.get("task")))
+    if schema is not None:
+        check_node(cfg, schema.rules)
+    for key, node, target in _components(cfg):
+        check_node(node, rules_of(target), key)
+        cross = getattr(target, "__config_cross__", None)
+        message = cross(node) if cross is not None else None
+        if message:
+            raise ConfigError(f"{key}.{message}" if key else message)
+        needs = getattr(target, "plant_interfaces", None)
+        if needs and "plant" in node:  # a data generator: the plant it collects data from
+            _check_plant(cfg, node.plant, needs, f"the data of {key or 'this task'}")
+    if schema is not None:
+        if schema.plant_interfaces and "plant" in cfg:
+            _check_plant(cfg, cfg.plant, schema.plant_interfaces, f"tasks.{cfg.task}")
+        message = schema.cross(cfg)
+        if message:
+            raise ConfigError(message)

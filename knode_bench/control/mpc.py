@@ -8,6 +8,7 @@ from typing import Optional, Protocol
 
 import numpy as np
 
+from knode_bench.config.checks import declare, in_range, integer, optional, positive
 from knode_bench.control.ocp import OCP, Actuation, CostWeights, build_ocp
 from knode_bench.control.solvers import SolveOutcome
 from knode_bench.models.base import DynamicsModel
@@ -36,6 +37,8 @@ class MPCStep:
     fallback: bool
 
 
+@declare(horizon=integer(1), dt=positive("s"),
+         tilt_max_deg=optional(in_range(0, 90, "deg", lo_open=True, hi_open=True)))
 class MPC:
     """Nonlinear MPC of Eq. 6 around any DynamicsModel.
 

@@ -20,6 +20,7 @@ from typing import Optional, Sequence
 import casadi as ca
 import numpy as np
 
+from knode_bench.config.checks import declare, enforce, list_of, non_negative, positive
 from knode_bench.integrators import rk4_step
 from knode_bench.models.base import DynamicsModel
 from knode_bench.models.residual import ResidualKernel
@@ -54,13 +55,18 @@ class Actuation:
                    np.full(4, vehicle.motor_force_max), vehicle.hover_input)
 
 
+@declare(max_acc=positive("m/s^2"))
 def acceleration_command(max_acc: float = 5.0) -> Actuation:
     """World-frame acceleration command (m/s^2) bounded per axis by max_acc (the cascade)."""
-    if not max_acc > 0:
-        raise ValueError(f"mpc.actuation.max_acc must be > 0 m/s^2, got {max_acc}")
     return Actuation(np.eye(3), np.full(3, -max_acc), np.full(3, max_acc), np.zeros(3))
 
 
+def _three(unit: str):
+    return list_of(non_negative(unit), length=3)
+
+
+@declare(pos=_three("1/m^2"), vel=_three("1/(m/s)^2"), acc=_three("1/(m/s^2)^2"),
+         terminal_scale=non_negative("1"))
 @dataclass(frozen=True)
 class TranslationalWeights:
     """Diagonal weights of the cascade's MPC, 1/(unit)^2: position, velocity, acceleration."""
@@ -70,6 +76,9 @@ class TranslationalWeights:
     acc: Sequence[float] = (0.1, 0.1, 0.1)  # 1/(m/s^2)^2
     terminal_scale: float = 5.0  # P = terminal_scale * Q
 
+    def __post_init__(self) -> None:
+        enforce(self, "mpc.weights")
+
     def q(self) -> np.ndarray:
         return np.diag(np.concatenate([self.pos, self.vel]).astype(float))
 
@@ -77,6 +86,9 @@ class TranslationalWeights:
         return np.diag(np.asarray(self.acc, dtype=float))
 
 
+@declare(pos=_three("1/m^2"), vel=_three("1/(m/s)^2"), euler=_three("1/rad^2"),
+         rates=_three("1/(rad/s)^2"), thrust=non_negative("1/N^2"),
+         moments=_three("1/(N*m)^2"), terminal_scale=non_negative("1"))
 @dataclass(frozen=True)
 class CostWeights:
     """Diagonal weights; units are 1/(unit of the component)^2 so the cost is dimensionless."""
@@ -88,6 +100,9 @@ class CostWeights:
     thrust: float = 10.0  # 1/N^2
     moments: Sequence[float] = (1e4, 1e4, 1e4)  # 1/(N*m)^2
     terminal_scale: float = 5.0  # P = terminal_scale * Q
+
+    def __post_init__(self) -> None:
+        enforce(self, "mpc.weights")
 
     def q(self) -> np.ndarray:
         return np.diag(np.concatenate([self.pos, self.vel, self.euler, self.rates]).astype(float))

@@ -45,7 +45,7 @@ def _with_jacobians(fn: ca.Function, name: str) -> ca.Function:
 
 
 def rk4_linearisation(base: ca.Function, dt: float, residual: Optional[ca.Function] = None,
-                      hold_residual_jacobian: bool = False) -> ca.Function:
+                      hold_residual_jacobian: bool = True) -> ca.Function:
     """(x, F) -> (x_next, dx_next/dx, dx_next/dF) of one RK4 step of base + residual.
 
     The step's Jacobians are assembled by the chain rule from each stage's Jacobian of f
@@ -76,7 +76,7 @@ def rk4_linearisation(base: ca.Function, dt: float, residual: Optional[ca.Functi
 
 def rk4_linearisation_kernel(base: ca.Function, dt: float, kernel: ResidualKernel,
                              mixing, core: tuple[ca.Function, ca.Function],
-                             hold_residual_jacobian: bool = False) -> ca.Function:
+                             hold_residual_jacobian: bool) -> ca.Function:
     """The same step as :func:`rk4_linearisation`, with the residual's core (the MLP) in C.
 
     ``core`` = (z -> y, z -> (y, dy/dz)): the compiled kernel as CasADi external functions.
@@ -129,7 +129,7 @@ def rk4_linearisation_kernel(base: ca.Function, dt: float, kernel: ResidualKerne
     return ca.Function("rk4_lin", [xm, Fm], list(assemble(xm, Fm, *y_vals, *j_vals)))
 
 
-def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool = False,
+def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool,
                           core: Optional[tuple[ca.Function, ca.Function]] = None) -> ca.Function:
     """Function (w, p) -> (dw, lin_viol) for the RTI QP linearised at w.
 

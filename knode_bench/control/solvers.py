@@ -12,6 +12,7 @@ from typing import Optional
 import casadi as ca
 import numpy as np
 
+from knode_bench.config.checks import Rule, boolean, declare, enforce, integer
 from knode_bench.control.codegen import compiled, external_library
 from knode_bench.control.ocp import OCP
 from knode_bench.control.riccati import riccati_step_function
@@ -32,6 +33,18 @@ def _maybe_compiled(fn: ca.Function, jit: bool) -> ca.Function:
     return compiled(fn) if jit else fn
 
 
+QP_PLUGINS = ("qrqp", "osqp", "qpoases", "proxqp", "hpipm", "daqp")  # CasADi conic plugins
+NLP_PLUGINS = ("ipopt", "sqpmethod", "fatrop")  # CasADi nlpsol plugins (never HSL in ipopt)
+
+
+def _plugins(names, has) -> str:
+    return ", ".join(n for n in names if has(n))
+
+
+@declare(qp_solver=Rule(lambda v: isinstance(v, str) and ca.has_conic(v),
+                        "a CasADi QP plugin available here: " + _plugins(QP_PLUGINS, ca.has_conic)),
+         iterations=integer(1), jit=boolean(), riccati=boolean(),
+         hold_residual_jacobian=boolean(), compiled_residual=boolean())
 class RTISolver:
     """Gauss-Newton real-time iteration (Diehl et al. 2005) on the multiple-shooting OCP.
 
@@ -44,13 +57,8 @@ class RTISolver:
     """
 
     def __init__(self, qp_solver: str = "qrqp", iterations: int = 1, jit: bool = True,
-                 riccati: bool = True, hold_residual_jacobian: bool = False,
+                 riccati: bool = True, hold_residual_jacobian: bool = True,
                  compiled_residual: bool = True, qp_options: Optional[dict] = None) -> None:
-        if iterations < 1:
-            raise ValueError(f"mpc.solver.iterations must be >= 1, got {iterations}")
-        if not ca.has_conic(qp_solver):
-            raise ValueError(f"mpc.solver.qp_solver={qp_solver!r} is not a CasADi conic plugin"
-                             " here; try qrqp, osqp or qpoases")
         self.qp_solver, self.iterations, self.jit = qp_solver, iterations, jit
         self.riccati = riccati
         self.hold_residual_jacobian = hold_residual_jacobian
@@ -58,6 +66,7 @@ class RTISolver:
         self.qp_fallbacks = 0  # steps where an active inequality needed the general QP
         self.qp_options = dict(qp_options or {})
         self.name = "rti" if iterations == 1 else f"gn-sqp{iterations}"
+        enforce(self, "mpc.solver")
 
     def prepare(self, ocp: OCP) -> None:
         w, p = ocp.w, ocp.p
@@ -124,6 +133,8 @@ class RTISolver:
         return SolveOutcome(w=w, lam_g=lam, success=success, status=status, iterations=iters)
 
 
+@declare(plugin=Rule(lambda v: isinstance(v, str) and ca.has_nlpsol(v),
+                     "a CasADi NLP plugin available here: " + _plugins(NLP_PLUGINS, ca.has_nlpsol)))
 class NLPSolver:
     """The exact NLP solved to convergence by a CasADi nlpsol plugin (default ipopt + MUMPS).
 
@@ -132,9 +143,8 @@ class NLPSolver:
     """
 
     def __init__(self, plugin: str = "ipopt", options: Optional[dict] = None) -> None:
-        if not ca.has_nlpsol(plugin):
-            raise ValueError(f"mpc.solver.plugin={plugin!r} is not a CasADi nlpsol plugin here")
         self.plugin = plugin
+        enforce(self, "mpc.solver")
         self.options = dict(options or {})
         self.name = f"exact-{plugin}"
 

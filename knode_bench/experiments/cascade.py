@@ -15,20 +15,20 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from knode_bench.cascade import logs
-from knode_bench.cascade.data import log_to_samples
-from knode_bench.cascade.loop import fly_cascade
+from knode_bench.evaluation.cascade import fly_cascade
 from knode_bench.evaluation.metrics import solver_metrics, tracking_metrics
 from knode_bench.evaluation.open_loop import score_models
-from knode_bench.experiments.common import Progress, build, output_dir, prepare
+from knode_bench.experiments.common import build, output_dir
 from knode_bench.models.physical import TranslationalModel
 from knode_bench.physics.layout import T_POS
+from knode_bench.records import flight_log as logs
+from knode_bench.records.progress import Progress
 from knode_bench.records.provenance import config_hash, write_provenance
 from knode_bench.records.rerun_log import save_flight_recording
 from knode_bench.records.tables import metrics_frame, write_parquet
+from knode_bench.training.cascade_data import log_to_samples, test_logs
 
 log = logging.getLogger(__name__)
 
@@ -41,12 +41,8 @@ def _ids(cfg: DictConfig, model_name: str, plant_name: str, traj: str) -> dict:
 
 def run_cascade(cfg: DictConfig) -> dict:
     """Fly one scenario with one framework; returns {'out_dir', 'metrics', 'run_id'}."""
-    prepare(cfg)
     out = output_dir(cfg)
     plant = build(cfg, "plant")
-    if not hasattr(plant, "step"):
-        raise ValueError(f"plant={plant.name} cannot be flown in closed loop; allowed: "
-                         "plant=rotorpy (recorded logs: tasks.cascade_open_loop)")
     vehicle = build(cfg, "vehicle")
     mocap = build(cfg, "mocap")
     reference = build(cfg, "traj")
@@ -84,11 +80,10 @@ def run_cascade(cfg: DictConfig) -> dict:
 
 def run_cascade_open_loop(cfg: DictConfig) -> dict:
     """Predict the plant's test logs with cfg.model and the nominal model, window by window."""
-    prepare(cfg)
     out = output_dir(cfg)
     plant = build(cfg, "plant")
     vehicle = build(cfg, "vehicle")
-    model = instantiate(cfg.model)
+    model = build(cfg, "model")
     nominal = TranslationalModel(vehicle)
     models = [nominal] if model.name == "nominal" else [nominal, model]
     window = None if cfg.window is None else float(cfg.window)
@@ -96,7 +91,7 @@ def run_cascade_open_loop(cfg: DictConfig) -> dict:
     velocity = str(data.get("velocity", "from_positions"))
     filt = data.get("filter") or {"cutoff_hz": 5.0, "order": 5}
     frames = []
-    for split, meta, lg in plant.test_logs(cfg):
+    for split, meta, lg in test_logs(plant, cfg):
         s = log_to_samples(lg, velocity, float(filt["cutoff_hz"]), int(filt["order"]),
                            meta["traj_id"])
         t = s.t.to_numpy()

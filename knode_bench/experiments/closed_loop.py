@@ -11,7 +11,8 @@ from omegaconf import DictConfig
 
 from knode_bench.evaluation.closed_loop import Flight, fly
 from knode_bench.evaluation.metrics import solver_metrics, tracking_metrics
-from knode_bench.experiments.common import Progress, build, output_dir, prepare
+from knode_bench.experiments.common import build, output_dir
+from knode_bench.records.progress import Progress
 from knode_bench.physics.layout import INPUT_NAMES, STATE_NAMES
 from knode_bench.records.provenance import config_hash, write_provenance
 from knode_bench.records.rerun_log import save_flight_recording
@@ -37,7 +38,6 @@ def steps_frame(flight: Flight, ids: dict) -> pd.DataFrame:
 
 def run_closed_loop(cfg: DictConfig) -> dict:
     """Run the task described by cfg; returns {'out_dir', 'metrics', 'run_id'}."""
-    prepare(cfg)
     out = output_dir(cfg)
     vehicle = build(cfg, "vehicle")
     reference = build(cfg, "traj")

@@ -1,16 +1,14 @@
-"""Pieces every task shares: the output directory, component instantiation, progress."""
+"""Pieces every task shares: the output directory and component instantiation."""
 
 from __future__ import annotations
 
-import sys
-import time
 from pathlib import Path
-from typing import Optional
 
 from hydra.utils import instantiate
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from knode_bench.config.validation import validate
+from knode_bench.records.cache import METADATA_KEYS
 
 
 def output_dir(cfg: DictConfig) -> Path:
@@ -25,28 +23,20 @@ def output_dir(cfg: DictConfig) -> Path:
                      "allowed: a directory path")
 
 
+def build_node(node: DictConfig, **kwargs):
+    """Instantiate a component node by its _target_, without its presentation metadata
+    (``display``: labels and colours for the report); lists become plain lists."""
+    if isinstance(node, DictConfig):
+        node = OmegaConf.to_container(node, resolve=True)
+    bare = {k: v for k, v in node.items() if k not in METADATA_KEYS}
+    return instantiate(bare, _convert_="all", **kwargs)
+
+
 def build(cfg: DictConfig, key: str, **kwargs):
-    """Instantiate cfg[key] (by its _target_); lists become plain lists."""
-    return instantiate(cfg[key], _convert_="all", **kwargs)
+    """Instantiate cfg[key] (see :func:`build_node`)."""
+    return build_node(cfg[key], **kwargs)
 
 
 def prepare(cfg: DictConfig) -> None:
     """Validate values before any work (raises ConfigError with a one-line message)."""
     validate(cfg)
-
-
-class Progress:
-    """A single self-overwriting progress line on stderr, at most every 0.5 s."""
-
-    def __init__(self, label: str, enabled: bool = True) -> None:
-        self.label, self.enabled, self._last = label, enabled, 0.0
-
-    def __call__(self, done: int, total: int, extra: Optional[str] = None) -> None:
-        now = time.perf_counter()
-        if not self.enabled or (now - self._last < 0.5 and done < total):
-            return
-        self._last = now
-        tail = f" {extra}" if extra else ""
-        end = "\n" if done >= total else ""
-        print(f"\r[{self.label}] {done}/{total} ({100 * done / total:.0f}%){tail}",
-              end=end, file=sys.stderr, flush=True)

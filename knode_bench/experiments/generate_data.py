@@ -6,7 +6,7 @@ import logging
 
 from omegaconf import DictConfig
 
-from knode_bench.experiments.common import output_dir, prepare
+from knode_bench.experiments.common import build, output_dir
 from knode_bench.records.provenance import write_provenance
 from knode_bench.training.data import load_or_generate, save_dataset
 
@@ -15,7 +15,6 @@ log = logging.getLogger(__name__)
 
 def run_generate_data(cfg: DictConfig) -> dict:
     """Write data.parquet + data.json (content hash) into the run directory; cache it too."""
-    prepare(cfg)
     out = output_dir(cfg)
     ds = load_or_generate(cfg.data)
     save_dataset(ds.frame, cfg.data, out, ds.layout)

@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import json
 import logging
-import os
-import tempfile
 import time
 import traceback
 from pathlib import Path
@@ -24,12 +22,11 @@ from omegaconf import DictConfig, OmegaConf
 
 from knode_bench.experiments.common import output_dir, prepare
 from knode_bench.records.cache import spec_hash
+from knode_bench.records.markers import MARKER, SWEEP_INFO, read_marker, write_json_atomic
 from knode_bench.records.provenance import git_commit
 
 log = logging.getLogger("knode_bench.jobs")
 
-MARKER = "job.json"
-SWEEP_INFO = "sweep.json"
 RESULT_FILES = ("metrics.parquet", "steps.parquet", "history.parquet", "run.rrd",
                 "model.npz", "model.json", "config.yaml", "provenance.json")
 VOLATILE_KEYS = ("progress", "output_dir", "study_root")  # change no result: not part of the job hash
@@ -39,22 +36,6 @@ def job_hash(cfg: DictConfig) -> str:
     """Content hash (16 hex digits) of the resolved config, without presentation keys."""
     node = OmegaConf.to_container(cfg, resolve=True)
     return spec_hash({k: v for k, v in node.items() if k not in VOLATILE_KEYS})
-
-
-def read_marker(job_dir: Path) -> Optional[dict]:
-    """The job's marker, or None when there is none or it cannot be read."""
-    try:
-        return json.loads((Path(job_dir) / MARKER).read_text())
-    except (OSError, ValueError):
-        return None
-
-
-def write_json_atomic(path: Path, record: dict) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(record, fh, indent=2, default=str)
-    os.replace(tmp, path)
 
 
 def _hydra() -> Any:

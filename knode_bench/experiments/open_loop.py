@@ -5,11 +5,10 @@ from __future__ import annotations
 import logging
 
 import pandas as pd
-from hydra.utils import instantiate
 from omegaconf import DictConfig
 
 from knode_bench.evaluation.open_loop import score_models
-from knode_bench.experiments.common import build, output_dir, prepare
+from knode_bench.experiments.common import build, output_dir
 from knode_bench.models.physical import NominalModel
 from knode_bench.physics.layout import POS
 from knode_bench.records.provenance import config_hash, write_provenance
@@ -21,12 +20,11 @@ log = logging.getLogger(__name__)
 
 def run_open_loop(cfg: DictConfig) -> dict:
     """Metrics of cfg.model and of the nominal model on one recorded flight."""
-    prepare(cfg)
     out = output_dir(cfg)
     vehicle = build(cfg, "vehicle")
     reference = build(cfg, "traj")
     plant = build(cfg, "plant")
-    model = instantiate(cfg.model)
+    model = build(cfg, "model")
     nominal = NominalModel(vehicle)
     mpc = build(cfg, "mpc")(model=nominal, vehicle=vehicle)
     t, x, u = record_flight(plant, mpc, reference, float(cfg.duration))

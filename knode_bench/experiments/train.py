@@ -7,10 +7,9 @@ import logging
 import shutil
 
 import pandas as pd
-from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from knode_bench.experiments.common import output_dir, prepare
+from knode_bench.experiments.common import build, output_dir
 from knode_bench.models.io import read_meta
 from knode_bench.records.provenance import write_provenance
 from knode_bench.records.tables import metrics_frame, write_parquet
@@ -21,9 +20,8 @@ log = logging.getLogger(__name__)
 
 def run_train(cfg: DictConfig) -> dict:
     """Train cfg.model afresh (also refreshing the cache) and copy the model file here."""
-    prepare(cfg)
     out = output_dir(cfg)
-    model = instantiate(cfg.model, force=True, progress=bool(cfg.progress))
+    model = build(cfg, "model", force=True, progress=bool(cfg.progress))
     kind = type(model).__name__
     stem = cached_model_path(kind, cfg.model)
     out.mkdir(parents=True, exist_ok=True)

@@ -1,25 +1,29 @@
 """Model files without pickles: weights as .npz (allow_pickle=False) plus JSON metadata.
 
 A model file is the pair ``<stem>.npz`` + ``<stem>.json``. The JSON holds the format
-version, the model kind, the state/input layout, the residual's inputs/outputs, the
-architecture, the array names and shapes, and the training-config and dataset hashes.
-Loading checks all of it and fails with one message naming the file and the mismatch.
+version, the model kind (its class name) and class (its dotted import path), the
+state/input layout, the residual's inputs/outputs, the model's own metadata
+(``file_meta()``, e.g. the KNODE architecture), the array names and shapes, and the
+training-config and dataset hashes. Loading checks all of it and fails with one message
+naming the file and the mismatch. The class is the registry: the file names it, and the
+class rebuilds itself from the arrays (``ResidualModel.from_arrays``), so a model defined
+outside this package loads like the built-in ones.
 """
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, Optional
 
 import numpy as np
 
-from typing import Optional
-
 from knode_bench.models.base import DynamicsModel
 from knode_bench.models.physical import NominalModel
-from knode_bench.models.residual import GPModel, KNODEModel, ResidualModel, ResidualSpec
+from knode_bench.models import residual
+from knode_bench.models.residual import ResidualModel, ResidualSpec
 from knode_bench.physics.params import VehicleParams
 
 FORMAT = "knode-bench-model/1"
@@ -34,20 +38,45 @@ def _stem(path: Path) -> Path:
     return path.with_suffix("") if path.suffix in (".npz", ".json") else path
 
 
+def model_file_exists(path: Any) -> bool:
+    """Both files of a model file exist (``path``: the stem, the .npz or the .json)."""
+    stem = _stem(Path(str(path)))
+    return stem.with_suffix(".npz").exists() and stem.with_suffix(".json").exists()
+
+
+def class_path(cls: type) -> str:
+    return f"{cls.__module__}.{cls.__qualname__}"
+
+
+def model_class(meta: dict, where: str) -> type:
+    """The class a model file names: its dotted ``class``, or (files before it was written)
+    the built-in class of that ``kind``."""
+    dotted = meta.get("class") or f"{residual.__name__}.{meta.get('kind')}"
+    module, _, name = dotted.rpartition(".")
+    try:
+        cls = getattr(importlib.import_module(module), name)
+    except (ImportError, AttributeError, ValueError):
+        raise ModelFileError(f"{where}: model class {dotted!r} cannot be imported; allowed: a "
+                             "ResidualModel subclass importable here (is its module on "
+                             "PYTHONPATH?)") from None
+    if not (isinstance(cls, type) and issubclass(cls, ResidualModel)):
+        raise ModelFileError(f"{where}: {dotted!r} is not a ResidualModel")
+    return cls
+
+
 def save_model(model: ResidualModel, path: Path, extra: dict[str, Any]) -> Path:
     """Write <stem>.npz and <stem>.json atomically; returns the .npz path."""
     stem = _stem(path)
     stem.parent.mkdir(parents=True, exist_ok=True)
     arrays = model.arrays()
     meta = {
-        "format": FORMAT, "kind": type(model).__name__, "name": model.name,
+        "format": FORMAT, "kind": type(model).__name__, "class": class_path(type(model)),
+        "name": model.name,
         "layout": model.layout.as_dict(), "base": type(model.base).__name__,
         "residual": model.spec.as_dict(),
-        "arrays": {k: list(np.shape(v)) for k, v in arrays.items()}, **extra,
+        "arrays": {k: list(np.shape(v)) for k, v in arrays.items()}, **model.file_meta(),
+        **extra,
     }
-    if isinstance(model, KNODEModel):
-        meta["architecture"] = {"layers": len(model.layers), "activation": model.act,
-                                "hidden": [int(W.shape[0]) for W, _ in model.layers[:-1]]}
     tmp_npz = stem.parent / f".{stem.name}.{os.getpid()}.npz"
     np.savez(tmp_npz, **arrays)
     os.replace(tmp_npz, stem.with_suffix(".npz"))
@@ -98,25 +127,7 @@ def load_model(path: Path, vehicle: VehicleParams, expect_kind: str | None = Non
     res = meta["residual"]
     spec = ResidualSpec(tuple(res["inputs"]), tuple(res["outputs"]), arrays["in_offset"],
                         arrays["in_scale"], arrays["out_scale"])
-    if meta["kind"] not in _LOADERS:
-        raise ModelFileError(f"{stem}.json: unknown model kind {meta['kind']!r}; allowed: "
-                             f"{', '.join(_LOADERS)}")
-    model = _LOADERS[meta["kind"]](vehicle, spec, arrays, meta, base)
+    model = model_class(meta, f"{stem}.json").from_arrays(vehicle, spec, arrays, meta, base)
     if meta.get("train_seconds") is not None:
         model.train_seconds = float(meta["train_seconds"])
     return model
-
-
-def _load_knode(vehicle, spec, arrays, meta, base) -> KNODEModel:
-    layers = [(arrays[f"W{k}"], arrays[f"b{k}"]) for k in range(meta["architecture"]["layers"])]
-    return KNODEModel(vehicle, spec, layers, meta["architecture"]["activation"], meta["name"],
-                      base)
-
-
-def _load_gp(vehicle, spec, arrays, meta, base) -> GPModel:
-    return GPModel(vehicle, spec, arrays["X"], arrays["alpha"], arrays["length_scale"],
-                   float(arrays["constant"][0]), arrays["y_mean"], arrays["y_std"], meta["name"],
-                   base)
-
-
-_LOADERS = {"KNODEModel": _load_knode, "GPModel": _load_gp}

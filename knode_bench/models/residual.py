@@ -155,6 +155,20 @@ class ResidualModel(DynamicsModel):
         s = self.spec
         return {"in_offset": s.in_offset, "in_scale": s.in_scale, "out_scale": s.out_scale}
 
+    def arrays(self) -> dict[str, np.ndarray]:  # pragma: no cover - abstract
+        """Everything the model file's .npz holds (spec_arrays() plus the model's own)."""
+        raise NotImplementedError
+
+    def file_meta(self) -> dict:
+        """Extra JSON metadata the model needs to rebuild itself from its arrays."""
+        return {}
+
+    @classmethod
+    def from_arrays(cls, vehicle: VehicleParams, spec: ResidualSpec, arrays: dict,
+                    meta: dict, base: DynamicsModel) -> "ResidualModel":  # pragma: no cover
+        """Rebuild the model from a model file's arrays and JSON (models/io.py)."""
+        raise NotImplementedError
+
 
 ACTIVATIONS = ("tanh",)
 
@@ -200,6 +214,16 @@ class KNODEModel(ResidualModel):
             out[f"W{k}"], out[f"b{k}"] = W, b
         return out
 
+    def file_meta(self) -> dict:
+        return {"architecture": {"layers": len(self.layers), "activation": self.act,
+                                 "hidden": [int(W.shape[0]) for W, _ in self.layers[:-1]]}}
+
+    @classmethod
+    def from_arrays(cls, vehicle, spec, arrays, meta, base) -> "KNODEModel":
+        arch = meta["architecture"]
+        layers = [(arrays[f"W{k}"], arrays[f"b{k}"]) for k in range(arch["layers"])]
+        return cls(vehicle, spec, layers, arch["activation"], meta["name"], base)
+
 
 def mlp_forward(ops: Ops, z: Array, layers: Sequence, act: str = "tanh") -> Array:
     """tanh MLP: hidden layers with the activation, a linear last layer (any backend)."""
@@ -244,6 +268,12 @@ class GPModel(ResidualModel):
         k = self.constant * ops.exp(-0.5 * d2)
         out = ops.linear(k, self.alpha.T, np.zeros(self.alpha.shape[1]))
         return out * ops.const(self.y_std, out) + ops.const(self.y_mean, out)
+
+    @classmethod
+    def from_arrays(cls, vehicle, spec, arrays, meta, base) -> "GPModel":
+        return cls(vehicle, spec, arrays["X"], arrays["alpha"], arrays["length_scale"],
+                   float(arrays["constant"][0]), arrays["y_mean"], arrays["y_std"],
+                   meta["name"], base)
 
     def arrays(self) -> dict[str, np.ndarray]:
         return {**self.spec_arrays(), "X": self.X, "alpha": self.alpha,

@@ -7,10 +7,20 @@ them types, units and derived quantities (motor mixing, thrust limits).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
+from knode_bench.config.checks import (declare, enforce, field_value, is_number, non_negative,
+                                       number, one_of, positive)
 
+ROTOR_FORMS = ("linear", "constant")
+
+
+@declare(mass=positive("kg"), Jxx=positive("kg*m^2"), Jyy=positive("kg*m^2"),
+         Jzz=positive("kg*m^2"), arm_length=positive("m"), k_thrust=positive("N/(rad/s)^2"),
+         k_drag=non_negative("N*m/(rad/s)^2"), rotor_speed_min=non_negative("rad/s"),
+         rotor_speed_max=positive("rad/s"), gravity=positive("m/s^2"))
 @dataclass(frozen=True)
 class VehicleParams:
     """Rigid-body and rotor parameters (defaults: Crazyflie 2.x, as in the paper)."""
@@ -27,11 +37,16 @@ class VehicleParams:
     gravity: float = 9.81  # m/s^2
 
     def __post_init__(self) -> None:
-        for name in ("mass", "Jxx", "Jyy", "Jzz", "arm_length", "k_thrust", "gravity"):
-            if getattr(self, name) <= 0:
-                raise ValueError(f"vehicle.{name} must be > 0, got {getattr(self, name)}")
-        if not 0 <= self.rotor_speed_min < self.rotor_speed_max:
-            raise ValueError("vehicle.rotor_speed_min must be in [0, rotor_speed_max)")
+        enforce(self, "vehicle")
+
+    @staticmethod
+    def __config_cross__(node) -> Optional[str]:
+        """rotor_speed_min < rotor_speed_max (node: a config node or an instance)."""
+        lo, hi = field_value(node, "rotor_speed_min"), field_value(node, "rotor_speed_max")
+        if is_number(lo) and is_number(hi) and not lo < hi:
+            return (f"rotor_speed_min={lo} is invalid; allowed: a number in [0, "
+                    f"rotor_speed_max={hi}) (rad/s)")
+        return None
 
     @property
     def gamma(self) -> float:
@@ -70,6 +85,8 @@ class VehicleParams:
         return np.array([self.hover_thrust, 0.0, 0.0, 0.0])
 
 
+@declare(fuselage_cd=non_negative("kg/m"), rotor_form=one_of(*ROTOR_FORMS),
+         rotor_k=non_negative("kg/s"), rotor_cd=number("m/s^2"))
 @dataclass(frozen=True)
 class DragParams:
     """Translational aerodynamic drag of the true plant (paper Sec. IV-A).
@@ -86,8 +103,4 @@ class DragParams:
     rotor_cd: float = 0.0  # m/s^2, C_D,rotor (constant body-frame term, "constant" form)
 
     def __post_init__(self) -> None:
-        if self.rotor_form not in ("linear", "constant"):
-            raise ValueError(
-                f"drag.rotor_form must be one of linear, constant; got {self.rotor_form!r}")
-        if self.fuselage_cd < 0 or self.rotor_k < 0:
-            raise ValueError("drag.fuselage_cd and drag.rotor_k must be >= 0")
+        enforce(self, "drag")

@@ -1,5 +1,12 @@
-"""True plants the controllers fly: simulated (nominal + drag); later rotorpy and recorded logs."""
+"""True plants the controllers fly (protocols in ``base``): simulated, RotorPy, recorded logs.
 
-from knode_bench.plants.sim import PlantSegment, SimulatedPlant
+Only the simulated plant is imported here; ``plants.rotorpy`` imports RotorPy when a plant
+is built, ``plants.recorded`` reads parquet logs.
+"""
 
-__all__ = ["PlantSegment", "SimulatedPlant"]
+from knode_bench.plants.base import (FlightLogPlant, PlantSegment, SampledPlant, SetPoint,
+                                     SetpointPlant)
+from knode_bench.plants.sim import SimulatedPlant
+
+__all__ = ["FlightLogPlant", "PlantSegment", "SampledPlant", "SetPoint", "SetpointPlant",
+           "SimulatedPlant"]

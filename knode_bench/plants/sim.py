@@ -2,25 +2,19 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Optional
+from typing import ClassVar, Optional
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from knode_bench.config.checks import declare, enforce, positive
 from knode_bench.physics.dynamics import plant_xdot
 from knode_bench.physics.ops import MATH
 from knode_bench.physics.params import DragParams, VehicleParams
+from knode_bench.plants.base import PlantSegment
 
 
-@dataclass(frozen=True)
-class PlantSegment:
-    """Plant samples over one zero-order-hold interval: t (K,), x (K, 12), excluding the start."""
-
-    t: np.ndarray
-    x: np.ndarray
-
-
+@declare(sample_dt=positive("s"), rtol=positive("1"), atol=positive("state units"))
 class SimulatedPlant:
     """The paper's simulated quadrotor (Sec. IV-A): RK45 with outputs every ``sample_dt``.
 
@@ -31,13 +25,14 @@ class SimulatedPlant:
         rtol, atol: RK45 tolerances.
     """
 
+    interface: ClassVar[str] = "sampled"
+
     def __init__(self, vehicle: VehicleParams, drag: Optional[DragParams] = None,
                  sample_dt: float = 0.002, rtol: float = 1e-8, atol: float = 1e-10,
                  name: str = "sim") -> None:
-        if not sample_dt > 0:
-            raise ValueError(f"plant.sample_dt must be > 0 s, got {sample_dt}")
         self.vehicle, self.drag, self.sample_dt = vehicle, drag, float(sample_dt)
         self.rtol, self.atol, self.name = rtol, atol, name
+        enforce(self, "plant")
 
     def xdot(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """True state derivative (batched numpy), for diagnostics and data labels."""
@@ -58,3 +53,8 @@ class SimulatedPlant:
         if not sol.success:
             raise RuntimeError(f"plant integration failed at t={t0:.3f}s: {sol.message}")
         return PlantSegment(t=sol.t, x=sol.y.T)
+
+    def describe(self) -> dict:
+        """The drag of the true plant and the integrator, for the records."""
+        return {"drag": None if self.drag is None else vars(self.drag).copy(),
+                "sample_dt": self.sample_dt, "rtol": self.rtol, "atol": self.atol}

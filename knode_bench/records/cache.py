@@ -13,16 +13,33 @@ import os
 from pathlib import Path
 from typing import Any
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, ListConfig, OmegaConf
 
 
 def cache_root() -> Path:
     return Path(os.environ.get("KNODE_BENCH_CACHE") or Path.home() / ".cache" / "knode_bench")
 
 
+# Presentation metadata: a component's ``display`` block (label, colour) and a study's
+# ``meta`` block (title, report section) travel into the records but change no result, so no
+# content hash (job, model, dataset) sees them: renaming a label never re-runs a job.
+METADATA_KEYS = ("display", "meta")
+
+
+def strip_metadata(node: Any) -> Any:
+    """node (plain dicts/lists) without METADATA_KEYS at any depth."""
+    if isinstance(node, dict):
+        return {k: strip_metadata(v) for k, v in node.items() if k not in METADATA_KEYS}
+    if isinstance(node, list):
+        return [strip_metadata(v) for v in node]
+    return node
+
+
 def spec_hash(spec: Any, salt: str = "") -> str:
-    """sha256 (16 hex digits) of a config node or plain data, resolved, as sorted JSON."""
-    if isinstance(spec, DictConfig):
+    """sha256 (16 hex digits) of a config node or plain data, resolved, as sorted JSON,
+    without presentation metadata (METADATA_KEYS)."""
+    if isinstance(spec, (DictConfig, ListConfig)):
         spec = OmegaConf.to_container(spec, resolve=True)
+    spec = strip_metadata(spec)
     blob = json.dumps(spec, sort_keys=True, default=str).encode() + salt.encode()
     return hashlib.sha256(blob).hexdigest()[:16]

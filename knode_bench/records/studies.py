@@ -16,7 +16,7 @@ from typing import Optional
 
 import pandas as pd
 
-from knode_bench.experiments.jobs import MARKER, SWEEP_INFO, read_marker
+from knode_bench.records.markers import MARKER, SWEEP_INFO, read_marker
 from knode_bench.records.tables import write_parquet
 
 JOB_COLUMNS = ("study", "job", "status", "error", "reused", "config_hash", "git_commit",

@@ -4,6 +4,10 @@
 its resolved training setup (architecture, optimiser, seed, data spec: flights, plant,
 vehicle, data-collection MPC) and looked up in ``$KNODE_BENCH_CACHE/models``; a model that
 is not there yet is built (its dataset first, if needed), with a message saying so.
+
+A new learned model reuses all of this through :func:`load_or_build`: its config factory
+(the YAML's ``_target_``) gathers its settings with :func:`setup_node` and hands over a
+function that trains it (docs/extending.md).
 """
 
 from __future__ import annotations
@@ -15,14 +19,14 @@ from typing import Callable, Optional
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from knode_bench.experiments.common import Progress
-from knode_bench.models.io import load_model, read_meta, save_model
+from knode_bench.config.checks import (Rule, boolean, declare, field_value, in_range, integer,
+                                       list_of, one_of, optional)
+from knode_bench.models.io import load_model, model_file_exists, read_meta, save_model
 from knode_bench.models.physical import NominalModel
-from knode_bench.models.residual import ResidualModel
+from knode_bench.models.residual import ACTIVATIONS, ResidualModel
 from knode_bench.records.cache import cache_root, spec_hash
+from knode_bench.records.progress import Progress
 from knode_bench.training.data import cached_content_hash, load_or_generate
-from knode_bench.training.gp import fit_gp
-from knode_bench.training.knode import train_knode
 
 log = logging.getLogger(__name__)
 MODEL_VERSION = "1"
@@ -50,8 +54,40 @@ def base_model(cfg: DictConfig):
     return instantiate(cfg.base, vehicle=vehicle) if cfg.get("base") else NominalModel(vehicle)
 
 
-def _load_or_build(kind: str, cfg: DictConfig, build: Callable[[], tuple[ResidualModel, dict]],
-                   force: bool) -> ResidualModel:
+def setup_node(**settings) -> DictConfig:
+    """The config node of a learned model from its factory's arguments (a null base is left
+    out: the 12-D nominal model, as in the hashes of earlier model files)."""
+    if settings.get("base") is None:
+        settings.pop("base", None)
+    return OmegaConf.create(settings)
+
+
+def residual_names(node) -> Optional[str]:
+    """Cross rule of every residual model: its inputs are features and its outputs states
+    of its base model's layout (``base._target_``'s ``layout``; default the 12-D model)."""
+    from hydra.utils import get_object
+
+    base = field_value(node, "base")
+    layout = (get_object(base["_target_"]) if base else NominalModel).layout
+    inputs = field_value(node, "architecture.inputs") or field_value(node, "inputs")
+    outputs = field_value(node, "architecture.outputs") or field_value(node, "outputs")
+    key = "architecture." if field_value(node, "architecture") is not None else ""
+    for name, given, allowed in (("inputs", inputs, layout.features),
+                                 ("outputs", outputs, layout.state)):
+        if given is not None and (not given or not set(given) <= set(allowed)):
+            return (f"{key}{name}=[{', '.join(map(str, given))}] is invalid; allowed: a "
+                    f"non-empty list of {', '.join(allowed)}")
+    return None
+
+
+CHECKPOINT = optional(Rule(model_file_exists, "an existing model file (.npz + .json written by "
+                                              "tasks.train)"))
+
+
+def load_or_build(kind: str, cfg: DictConfig, build: Callable[[], tuple[ResidualModel, dict]],
+                  force: bool = False) -> ResidualModel:
+    """The model of this setup: cfg.checkpoint, else the cached file, else ``build()``
+    (model, extra metadata for the file), saved to the cache first."""
     vehicle = instantiate(cfg.vehicle)
     base = base_model(cfg)
     if cfg.get("checkpoint"):  # load_model names the file and the problem if it is bad
@@ -73,18 +109,21 @@ def _load_or_build(kind: str, cfg: DictConfig, build: Callable[[], tuple[Residua
     return load_model(path, vehicle, expect_kind=kind, base=base)
 
 
+@declare(checkpoint=CHECKPOINT, data_fraction=in_range(0, 1, lo_open=True),
+         **{"architecture.hidden": list_of(integer(1)),
+            "architecture.activation": one_of(*ACTIVATIONS)})
 def knode_model(name: str, vehicle: DictConfig, checkpoint, seed: int, data_fraction: float,
                 architecture: DictConfig, training: DictConfig, data: DictConfig,
                 base: Optional[DictConfig] = None, force: bool = False,
                 progress: bool = True) -> ResidualModel:
-    node = {"name": name, "vehicle": vehicle, "checkpoint": checkpoint, "seed": seed,
-            "data_fraction": data_fraction, "architecture": architecture, "training": training,
-            "data": data}
-    if base is not None:
-        node["base"] = base
-    cfg = OmegaConf.create(node)
+    """KNODE (Sec. III-D): train an MLP residual on the data spec's flights, or reuse it."""
+    cfg = setup_node(name=name, vehicle=vehicle, checkpoint=checkpoint, seed=seed,
+                     data_fraction=data_fraction, architecture=architecture, training=training,
+                     data=data, base=base)
 
     def build():
+        from knode_bench.training.knode import train_knode  # torch: only when training
+
         dataset = load_or_generate(cfg.data)
         arch = cfg.architecture
         res = train_knode(dataset, instantiate(cfg.vehicle), list(arch.inputs),
@@ -97,21 +136,25 @@ def knode_model(name: str, vehicle: DictConfig, checkpoint, seed: int, data_frac
                            "best_val_loss": res.best_val, "seed": int(seed),
                            "history": res.history}
 
-    return _load_or_build("KNODEModel", cfg, build, force)
+    return load_or_build("KNODEModel", cfg, build, force)
 
 
+knode_model.__config_cross__ = residual_names  # type: ignore[attr-defined]
+
+
+@declare(checkpoint=CHECKPOINT, n_points=integer(1), restarts=integer(0), ard=boolean())
 def gp_model(name: str, vehicle: DictConfig, checkpoint, seed: int, inputs, outputs,
              n_points: int, restarts: int, data: DictConfig, ard: bool = False,
              base: Optional[DictConfig] = None, force: bool = False,
              progress: bool = True) -> ResidualModel:
-    node = {"name": name, "vehicle": vehicle, "checkpoint": checkpoint, "seed": seed,
-            "inputs": inputs, "outputs": outputs, "n_points": n_points, "restarts": restarts,
-            "data": data, "ard": bool(ard)}
-    if base is not None:
-        node["base"] = base
-    cfg = OmegaConf.create(node)
+    """GP baseline (Sec. III-E): fit the GP residual on the data spec's flights, or reuse it."""
+    cfg = setup_node(name=name, vehicle=vehicle, checkpoint=checkpoint, seed=seed,
+                     inputs=inputs, outputs=outputs, n_points=n_points, restarts=restarts,
+                     data=data, ard=bool(ard), base=base)
 
     def build():
+        from knode_bench.training.gp import fit_gp  # scikit-learn: only when fitting
+
         dataset = load_or_generate(cfg.data)
         hold = int(round(cfg.data.mpc.dt / dataset.sample_dt))
         model, seconds, _ = fit_gp(dataset, instantiate(cfg.vehicle), list(inputs), list(outputs),
@@ -121,4 +164,7 @@ def gp_model(name: str, vehicle: DictConfig, checkpoint, seed: int, inputs, outp
         return model, {"dataset_hash": dataset.content_hash, "train_seconds": seconds,
                        "seed": int(seed)}
 
-    return _load_or_build("GPModel", cfg, build, force)
+    return load_or_build("GPModel", cfg, build, force)
+
+
+gp_model.__config_cross__ = residual_names  # type: ignore[attr-defined]

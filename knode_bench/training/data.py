@@ -21,6 +21,7 @@ import pandas as pd
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
+from knode_bench.config.checks import Rule, declare, in_range, is_number, list_of
 from knode_bench.evaluation.closed_loop import fly
 from knode_bench.models.physical import NominalModel
 from knode_bench.physics.layout import (INPUT_NAMES, QUADROTOR_LAYOUT, STATE_NAMES, Layout,
@@ -30,6 +31,17 @@ from knode_bench.records.tables import write_parquet
 
 log = logging.getLogger(__name__)
 DATA_VERSION = "1"
+MAX_FLIGHT_S = 3600.0  # s: a longer simulated flight is a typo (hours of compute)
+
+
+def _flight_ok(f) -> bool:
+    d = f.get("duration")
+    return (is_number(f.get("radius")) and f["radius"] > 0 and is_number(f.get("speed"))
+            and f["speed"] > 0 and (d is None or (is_number(d) and 0 < d <= MAX_FLIGHT_S)))
+
+
+FLIGHT = Rule(_flight_ok, f"{{radius: > 0 m, speed: > 0 m/s, duration: null or in (0, "
+                          f"{MAX_FLIGHT_S:g}] s}}")
 
 
 @dataclass(frozen=True)
@@ -89,6 +101,8 @@ def record_flight(plant, mpc, reference, duration: float):
     return flight.t_dense[:n], flight.x_dense[:n], u_dense
 
 
+@declare(train=list_of(FLIGHT, min_length=1), validation=list_of(FLIGHT, min_length=1),
+         duration=in_range(0, MAX_FLIGHT_S, "s", lo_open=True))
 def generate(spec: DictConfig) -> pd.DataFrame:
     """Fly every circle of spec.train and spec.validation; one row per 2 ms sample."""
     vehicle = instantiate(spec.vehicle)
@@ -116,6 +130,9 @@ def generate(spec: DictConfig) -> pd.DataFrame:
             df.insert(0, "traj_id", f"{split}{k}_{reference.name}_r{f.radius:g}_v{f.speed:g}")
             rows.append(df)
     return pd.concat(rows, ignore_index=True)
+
+
+generate.plant_interfaces = ("sampled",)  # type: ignore[attr-defined]
 
 
 def dataset_key(spec: DictConfig) -> str:
@@ -169,13 +186,10 @@ def cached_content_hash(spec: DictConfig) -> str | None:
         return None
 
 
-DEFAULT_GENERATOR = "knode_bench.training.data.generate"
-
-
 def load_or_generate(spec: DictConfig) -> Dataset:
     """The dataset for spec from the cache, generated (with a message) when missing.
 
-    ``spec.generator`` (a dotted function name, default :func:`generate`) builds the table:
+    ``spec.generator`` (a dotted function name, e.g. :func:`generate`) builds the table:
     it returns a frame, or (frame, layout) for a layout other than the 12-D quadrotor's.
     """
     directory = cache_root() / "datasets" / dataset_key(spec)
@@ -184,6 +198,6 @@ def load_or_generate(spec: DictConfig) -> Dataset:
     log.info(f"dataset {dataset_key(spec)} not cached yet: generating it -> {directory}")
     from hydra.utils import get_method
 
-    out = get_method(spec.get("generator", DEFAULT_GENERATOR))(spec)
+    out = get_method(spec.generator)(spec)
     frame, lay = out if isinstance(out, tuple) else (out, QUADROTOR_LAYOUT)
     return save_dataset(frame, spec, directory, lay)

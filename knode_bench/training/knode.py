@@ -16,12 +16,11 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, field
-from typing import Optional, Sequence
+from typing import Callable, Optional, Sequence
 
 import numpy as np
-import torch
 
-from knode_bench.experiments.common import Progress
+from knode_bench.config.checks import declare, integer, non_negative, positive
 from knode_bench.integrators import rk4_step
 from knode_bench.models.residual import KNODEModel, ResidualSpec
 from knode_bench.models.base import DynamicsModel
@@ -34,6 +33,8 @@ from knode_bench.training.data import Dataset, Trajectory
 log = logging.getLogger(__name__)
 
 
+@declare(epochs=integer(1), lr=positive("1"), lr_final=positive("1"), batch_size=integer(0),
+         val_every=integer(1), weight_decay=non_negative("1"), last_layer_init=non_negative("1"))
 @dataclass(frozen=True)
 class KNODETraining:
     """Optimiser settings; lr decays by cosine to lr_final over the epochs."""
@@ -90,13 +91,15 @@ def residual_labels(x, u, y, dt, base: DynamicsModel, outputs: Sequence[str]) ->
 def train_knode(data: Dataset, vehicle: VehicleParams, inputs: Sequence[str],
                 outputs: Sequence[str], hidden: Sequence[int], act: str,
                 cfg: KNODETraining, seed: int, name: str = "knode",
-                progress: Optional[Progress] = None,
+                progress: Optional[Callable[[int, int, str], None]] = None,
                 fraction: float = 1.0, base: Optional[DynamicsModel] = None) -> TrainResult:
     """Train a KNODE model on data's train split, validating on its val split.
 
     ``base``: the physics part (default the 12-D nominal model); its layout must be the
     dataset's.
     """
+    import torch  # here, not at import: a run with no KNODE to train never loads torch
+
     base = base if base is not None else NominalModel(vehicle)
     start = time.perf_counter()
     gen = torch.Generator().manual_seed(int(seed))

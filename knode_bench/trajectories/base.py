@@ -13,6 +13,8 @@ from typing import Protocol
 
 import numpy as np
 
+from knode_bench.config.checks import declare, enforce, non_negative, number, positive
+
 
 @dataclass(frozen=True)
 class ReferenceSample:
@@ -46,6 +48,8 @@ def arc_length_profile(t: np.ndarray, speed: float, ramp_time: float):
     return s, sd, sdd
 
 
+@declare(radius=positive("m"), speed=positive("m/s"), height=number("m"), phase=number("rad"),
+         ramp_time=non_negative("s"))
 class PathReference:
     """Base for planar curves c(phi) at constant height, flown at constant path speed.
 
@@ -57,14 +61,9 @@ class PathReference:
 
     def __init__(self, radius: float, speed: float, height: float = 1.0, phase: float = 0.0,
                  ramp_time: float = 2.0) -> None:
-        if not radius > 0:
-            raise ValueError(f"radius must be > 0 m, got {radius}")
-        if not speed > 0:
-            raise ValueError(f"speed must be > 0 m/s, got {speed}")
-        if ramp_time < 0:
-            raise ValueError(f"traj.ramp_time must be >= 0 s, got {ramp_time}")
         self.radius, self.speed, self.height = float(radius), float(speed), float(height)
         self.phase, self.ramp_time = float(phase), float(ramp_time)
+        enforce(self, "traj")
 
     def curve(self, phi: np.ndarray):  # pragma: no cover - abstract
         raise NotImplementedError

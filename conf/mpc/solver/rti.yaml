@@ -6,3 +6,4 @@
 defaults:
   - rti_schema
   - _self_
+_target_: knode_bench.control.solvers.RTISolver

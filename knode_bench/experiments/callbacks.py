@@ -22,7 +22,7 @@ class SweepSummary(Callback):
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
         from knode_bench.config.sweep import sweep_jobs
-        from knode_bench.experiments.jobs import SWEEP_INFO, write_json_atomic
+        from knode_bench.records.markers import SWEEP_INFO, write_json_atomic
 
         node = config.hydra.sweeper.get("params")
         params = OmegaConf.to_container(node, resolve=True) if node else {}

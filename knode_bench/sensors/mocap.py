@@ -16,6 +16,9 @@ from typing import Optional
 import numpy as np
 from scipy.signal import butter, lfilter, lfilter_zi
 
+from knode_bench.config.checks import (declare, enforce, field_value, integer, non_negative,
+                                       optional, positive)
+
 
 @dataclass(frozen=True)
 class MocapFrame:
@@ -36,6 +39,9 @@ def _noisy_quat(q: np.ndarray, std: float, rng: np.random.Generator) -> np.ndarr
     return (Rotation.from_rotvec(rng.normal(0.0, std, 3)) * Rotation.from_quat(q)).as_quat()
 
 
+@declare(rate_hz=positive("Hz"), pos_noise_std=non_negative("m"),
+         att_noise_std=non_negative("rad"), latency_frames=integer(0),
+         vel_cutoff_hz=optional(positive("Hz")), vel_filter_order=integer(1))
 class MotionCapture:
     """Noisy, delayed pose at ``rate_hz`` and the base station's velocity estimate.
 
@@ -51,19 +57,24 @@ class MotionCapture:
     def __init__(self, rate_hz: float = 98.0, pos_noise_std: float = 3e-4,
                  att_noise_std: float = 2e-3, latency_frames: int = 1,
                  vel_cutoff_hz: Optional[float] = 12.0, vel_filter_order: int = 2) -> None:
-        if not rate_hz > 0:
-            raise ValueError(f"mocap.rate_hz must be > 0 Hz, got {rate_hz}")
-        if latency_frames < 0:
-            raise ValueError(f"mocap.latency_frames must be >= 0, got {latency_frames}")
-        if vel_cutoff_hz is not None and not 0 < vel_cutoff_hz < rate_hz / 2:
-            raise ValueError(f"mocap.vel_cutoff_hz must be in (0, rate_hz/2) Hz or null, "
-                             f"got {vel_cutoff_hz}")
+        self.rate_hz, self.pos_noise_std, self.att_noise_std = rate_hz, pos_noise_std, att_noise_std
+        self.latency_frames, self.vel_cutoff_hz = latency_frames, vel_cutoff_hz
+        self.vel_filter_order = vel_filter_order
+        enforce(self, "mocap")
         self.rate_hz, self.period = float(rate_hz), 1.0 / float(rate_hz)
         self.pos_noise_std, self.att_noise_std = float(pos_noise_std), float(att_noise_std)
-        self.latency_frames = int(latency_frames)
         self._ba = (butter(int(vel_filter_order), vel_cutoff_hz, fs=rate_hz)
                     if vel_cutoff_hz is not None else None)
         self.reset(np.random.default_rng(0))
+
+    @staticmethod
+    def __config_cross__(node) -> Optional[str]:
+        """The velocity filter's cutoff lies below the Nyquist rate of the frames."""
+        rate, cut = field_value(node, "rate_hz"), field_value(node, "vel_cutoff_hz")
+        if cut is not None and rate is not None and not cut < rate / 2:
+            return (f"vel_cutoff_hz={cut} is invalid; allowed: null or a number in (0, "
+                    f"rate_hz/2 = {rate / 2:g}) (Hz)")
+        return None
 
     def reset(self, rng: np.random.Generator) -> None:
         """Forget all frames; noise from ``rng`` (one generator per run, from its seed)."""

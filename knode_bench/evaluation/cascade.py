@@ -8,29 +8,25 @@ Per motion-capture frame (period T = 1 / mocap.rate_hz):
   3. on board, for T / plant.sample_dt inner periods, the geometric controller tracks the
      plan's position/velocity (interpolated between its first two nodes) with a as the
      feed-forward acceleration, and the plant integrates.
-Every frame is written as one flight-log row (``logs.py``) plus the simulator's truth.
+Every frame is written as one flight-log row (``records/flight_log.py``) plus the
+simulator's truth.
 """
 
 from __future__ import annotations
 
-import logging
 import time
 from dataclasses import dataclass
 from typing import Callable, Optional
 
 import numpy as np
 import pandas as pd
-from hydra.utils import instantiate
 
-from knode_bench.cascade import logs
-from knode_bench.cascade.mocap import MotionCapture
-from knode_bench.cascade.rotorpy_plant import RotorPyPlant, SetPoint
 from knode_bench.control.mpc import MPC
-from knode_bench.models.physical import TranslationalModel
 from knode_bench.physics.layout import T_POS, T_VEL, TRANSLATIONAL_LAYOUT
+from knode_bench.plants.base import SetPoint, SetpointPlant
+from knode_bench.records import flight_log as logs
+from knode_bench.sensors.mocap import MotionCapture
 from knode_bench.trajectories.base import Reference
-
-log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -58,7 +54,7 @@ def translational_reference(reference: Reference, t: np.ndarray) -> tuple[np.nda
     return xr, s.acc
 
 
-def inner_periods(mocap: MotionCapture, plant: RotorPyPlant) -> int:
+def inner_periods(mocap: MotionCapture, plant: SetpointPlant) -> int:
     """Inner-loop periods per mocap frame; the two rates must be commensurate."""
     ratio = mocap.period / plant.sample_dt
     if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
@@ -67,7 +63,7 @@ def inner_periods(mocap: MotionCapture, plant: RotorPyPlant) -> int:
     return int(round(ratio))
 
 
-def fly_cascade(plant: RotorPyPlant, mocap: MotionCapture, mpc: MPC, reference: Reference,
+def fly_cascade(plant: SetpointPlant, mocap: MotionCapture, mpc: MPC, reference: Reference,
                 duration: float, rng: np.random.Generator,
                 progress: Optional[Callable[[int, int], None]] = None,
                 divergence_m: float = 2.0) -> CascadeFlight:
@@ -126,46 +122,3 @@ def fly_cascade(plant: RotorPyPlant, mocap: MotionCapture, mpc: MPC, reference: 
     return CascadeFlight(log=pd.DataFrame(rows), t_dense=t_dense, pos_dense=np.vstack(dense_p),
                          pos_ref_dense=reference.sample(t_dense).pos,
                          wall_time=time.perf_counter() - wall0, diverged=diverged)
-
-
-def nominal_flight(plant: RotorPyPlant, node, reference: Reference, duration: float,
-                   seed: int) -> CascadeFlight:
-    """Fly ``reference`` with the nominal MPC; mocap, MPC and vehicle from ``node`` (a data
-    spec or a task config), mocap noise from ``seed``."""
-    vehicle = instantiate(node.vehicle)
-    mocap = instantiate(node.mocap, _convert_="all")
-    mpc = instantiate(node.mpc, _convert_="all")(model=TranslationalModel(vehicle), vehicle=vehicle)
-    return fly_cascade(plant, mocap, mpc, reference, duration, np.random.default_rng(seed))
-
-
-def fly_spec_logs(plant: RotorPyPlant, spec) -> list[tuple[str, dict, pd.DataFrame]]:
-    """Fly every circle of a data spec with the nominal MPC; (split, meta, log) per flight.
-
-    The noise of flight k is drawn from seed spec.seed + k (train flights first).
-    """
-    out, k = [], 0
-    for split, flights in (("train", spec.train), ("val", spec.validation)):
-        for i, f in enumerate(flights):
-            reference = instantiate(spec.traj, radius=f.radius, speed=f.speed,
-                                    phase=f.get("phase", spec.traj.phase), _convert_="all")
-            duration = float(f.get("duration") or spec.duration)
-            log.info(f"flying {split} circle r={f.radius} m v={f.speed} m/s on {plant.name} "
-                     f"for {duration} s (nominal MPC, noise seed {int(spec.seed) + k})")
-            flight = nominal_flight(plant, spec, reference, duration, int(spec.seed) + k)
-            if flight.diverged:
-                raise RuntimeError(f"data flight {split}{i} (r={f.radius} m) diverged on "
-                                   f"{plant.name}; check plant/mpc settings")
-            meta = {"traj_id": f"{split}{i}_circle_r{f.radius:g}_v{f.speed:g}",
-                    "radius": float(f.radius), "speed": float(f.speed)}
-            out.append((split, meta, flight.log))
-            k += 1
-    return out
-
-
-def fly_test_log(plant: RotorPyPlant, cfg) -> tuple[str, dict, pd.DataFrame]:
-    """Fly the task's reference (cfg.traj, cfg.duration) with the nominal MPC; noise seed cfg.seed."""
-    reference = instantiate(cfg.traj, _convert_="all")
-    flight = nominal_flight(plant, cfg, reference, float(cfg.duration), int(cfg.seed))
-    meta = {"traj_id": f"test_{reference.name}_r{cfg.radius:g}_v{cfg.speed:g}",
-            "radius": float(cfg.radius), "speed": float(cfg.speed)}
-    return "test", meta, flight.log

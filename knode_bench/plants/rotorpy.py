@@ -13,24 +13,20 @@ own ``step`` calls ``solve_ivp`` each period: ~2x slower for the same result, te
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass
-from typing import Optional, Sequence
+from typing import ClassVar, Optional, Sequence
 
 import numpy as np
+
+from knode_bench.config.checks import (boolean, declare, enforce, field_value, list_of,
+                                       non_negative, positive)
+from knode_bench.plants.base import SetPoint
 
 ROTORPY_STATE_KEYS = ("x", "v", "q", "w", "wind", "rotor_speeds")
 
 
-@dataclass(frozen=True)
-class SetPoint:
-    """What the base station sends on board: world-frame pos (m), vel (m/s), acc (m/s^2)."""
-
-    pos: np.ndarray
-    vel: np.ndarray
-    acc: np.ndarray
-    yaw: float = 0.0  # rad
-
-
+@declare(inner_rate_hz=positive("Hz"), aero=boolean(),
+         kp_pos=list_of(non_negative("1/s^2"), length=3),
+         kd_pos=list_of(non_negative("1/s"), length=3))
 class RotorPyPlant:
     """RotorPy Multirotor (Crazyflie) + SE3Control, stepped at ``inner_rate_hz``.
 
@@ -48,6 +44,19 @@ class RotorPyPlant:
         name: recorded in every result row.
     """
 
+    interface: ClassVar[str] = "setpoint"
+
+    @staticmethod
+    def __config_cross__(node) -> Optional[str]:
+        """param_overrides names entries of RotorPy's Crazyflie parameters."""
+        from rotorpy.vehicles.crazyflie_params import quad_params
+
+        unknown = sorted(set(field_value(node, "param_overrides") or {}) - set(quad_params))
+        if unknown:
+            return (f"param_overrides={unknown} is invalid; allowed: keys of RotorPy's "
+                    f"quad_params: {', '.join(sorted(quad_params))}")
+        return None
+
     def __init__(self, inner_rate_hz: float = 490.0, aero: bool = True,
                  param_overrides: Optional[dict] = None,
                  kp_pos: Sequence[float] = (6.5, 6.5, 15.0),
@@ -56,13 +65,10 @@ class RotorPyPlant:
         from rotorpy.vehicles.crazyflie_params import quad_params
         from rotorpy.vehicles.multirotor import Multirotor
 
-        if not inner_rate_hz > 0:
-            raise ValueError(f"plant.inner_rate_hz must be > 0 Hz, got {inner_rate_hz}")
+        self.inner_rate_hz, self.aero, self.param_overrides = inner_rate_hz, aero, param_overrides
+        self.kp_pos, self.kd_pos = kp_pos, kd_pos
+        enforce(self, "plant")
         params = copy.deepcopy(quad_params)
-        unknown = sorted(set(param_overrides or {}) - set(params))
-        if unknown:
-            raise ValueError(f"plant.param_overrides: unknown RotorPy parameters {unknown}; "
-                             f"allowed: {', '.join(sorted(params))}")
         self.controller = SE3Control(copy.deepcopy(params))
         params.update(param_overrides or {})
         self.params = params
@@ -139,15 +145,3 @@ class RotorPyPlant:
                 "inner_rate_hz": 1.0 / self.sample_dt,
                 "kp_pos": self.controller.kp_pos.tolist(),
                 "kd_pos": self.controller.kd_pos.tolist()}
-
-    def logs(self, spec):
-        """Training logs for a data spec: fly its circles with the nominal MPC (see data.py)."""
-        from knode_bench.cascade.loop import fly_spec_logs
-
-        return fly_spec_logs(self, spec)
-
-    def test_logs(self, cfg):
-        """The open-loop test flight of a task config: its circle flown with the nominal MPC."""
-        from knode_bench.cascade.loop import fly_test_log
-
-        return [fly_test_log(self, cfg)]

@@ -10,14 +10,24 @@ its Vicon velocities. Rows: traj_id, split, radius, speed, t, x..vz, ax, ay, az.
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 import pandas as pd
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 from scipy.signal import butter, filtfilt
 
-from knode_bench.cascade import logs
+from knode_bench.config.checks import declare, in_range, integer, list_of, one_of, positive
+from knode_bench.evaluation.cascade import CascadeFlight, fly_cascade
+from knode_bench.models.physical import TranslationalModel
 from knode_bench.physics.layout import TRANSLATIONAL_LAYOUT, Layout
+from knode_bench.plants.base import interface_of
+from knode_bench.records import flight_log as logs
+from knode_bench.training.data import FLIGHT, MAX_FLIGHT_S
+from knode_bench.trajectories.base import Reference
+
+log = logging.getLogger(__name__)
 
 VELOCITY_SOURCES = ("from_positions", "logged")
 
@@ -73,15 +83,24 @@ def log_to_samples(log: pd.DataFrame, velocity: str, cutoff_hz: float, order: in
     return out
 
 
+def plant_logs(plant, spec: DictConfig) -> list[tuple[str, dict, pd.DataFrame]]:
+    """(split, meta, log) of the data spec's flights: flown with the nominal MPC on a
+    set-point plant, or the train/val logs of a flight-log plant."""
+    if interface_of(plant) == "logs":
+        return list(plant.logs())
+    return fly_spec_logs(plant, spec)
+
+
+@declare(train=list_of(FLIGHT, min_length=1), validation=list_of(FLIGHT, min_length=1),
+         duration=in_range(0, MAX_FLIGHT_S, "s", lo_open=True),
+         velocity=one_of(*VELOCITY_SOURCES), latency_frames=integer(0),
+         **{"filter.order": integer(1), "filter.cutoff_hz": positive("Hz")})
 def generate(spec: DictConfig) -> tuple[pd.DataFrame, Layout]:
     """The dataset of a cascade data spec: (frame, translational layout)."""
     plant = instantiate(spec.plant, _convert_="all")
-    if not hasattr(plant, "logs"):
-        raise ValueError(f"plant={plant.name} cannot provide flight logs for the cascade's "
-                         "training data; allowed: plant=rotorpy or plant=recorded")
     frames = []
-    for split, meta, log in plant.logs(spec):
-        df = log_to_samples(log, str(spec.velocity), float(spec.filter.cutoff_hz),
+    for split, meta, lg in plant_logs(plant, spec):
+        df = log_to_samples(lg, str(spec.velocity), float(spec.filter.cutoff_hz),
                             int(spec.filter.order), meta["traj_id"], int(spec.latency_frames),
                             bool(spec.filter.commands))
         df.insert(0, "speed", meta["speed"])
@@ -94,3 +113,57 @@ def generate(spec: DictConfig) -> tuple[pd.DataFrame, Layout]:
         raise ValueError(f"the data for {plant.name} has splits {sorted(splits)}; need both "
                          "train and val flights")
     return pd.concat(frames, ignore_index=True), TRANSLATIONAL_LAYOUT
+
+
+generate.plant_interfaces = ("setpoint", "logs")  # type: ignore[attr-defined]
+
+
+def nominal_flight(plant, node, reference: Reference, duration: float,
+                   seed: int) -> CascadeFlight:
+    """Fly ``reference`` with the nominal MPC; mocap, MPC and vehicle from ``node`` (a data
+    spec or a task config), mocap noise from ``seed``."""
+    vehicle = instantiate(node.vehicle)
+    mocap = instantiate(node.mocap, _convert_="all")
+    mpc = instantiate(node.mpc, _convert_="all")(model=TranslationalModel(vehicle), vehicle=vehicle)
+    return fly_cascade(plant, mocap, mpc, reference, duration, np.random.default_rng(seed))
+
+
+def fly_spec_logs(plant, spec) -> list[tuple[str, dict, pd.DataFrame]]:
+    """Fly every circle of a data spec with the nominal MPC; (split, meta, log) per flight.
+
+    The noise of flight k is drawn from seed spec.seed + k (train flights first).
+    """
+    out, k = [], 0
+    for split, flights in (("train", spec.train), ("val", spec.validation)):
+        for i, f in enumerate(flights):
+            reference = instantiate(spec.traj, radius=f.radius, speed=f.speed,
+                                    phase=f.get("phase", spec.traj.phase), _convert_="all")
+            duration = float(f.get("duration") or spec.duration)
+            log.info(f"flying {split} circle r={f.radius} m v={f.speed} m/s on {plant.name} "
+                     f"for {duration} s (nominal MPC, noise seed {int(spec.seed) + k})")
+            flight = nominal_flight(plant, spec, reference, duration, int(spec.seed) + k)
+            if flight.diverged:
+                raise RuntimeError(f"data flight {split}{i} (r={f.radius} m) diverged on "
+                                   f"{plant.name}; check plant/mpc settings")
+            meta = {"traj_id": f"{split}{i}_circle_r{f.radius:g}_v{f.speed:g}",
+                    "radius": float(f.radius), "speed": float(f.speed)}
+            out.append((split, meta, flight.log))
+            k += 1
+    return out
+
+
+def fly_test_log(plant, cfg) -> tuple[str, dict, pd.DataFrame]:
+    """Fly the task's reference (cfg.traj, cfg.duration) with the nominal MPC; noise seed cfg.seed."""
+    reference = instantiate(cfg.traj, _convert_="all")
+    flight = nominal_flight(plant, cfg, reference, float(cfg.duration), int(cfg.seed))
+    meta = {"traj_id": f"test_{reference.name}_r{cfg.radius:g}_v{cfg.speed:g}",
+            "radius": float(cfg.radius), "speed": float(cfg.speed)}
+    return "test", meta, flight.log
+
+
+def test_logs(plant, cfg) -> list[tuple[str, dict, pd.DataFrame]]:
+    """The flights a cascade open-loop task predicts: the test logs of a flight-log plant,
+    or the task's reference flown with the nominal MPC on a set-point plant."""
+    if interface_of(plant) == "logs":
+        return list(plant.test_logs())
+    return [fly_test_log(plant, cfg)]

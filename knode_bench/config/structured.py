@@ -1,0 +1,87 @@
+"""Structured configs generated from the runtime signatures (one declaration per setting).
+
+``builds("pkg.mod.Class")`` returns a dataclass with ``_target_`` and one field per
+parameter of the class's constructor (or the function), typed from its annotations and with
+its default, so the YAML/CLI and the Python API cannot disagree on a default. Parameters
+that are passed at run time (the MPC's model) are excluded; interpolated defaults (a plant's
+``vehicle: ${vehicle}``) and extra keys (``_partial_``, ``display``) are given explicitly.
+
+The target is looked up by its dotted name (as Hydra's instantiate does), so this leaf
+module imports nothing from the layers above it.
+"""
+
+from __future__ import annotations
+
+import collections.abc
+import dataclasses
+import inspect
+import typing
+from typing import Any, Dict, List, Optional, Sequence
+
+from hydra.utils import get_object
+from omegaconf import MISSING
+
+_SCALARS = (bool, int, float, str)
+
+
+def _omega_type(hint: Any) -> Any:
+    """An annotation OmegaConf can enforce: scalars, Optional[...], List[...], Dict; else Any."""
+    if hint in _SCALARS:
+        return hint
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin is typing.Union and len(args) == 2 and type(None) in args:
+        inner = _omega_type(next(a for a in args if a is not type(None)))
+        return Any if inner is Any else Optional[inner]
+    if origin in (list, tuple, collections.abc.Sequence):
+        item = args[0] if args and args[0] in _SCALARS else Any
+        return List[item]  # type: ignore[valid-type]
+    if hint is dict or origin in (dict, collections.abc.Mapping):
+        return Dict[str, Any]
+    return Any
+
+
+def _field(default: Any) -> dataclasses.Field:
+    if isinstance(default, (list, tuple)):
+        value = list(default)
+        return dataclasses.field(default_factory=lambda: list(value))
+    if isinstance(default, dict):
+        value = dict(default)
+        return dataclasses.field(default_factory=lambda: dict(value))
+    if isinstance(default, type) and dataclasses.is_dataclass(default):
+        return dataclasses.field(default_factory=default)
+    return dataclasses.field(default=default)
+
+
+def signature_defaults(target: Any) -> dict[str, Any]:
+    """{parameter: default or MISSING} of a class's constructor or a function (no *args)."""
+    sig = inspect.signature(target)
+    return {name: (MISSING if p.default is inspect.Parameter.empty else p.default)
+            for name, p in sig.parameters.items()
+            if p.kind not in (inspect.Parameter.VAR_POSITIONAL, inspect.Parameter.VAR_KEYWORD)}
+
+
+def _hints(target: Any) -> dict[str, Any]:
+    fn = target.__init__ if inspect.isclass(target) else target
+    try:
+        return typing.get_type_hints(fn)
+    except Exception:  # names only imported for type checking
+        return {}
+
+
+def builds(target: str, exclude: Sequence[str] = (), **given: tuple[Any, Any]) -> type:
+    """Dataclass schema of ``target``'s signature; ``given``: name -> (type, default) for
+    parameters with another config default (an interpolation) and for extra keys."""
+    obj = get_object(target)
+    hints = _hints(obj)
+    fields: list[tuple[str, Any, dataclasses.Field]] = [
+        ("_target_", str, dataclasses.field(default=target))]
+    params = signature_defaults(obj)
+    for name, default in params.items():
+        if name in exclude:
+            continue
+        typ, default = given.get(name, (_omega_type(hints.get(name, Any)), default))
+        fields.append((name, typ, _field(default)))
+    for name, (typ, default) in given.items():
+        if name not in params:
+            fields.append((name, typ, _field(default)))
+    return dataclasses.make_dataclass(f"{obj.__name__}Conf", fields)
