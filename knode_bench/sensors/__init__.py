@@ -1,0 +1,1 @@
+"""Sensors between the plant and the controller: motion-capture emulation."""
