@@ -4,9 +4,8 @@ VENV    := .venv
 PYTHON  := $(VENV)/bin/python
 STAMP   := $(VENV)/.installed
 TORCH   := torch==2.13.0
-comma   := ,
 
-.PHONY: help venv test test-all bench acceptance closed-loop reproduce-quick reproduce-paper clean
+.PHONY: help venv test test-all bench acceptance closed-loop reproduce-quick reproduce-paper reproduce-all studies clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -35,29 +34,28 @@ closed-loop: $(STAMP)  ## one example flight: nominal MPC on a 5 m lemniscate
 acceptance: $(STAMP)  ## learned-dynamics acceptance: medians over 3 seeds of DTW vs nominal
 	$(PYTHON) -m benchmarks.acceptance
 
-# The paper's studies (conf/experiment/*.yaml), each a Hydra multirun on all cores (joblib
-# launcher). A re-run skips every job whose results exist for the same config hash.
+# Studies are found from their own conf/experiment/<study>.yaml (meta: scope, order, task,
+# quick grid); each runs as a Hydra multirun on all cores. A re-run skips every job whose
+# results exist for the same config hash. The report reads the study tables only.
 STUDIES ?= outputs/studies
 REPORT  ?= reports/paper
 QUICK   ?= outputs/quick
-RUN     := $(PYTHON) -m
+PIPELINE := $(PYTHON) -m knode_bench.experiments.pipeline
 
-define studies
-	$(RUN) tasks.train       -m +experiment=train_models      study_root=$(1) $(2)
-	$(RUN) tasks.open_loop   -m +experiment=open_loop_grid    study_root=$(1) $(3)
-	$(RUN) tasks.closed_loop -m +experiment=closed_loop_grid  study_root=$(1) $(4)
-	$(RUN) tasks.closed_loop -m +experiment=fig5_trajectories study_root=$(1) $(2)
-	$(RUN) tasks.closed_loop -m +experiment=sample_complexity study_root=$(1) $(5)
-	$(RUN) tasks.train       -m +experiment=physical_models   study_root=$(1) $(7)
-	$(RUN) tasks.cascade     -m +experiment=physical_analog   study_root=$(1) $(7) $(8)
-	$(RUN) reports.build --studies $(1) --out $(6)
-endef
+reproduce-paper: $(STAMP)  ## the paper's studies (meta.scope=paper) + reports/paper/REPORT.md
+	$(PIPELINE) --scope paper --root $(STUDIES)
+	$(PYTHON) -m reports.build --studies $(STUDIES) --out $(REPORT)
 
-reproduce-paper: $(STAMP)  ## every study of the paper + reports/paper/REPORT.md (~37 min on 2 cores)
-	$(call studies,$(STUDIES),,,,,$(REPORT))
+reproduce-all: $(STAMP)  ## every study, the paper's and beyond it, + reports/paper/REPORT.md
+	$(PIPELINE) --scope all --root $(STUDIES)
+	$(PYTHON) -m reports.build --studies $(STUDIES) --out $(REPORT)
 
-reproduce-quick: $(STAMP)  ## the same pipeline on a reduced grid, 1 seed (~5 min) -> outputs/quick
-	$(call studies,$(QUICK),seed=0,seed=0 radius=3 speed=0.5$(comma)1.0,seed=0 radius=3$(comma)4 speed=1.0,seed=0 model.data_fraction=0.0625$(comma)1.0,$(QUICK)/report,+cascade_data_duration=20 +cascade_val_duration=5,seed=0 duration=8 scenario=training_circle$(comma)large_circle)
+reproduce-quick: $(STAMP)  ## every study on its tiny grid (meta.quick), 1 seed -> outputs/quick
+	$(PIPELINE) --scope all --quick --root $(QUICK)
+	$(PYTHON) -m reports.build --studies $(QUICK) --out $(QUICK)/report
+
+studies: $(STAMP)  ## list the studies the pipeline knows (from conf/experiment/*.yaml)
+	@$(PIPELINE) --scope all --list
 
 clean:  ## remove run outputs (keeps .venv and the committed report)
 	rm -rf outputs multirun .pytest_cache

@@ -1,9 +1,13 @@
 """Build the paper report from study tables: python -m reports.build [--studies DIR] [--out DIR]
 
 Reads only the parquet tables the studies wrote (``<studies>/<study>/jobs.parquet``,
-``metrics.parquet`` and the per-job ``steps.parquet`` they list); never runs an experiment.
-Writes ``<out>/REPORT.md``, ``<out>/figures/*.png`` and ``<out>/flights.rrd`` (the three
-frameworks' Fig. 5 flights side by side).
+``study.parquet``, ``metrics.parquet`` and the per-job ``steps.parquet`` they list); never
+runs an experiment. Studies are found by their tables; each study's metadata
+(``study.parquet``, from its experiment YAML) names the report section that draws it and
+its baseline, rival and primary models; labels and colours come from the models' own
+display blocks (in ``jobs.parquet``). A study whose section has no dedicated drawing gets
+the generic summary section. Writes ``<out>/REPORT.md``, ``<out>/figures/*.png`` and
+``<out>/flights.rrd`` (the frameworks' Fig. 5 flights side by side).
 """
 
 from __future__ import annotations
@@ -18,44 +22,65 @@ import numpy as np
 import pandas as pd
 
 from reports import figures, physical
-from reports.tables import (PAPER_TABLE1, Headline, Study, cell_values, grid_cells,
-                            improvement, load_study, nominal_dtw, solve_times, table1)
-from reports.text import DIFFERENCES, fmt, headline_rows, table1_rows
+from reports.tables import (PAPER_TABLE1, Display, Headline, Study, cell_values, discover,
+                            display, grid_cells, improvement, nominal_dtw, solve_times, table1)
+from reports.text import DIFFERENCES, facts, fmt, headline_rows, table1_rows
 
-STUDIES = ("train_models", "open_loop_grid", "closed_loop_grid", "fig5_trajectories",
-           "sample_complexity", "physical_models", physical.STUDY)
-LEARNED = ("gp", "knode", "knode_paper")  # knode_paper: the paper's own recipe, beside ours
-BUDGET_MS = 50.0  # s per MPC step at 20 Hz: the real-time budget
+# The sections of the paper's reproduction, in the report's order; a study names its own.
+PAPER_SECTIONS = ("training", "open_loop_grid", "closed_loop_grid", "trajectories_3d",
+                  "sample_complexity", physical.SECTION)
+BUDGET_MS = 50.0  # ms per MPC step at 20 Hz: the real-time budget
+
+
+def _baseline(study: Study) -> str:
+    return str(study.meta.get("baseline") or "nominal")
+
+
+def _learned(study: Study) -> list[str]:
+    """The study's models other than its baseline, in the sweep's order."""
+    return [m for m in study.models() if m != _baseline(study)]
 
 
 def _learned_cells(study: Study, normaliser=None, seed=None) -> dict[str, pd.DataFrame]:
     cells = grid_cells(study)
-    present = set(study.jobs["model"].dropna()) if study.ran else set()
-    return {m: cell_values(study, m, cells, normaliser, seed) for m in LEARNED if m in present}
+    return {m: cell_values(study, m, cells, normaliser, seed) for m in _learned(study)}
 
 
-KNODE_VARIANTS = (("knode", ""), ("knode_paper", " paper recipe"))  # (model, label suffix)
+def _methods(study: Study, present) -> list[str]:
+    """The models whose improvements the headline table shows: every learned model but the
+    rival, the study's primary model first."""
+    rival, primary = study.meta.get("rival"), study.meta.get("primary")
+    ms = [m for m in _learned(study) if m != rival and m in present]
+    return sorted(ms, key=lambda m: m != primary)
 
 
-def _improvements(ol: dict | None, cl: dict | None) -> list[Headline]:
-    """The paper's headlines (KNODE = model=knode), then the same for the paper's recipe."""
+def _improvements(ol: dict | None, cl: dict | None, ol_study: Study, cl_study: Study,
+                  show: Display) -> list[Headline]:
+    """The paper's headlines for the primary model, then for every other learned model."""
     out: list[Headline] = []
-    if ol is not None and {"gp", "knode"} <= set(ol):
+    rival = ol_study.meta.get("rival", "gp")
+    if ol is not None and rival in ol and _methods(ol_study, ol):
         lem = {m: df[df["traj"] == "lemniscate"] for m, df in ol.items()}
-        out.append(improvement(ol["gp"], None, "open_gp_vs_nominal", "open loop, GP vs nominal"))
-        for model, tag in (v for v in KNODE_VARIANTS if v[0] in ol):
-            out += [improvement(ol[model], None, "open_knode_vs_nominal",
-                                f"open loop, KNODE{tag} vs nominal"),
-                    improvement(ol[model], ol["gp"], "open_knode_vs_gp",
-                                f"open loop, KNODE{tag} vs GP (all cells)"),
-                    improvement(lem[model], lem["gp"], "open_knode_vs_gp_lemniscate",
-                                f"open loop, KNODE{tag} vs GP (lemniscates)")]
-    if cl is not None and {"gp", "knode"} <= set(cl):
-        for model, tag in (v for v in KNODE_VARIANTS if v[0] in cl):
-            out += [improvement(cl[model], None, "closed_knode_vs_nominal",
-                                f"closed loop, KNODE-MPC{tag} vs nominal MPC"),
-                    improvement(cl[model], cl["gp"], "closed_knode_vs_gp",
-                                f"closed loop, KNODE-MPC{tag} vs GP-MPC")]
+        base = show.label(_baseline(ol_study))
+        out.append(improvement(ol[rival], None, "open_gp_vs_nominal",
+                               f"open loop, {show.label(rival)} vs {base}", rival))
+        for m in _methods(ol_study, ol):
+            name, gp = show.label(m), show.label(rival)
+            out += [improvement(ol[m], None, "open_knode_vs_nominal",
+                                f"open loop, {name} vs {base}", m),
+                    improvement(ol[m], ol[rival], "open_knode_vs_gp",
+                                f"open loop, {name} vs {gp} (all cells)", m),
+                    improvement(lem[m], lem[rival], "open_knode_vs_gp_lemniscate",
+                                f"open loop, {name} vs {gp} (lemniscates)", m)]
+    rival = cl_study.meta.get("rival", "gp")
+    if cl is not None and rival in cl and _methods(cl_study, cl):
+        base = show.mpc_label(_baseline(cl_study))
+        for m in _methods(cl_study, cl):
+            name, gp = show.mpc_label(m), show.mpc_label(rival)
+            out += [improvement(cl[m], None, "closed_knode_vs_nominal",
+                                f"closed loop, {name} vs {base}", m),
+                    improvement(cl[m], cl[rival], "closed_knode_vs_gp",
+                                f"closed loop, {name} vs {gp}", m)]
     return out
 
 
@@ -65,18 +90,20 @@ def _seeds(study: Study) -> list[int]:
     return seeds if len(seeds) > 1 else []
 
 
-def headlines(open_loop: Study, closed: Study) -> list[Headline]:
+def headlines(open_loop: Study, closed: Study, show: Display) -> list[Headline]:
     """The paper's headline improvements over all seeds, with each seed's own value."""
-    nominal = nominal_dtw(closed) if closed.ran else None
+    nominal = nominal_dtw(closed, _baseline(closed)) if closed.ran else None
     ol = _learned_cells(open_loop) if open_loop.ran else None
     cl = _learned_cells(closed, nominal) if closed.ran else None
-    heads = _improvements(ol, cl)
+    heads = _improvements(ol, cl, open_loop, closed, show)
     per_seed: dict[str, list[float]] = {h.note: [] for h in heads}
     for seed in _seeds(open_loop):
-        for h in _improvements(_learned_cells(open_loop, None, seed), None):
+        for h in _improvements(_learned_cells(open_loop, None, seed), None, open_loop, closed,
+                               show):
             per_seed[h.note].append(h.measured)
     for seed in _seeds(closed):
-        for h in _improvements(None, _learned_cells(closed, nominal, seed)):
+        for h in _improvements(None, _learned_cells(closed, nominal, seed), open_loop, closed,
+                               show):
             per_seed[h.note].append(h.measured)
     return [replace(h, per_seed=tuple(per_seed[h.note])) for h in heads]
 
@@ -113,7 +140,7 @@ def _fig5_flights(study: Study) -> dict[str, pd.DataFrame]:
     if not study.ran:
         return flights
     ok = study.jobs[(study.jobs["status"] == "ok")].sort_values("seed")
-    for model in ("nominal", "gp", "knode", "knode_paper"):
+    for model in study.models():
         sel = ok[ok["model"] == model]
         if len(sel):
             path = study.root / str(sel.iloc[0]["job"]) / "steps.parquet"
@@ -122,16 +149,18 @@ def _fig5_flights(study: Study) -> dict[str, pd.DataFrame]:
     return flights
 
 
-def write_recording(flights: dict[str, pd.DataFrame], path: Path) -> Path:
-    """The three frameworks' flights side by side in one rerun recording."""
+def write_recording(flights: dict[str, pd.DataFrame], path: Path, show: Display) -> Path:
+    """The frameworks' flights side by side in one rerun recording."""
     import rerun as rr
+    from matplotlib.colors import to_rgb
 
     rec = rr.RecordingStream(application_id="knode_bench_report", recording_id="fig5")
     rec.save(str(path))
     ref = next(iter(flights.values()))
     rec.log("world/reference", rr.LineStrips3D([ref[["ref_x", "ref_y", "ref_z"]].to_numpy()],
                                                colors=[[0, 0, 0]]), static=True)
-    colours = {"nominal": [128, 128, 128], "gp": [31, 119, 180], "knode": [214, 39, 40]}
+    colours = {m: [int(round(255 * c)) for c in to_rgb(show.colour(m))]
+               for m in flights if show.colour(m)}
     for model, df in flights.items():
         pos = df[["x", "y", "z"]].to_numpy()
         err = np.linalg.norm(pos - df[["ref_x", "ref_y", "ref_z"]].to_numpy(), axis=1)
@@ -146,13 +175,24 @@ def write_recording(flights: dict[str, pd.DataFrame], path: Path) -> Path:
     return path
 
 
+def _section(studies: dict[str, Study], section: str) -> Study:
+    """The first study that draws ``section`` (an empty one when none ran)."""
+    for st in studies.values():
+        if st.section == section:
+            return st
+    return Study(section, pd.DataFrame(columns=["status", "model", "seed"]), pd.DataFrame(),
+                 meta={"section": section})
+
+
 def build(studies_dir: Path, out: Path) -> Path:
     """Write out/REPORT.md, out/figures/*.png, out/flights.rrd from studies_dir's tables."""
-    studies = {name: load_study(studies_dir, name) for name in STUDIES}
+    studies = discover(studies_dir)
+    show = display(list(studies.values()))
     fig_dir = out / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
-    ol, cl = studies["open_loop_grid"], studies["closed_loop_grid"]
-    heads = headlines(ol, cl)
+    ol, cl = _section(studies, "open_loop_grid"), _section(studies, "closed_loop_grid")
+    sample = _section(studies, "sample_complexity")
+    heads = headlines(ol, cl, show)
     lines = ["# KNODE-MPC reproduction report", "",
              f"Built by `python -m reports.build` from the tables in `{studies_dir}` on "
              f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; nothing here was typed "
@@ -160,34 +200,41 @@ def build(studies_dir: Path, out: Path) -> Path:
              ""]
     commits = sorted({c for st in studies.values() if st.ran and "git_commit" in st.jobs
                       for c in st.jobs["git_commit"].dropna()})
-    lines += _run_summary(studies, commits)
+    lines += _run_summary(studies, commits, studies_dir)
     lines += ["## Paper vs measured", "",
               "Improvement = 100 (1 - median A / median B) %, medians over grid cells, each cell "
               "the median over seeds of DTW / nominal's DTW in that cell. IQR: the same "
               "improvement for the 25th-75th percentile cells.", ""]
     lines += headline_rows(heads)
-    t1 = table1(studies["sample_complexity"], cl) if studies["sample_complexity"].ran else None
+    t1 = table1(sample, cl, _baseline(cl)) if sample.ran else None
     if t1 is not None:
-        lines += ["", "### Table I: sample complexity of KNODE-MPC", ""]
+        lines += ["", f"### {sample.meta.get('title') or 'Table I'}", ""]
         lines += table1_rows(t1)
         figures.sample_complexity_plot(t1, PAPER_TABLE1, fig_dir / "table1_sample_complexity.png")
         lines += ["", "![Table I](figures/table1_sample_complexity.png)", "",
                   f"Where Table I differs: {DIFFERENCES['table1']}"]
     lines += ["", "## Where we differ, and why", ""]
+    primary = cl.meta.get("primary") or ol.meta.get("primary")
+    known = facts(cl, _baseline(cl))
     for h in heads:
-        if "paper recipe" in h.note:
+        if h.model not in (primary, ol.meta.get("rival")):
             continue
         if not np.isfinite(h.measured) or abs(h.measured - h.paper) > 10 or (
                 h.key.endswith("vs_nominal") and h.key.startswith("open") and h.measured < 80):
             lines.append(f"- **{h.note}**: paper {h.paper:.1f} %, measured {fmt(h.measured)} %. "
-                         f"{DIFFERENCES.get(h.key, '')}")
-    if any("paper recipe" in h.note for h in heads):
-        lines += [f"- **KNODE, the paper's recipe** (`model=knode_paper`): "
-                  f"{DIFFERENCES['knode_paper']}"]
-    lines += ["", f"- **Training time (Table I)**: {DIFFERENCES['train_s']}", ""]
-    lines += _breakdown(ol, cl)
-    lines += _figures(studies, fig_dir)
-    lines += physical.section(studies[physical.STUDY], fig_dir, figures.physical_bars)
+                         f"{DIFFERENCES.get(h.key, '').format(**known)}")
+    for model in dict.fromkeys(h.model for h in heads if h.model != primary):
+        note = _model_note(studies, model)
+        if note:
+            lines += [f"- **{show.label(model)}** (`model={model}`): {note}"]
+    lines += ["", f"- **Training time (Table I)**: {DIFFERENCES['train_s'].format(**known)}", ""]
+    lines += _breakdown(ol, cl, show)
+    lines += _figures(ol, cl, _section(studies, "trajectories_3d"), fig_dir, show)
+    lines += physical.section(_section(studies, physical.SECTION), fig_dir,
+                              figures.physical_bars, show)
+    for st in studies.values():
+        if st.section not in PAPER_SECTIONS:
+            lines += summary_section(st, show)
     fails = failures(studies)
     lines += ["## Failures", ""]
     if fails.empty:
@@ -203,14 +250,56 @@ def build(studies_dir: Path, out: Path) -> Path:
     return report
 
 
-def _breakdown(ol: Study, cl: Study) -> list[str]:
+def _model_note(studies: dict[str, Study], model: str) -> str:
+    """A model's own explanation (its display block's note), as the job markers carry it."""
+    for st in studies.values():
+        if st.ran and "note" in st.jobs:
+            notes = st.jobs.loc[st.jobs["model"] == model, "note"].dropna()
+            if len(notes):
+                return str(notes.iloc[0])
+    return ""
+
+
+def summary_section(study: Study, show: Display) -> list[str]:
+    """Any study without a dedicated drawing: per model and grid cell, the median over
+    seeds of the study's metric (meta.metric, default dtw_3d), and its ratio to the
+    baseline's in the same cell when the study names a baseline."""
+    title = study.meta.get("title") or study.name
+    lines = [f"## {title}", "", f"Study `{study.name}` ({study.meta.get('scope') or 'unscoped'}"
+             f"): {study.meta.get('description') or ''}".rstrip(": "), ""]
+    m = study.metrics
+    metric = str(study.meta.get("metric") or "dtw_3d")
+    if not study.ran or m.empty or metric not in set(m["metric"]):
+        return lines + [f"No `{metric}` results.", ""]
+    sel = m[(m["metric"] == metric) & (m["model"] == m["job_model"])]
+    cell = [c for c in ("traj", "radius", "speed", "scenario") if c in sel and sel[c].notna().any()]
+    med = sel.groupby(["job_model", *cell])["value"].median()
+    base = study.meta.get("baseline")
+    models = [x for x in study.models() if x in set(sel["job_model"])]
+    lines += ["| model | " + " | ".join(cell) + f" | {metric} (median over seeds) |"
+              + (f" / {show.mpc_label(base)}'s |" if base else ""),
+              "|---" * (len(cell) + 2 + bool(base)) + "|"]
+    for model in models:
+        for key, value in med.loc[model].items():
+            key = key if isinstance(key, tuple) else (key,)
+            row = f"| {show.mpc_label(model)} | " + " | ".join(f"{k:g}" if isinstance(k, float)
+                                                               else str(k) for k in key)
+            row += f" | {fmt(value, 4)} |"
+            if base:
+                ref = med.get((base, *key), np.nan)
+                row += f" {fmt(value / ref, 3)} |"
+            lines.append(row)
+    return lines + [""]
+
+
+def _breakdown(ol: Study, cl: Study, show: Display) -> list[str]:
     """Median normalised error per trajectory and per speed: where the models differ."""
     lines = []
-    for title, study, norm, labels in (("open loop", ol, None, figures.MODEL_LABELS),
-                                       ("closed loop", cl, "nominal", figures.LABELS)):
+    for title, study, norm, label in (("open loop", ol, False, show.label),
+                                      ("closed loop", cl, True, show.mpc_label)):
         if not study.ran:
             continue
-        cells = _learned_cells(study, nominal_dtw(study) if norm else None)
+        cells = _learned_cells(study, nominal_dtw(study, _baseline(study)) if norm else None)
         df = pd.concat(cells.values(), ignore_index=True)
         df = df[df["status"] == "ok"]
         by = df.pivot_table(index="model", columns="speed", values="value", aggfunc="median")
@@ -220,44 +309,54 @@ def _breakdown(ol: Study, cl: Study) -> list[str]:
                   + " | ".join(tr.columns) + " |",
                   "|---" * (1 + len(by.columns) + len(tr.columns)) + "|"]
         for model in by.index:
-            lines.append(f"| {labels.get(model, model)} | "
+            lines.append(f"| {label(model)} | "
                          + " | ".join(fmt(v, 3) for v in by.loc[model]) + " | "
                          + " | ".join(fmt(v, 3) for v in tr.loc[model]) + " |")
         lines.append("")
     return lines
 
 
-def _run_summary(studies: dict[str, Study], commits: list[str]) -> list[str]:
+def _run_summary(studies: dict[str, Study], commits: list[str], root: Path) -> list[str]:
     lines = ["| study | jobs | ok | failed | missing | compute [s] |", "|---|---|---|---|---|---|"]
     for name, st in studies.items():
-        if not st.ran:
-            lines.append(f"| {name} | not run | | | | |")
-            continue
         counts = st.jobs["status"].value_counts()
         lines.append(f"| {name} | {len(st.jobs)} | {counts.get('ok', 0)} | "
                      f"{counts.get('failed', 0)} | {counts.get('missing', 0)} | "
                      f"{st.jobs['seconds'].fillna(0).sum():.0f} |")
+    for section in PAPER_SECTIONS:
+        if not any(st.section == section for st in studies.values()):
+            lines.append(f"| {section} | not run | | | | |")
     shown = [f"`{c[:12]}{'-dirty' if c.endswith('-dirty') else ''}`" for c in commits]
     lines += ["", f"Code: commit(s) {', '.join(shown) or 'unknown'} (from the job markers).",
               ""]
+    timing = Path(root) / "pipeline.parquet"
+    if timing.exists():
+        t = pd.read_parquet(timing)
+        lines += ["Wall-clock time of the last pipeline run (`make reproduce-*`), per study, on "
+                  "the machine that ran it:", "", "| study | scope | status | wall [s] |",
+                  "|---|---|---|---|"]
+        lines += [f"| {r.study} | {r.scope} | {r.status} | {r.seconds:.0f} |"
+                  for r in t.itertuples()]
+        lines += [f"| total | | | {t['seconds'].sum():.0f} |", ""]
     return lines
 
 
-def _figures(studies: dict[str, Study], fig_dir: Path) -> list[str]:
+def _figures(ol: Study, cl: Study, fig5: Study, fig_dir: Path, show: Display) -> list[str]:
     lines = ["## Figures", ""]
-    ol, cl = studies["open_loop_grid"], studies["closed_loop_grid"]
     if ol.ran:
-        figures.heatmaps(_learned_cells(ol), "Open-loop prediction: DTW / nominal (Fig. 3)",
-                         fig_dir / "fig3_open_loop.png", figures.MODEL_LABELS)
+        cells = _learned_cells(ol)
+        figures.heatmaps(cells, "Open-loop prediction: DTW / nominal (Fig. 3)",
+                         fig_dir / "fig3_open_loop.png", {m: show.label(m) for m in cells})
         lines += ["![Fig. 3](figures/fig3_open_loop.png)", ""]
     if cl.ran:
-        figures.heatmaps(_learned_cells(cl, nominal_dtw(cl)),
-                         "Closed-loop tracking: DTW / nominal MPC's (Fig. 4)",
-                         fig_dir / "fig4_closed_loop.png")
+        cells = _learned_cells(cl, nominal_dtw(cl, _baseline(cl)))
+        figures.heatmaps(cells, "Closed-loop tracking: DTW / nominal MPC's (Fig. 4)",
+                         fig_dir / "fig4_closed_loop.png", {m: show.mpc_label(m) for m in cells})
         lines += ["![Fig. 4](figures/fig4_closed_loop.png)", ""]
         times = solve_times(cl)
         if len(times):
-            figures.solve_time_plot(times, BUDGET_MS, fig_dir / "solve_times.png")
+            labels = {m: show.mpc_label(m) for m in cl.models()}
+            figures.solve_time_plot(times, BUDGET_MS, fig_dir / "solve_times.png", labels)
             lines += ["### Solve time per MPC step across the closed-loop grid", "",
                       "Measured inside the sweep, two jobs at a time on the machine that ran "
                       "it (`make bench` times one flight on a quiet machine). The budget is "
@@ -266,14 +365,19 @@ def _figures(studies: dict[str, Study], fig_dir: Path) -> list[str]:
                       "|---|---|---|---|---|"]
             for model, df in times.groupby("model"):
                 v = df["solve_time_ms"].to_numpy(float)
-                lines.append(f"| {figures.LABELS.get(model, model)} | {np.median(v):.2f} | "
+                lines.append(f"| {show.mpc_label(model)} | {np.median(v):.2f} | "
                              f"{np.percentile(v, 99):.2f} | {v.max():.2f} | "
                              f"{100 * np.mean(v > BUDGET_MS):.3f} % |")
             lines += ["", "![solve times](figures/solve_times.png)", ""]
-    flights = _fig5_flights(studies["fig5_trajectories"])
+    flights = _fig5_flights(fig5)
     if flights:
-        figures.trajectories_3d(flights, fig_dir / "fig5_trajectories.png")
-        write_recording(flights, fig_dir.parent / "flights.rrd")
+        first = fig5.jobs[fig5.jobs["status"] == "ok"].iloc[0]
+        figures.trajectories_3d(flights, fig_dir / "fig5_trajectories.png",
+                                {m: show.mpc_label(m) for m in flights},
+                                {m: show.colour(m) for m in flights},
+                                f"{str(first['traj']).capitalize()} r = {first['radius']:g} m at "
+                                f"{first['speed']:g} m/s (seed {int(first['seed'])})")
+        write_recording(flights, fig_dir.parent / "flights.rrd", show)
         lines += ["![Fig. 5](figures/fig5_trajectories.png)", "",
                   "Side by side in rerun: `rerun flights.rrd` (written next to this report).", ""]
     return lines

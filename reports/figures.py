@@ -1,4 +1,9 @@
-"""Report figures, drawn from the report tables only (matplotlib, Agg backend)."""
+"""Report figures, drawn from the report tables only (matplotlib, Agg backend).
+
+Labels and colours are passed in (``labels``/``colours`` mappings from model to text and
+matplotlib colour): they come from each model's ``display`` block in the study tables, so
+a new model appears under its own name without an edit here.
+"""
 
 from __future__ import annotations
 
@@ -13,16 +18,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 
-LABELS = {"nominal": "nominal MPC", "gp": "GP-MPC", "knode": "KNODE-MPC",
-          "knode_paper": "KNODE-MPC, paper recipe"}
-MODEL_LABELS = {"nominal": "nominal", "gp": "GP", "knode": "KNODE",
-                "knode_paper": "KNODE, paper recipe"}  # open loop: no MPC
-COLOURS = {"nominal": "tab:gray", "gp": "tab:blue", "knode": "tab:red",
-           "knode_paper": "tab:purple", "reference": "k"}
-
-
 def heatmaps(values: Mapping[str, pd.DataFrame], title: str, path: Path,
-             labels: Mapping[str, str] = LABELS) -> Path:
+             labels: Mapping[str, str]) -> Path:
     """Radius x speed heat maps of normalised DTW, one panel per (trajectory, model).
 
     Cells without a successful run are hatched and labelled with their status; nothing is
@@ -66,8 +63,8 @@ def heatmaps(values: Mapping[str, pd.DataFrame], title: str, path: Path,
     return path
 
 
-def trajectories_3d(flights: Mapping[str, pd.DataFrame], path: Path,
-                    segment_s: float = 3.0) -> Path:
+def trajectories_3d(flights: Mapping[str, pd.DataFrame], path: Path, labels: Mapping[str, str],
+                    colours: Mapping[str, str], title: str, segment_s: float = 3.0) -> Path:
     """Fig. 5: the reference and each framework's flown path over the last segment_s s
     (left, control-step samples) and the position error over the whole flight (right)."""
     fig = plt.figure(figsize=(11, 5), constrained_layout=True)
@@ -78,11 +75,11 @@ def trajectories_3d(flights: Mapping[str, pd.DataFrame], path: Path,
     ax.plot(seg["ref_x"], seg["ref_y"], seg["ref_z"], "k--", lw=1, label="reference")
     for model, df in flights.items():
         part = df[df["t"] >= df["t"].max() - segment_s]
-        ax.plot(part["x"], part["y"], part["z"], color=COLOURS.get(model), lw=1.2,
-                label=LABELS.get(model, model))
+        ax.plot(part["x"], part["y"], part["z"], color=colours.get(model), lw=1.2,
+                label=labels.get(model, model))
         err = np.linalg.norm(df[["x", "y", "z"]].to_numpy() - df[["ref_x", "ref_y", "ref_z"]]
                              .to_numpy(), axis=1)
-        ax2.plot(df["t"], 100 * err, color=COLOURS.get(model), label=LABELS.get(model, model))
+        ax2.plot(df["t"], 100 * err, color=colours.get(model), label=labels.get(model, model))
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
@@ -93,19 +90,21 @@ def trajectories_3d(flights: Mapping[str, pd.DataFrame], path: Path,
     ax2.grid(alpha=0.3)
     ax2.legend(fontsize=8)
     ax.set_title(f"last {segment_s:g} s of the flight")
-    fig.suptitle("Circle r = 6 m at 1 m/s (seed 0)")
+    fig.suptitle(title)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
 
 
-def solve_time_plot(times: pd.DataFrame, budget_ms: float, path: Path) -> Path:
-    """Per-step solve-time distribution per framework across the closed-loop grid."""
-    models = [m for m in LABELS if m in set(times["model"])]
+def solve_time_plot(times: pd.DataFrame, budget_ms: float, path: Path,
+                    labels: Mapping[str, str]) -> Path:
+    """Per-step solve-time distribution per framework across the closed-loop grid (in the
+    order of ``labels``)."""
+    models = [m for m in labels if m in set(times["model"])]
     fig, ax = plt.subplots(figsize=(7.5, 3.8), constrained_layout=True)
     data = [times.loc[times["model"] == m, "solve_time_ms"].to_numpy(float) for m in models]
     ax.boxplot(data, whis=(1, 99), showfliers=False)
-    ax.set_xticks(range(1, len(models) + 1), [LABELS[m] for m in models])
+    ax.set_xticks(range(1, len(models) + 1), [labels[m] for m in models])
     ax.axhline(budget_ms, color="r", ls="--", lw=1, label=f"real-time budget {budget_ms:g} ms")
     ax.set_yscale("log")
     ax.set_ylabel("solve time per MPC step [ms]")
@@ -148,29 +147,31 @@ def sample_complexity_plot(table: pd.DataFrame, paper: Mapping[str, Sequence[flo
     return path
 
 
-def physical_bars(stats: pd.DataFrame, runs: pd.DataFrame, scenarios: Sequence[str],
-                  title: str, path: Path) -> Path:
-    """Figs. 6-7: per scenario, a bar per framework at the median planar DTW, whiskers at the
-    25th/75th percentiles, and every run as a dot (failed runs are not drawn)."""
-    from reports.physical import FRAMEWORKS, SCENARIOS
+def physical_bars(stats: pd.DataFrame, runs: pd.DataFrame, scenarios: Mapping[str, str],
+                  frameworks: Sequence[str], labels: Mapping[str, str],
+                  colours: Mapping[str, str], title: str, path: Path) -> Path:
+    """Figs. 6-7: per scenario (name -> title), a bar per framework at the median planar
+    DTW, whiskers at the 25th/75th percentiles, and every run as a dot (failed runs are not
+    drawn)."""
 
     fig, axes = plt.subplots(1, len(scenarios), figsize=(3.6 * len(scenarios) + 0.6, 3.6),
                              squeeze=False, constrained_layout=True)
     rng = np.random.default_rng(0)  # jitter of the dots only
-    for ax, scen in zip(axes[0], scenarios):
-        for i, model in enumerate(FRAMEWORKS):
+    for ax, scen in zip(axes[0], list(scenarios)):
+        for i, model in enumerate(frameworks):
             row = stats[(stats["scenario"] == scen) & (stats["model"] == model)]
             if row.empty or not row["n"].iloc[0]:
                 ax.text(i, 0, "no run", ha="center", va="bottom", fontsize=8)
                 continue
             med, lo, hi = (float(row[c].iloc[0]) for c in ("median", "q25", "q75"))
-            ax.bar(i, med, color=COLOURS[model], alpha=0.55, width=0.6)
+            ax.bar(i, med, color=colours.get(model), alpha=0.55, width=0.6)
             ax.errorbar(i, med, yerr=[[med - lo], [hi - med]], color="k", capsize=5, lw=1.2)
             v = runs[(runs["scenario"] == scen) & (runs["model"] == model) & runs["ok"]]
             ax.scatter(i + rng.uniform(-0.18, 0.18, len(v)), v["dtw_planar"], s=12,
                        facecolors="none", edgecolors="k", linewidths=0.7, zorder=3)
-        ax.set_xticks(range(len(FRAMEWORKS)), [LABELS[m] for m in FRAMEWORKS], fontsize=8)
-        ax.set_title(SCENARIOS.get(scen, scen), fontsize=9)
+        ax.set_xticks(range(len(frameworks)), [labels.get(m, m) for m in frameworks],
+                      fontsize=8)
+        ax.set_title(scenarios[scen], fontsize=9)
         ax.set_ylabel("planar DTW [m]")
         ax.set_ylim(bottom=0)
     fig.suptitle(f"{title}: median, 25th-75th percentile, every run")

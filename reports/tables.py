@@ -15,7 +15,7 @@ medians over cells; over nominal, ``B = 1``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional, Sequence
 
@@ -47,26 +47,83 @@ class MissingCell(LookupError):
 
 @dataclass(frozen=True)
 class Study:
-    """One study's tables (empty frames when the study has not been run)."""
+    """One study's tables (empty frames when the study has not been run) and its metadata
+    (``study.parquet``: title, scope, report section, baseline/rival/primary models)."""
 
     name: str
     jobs: pd.DataFrame
     metrics: pd.DataFrame
     root: Optional[Path] = None
+    meta: dict = field(default_factory=dict)
 
     @property
     def ran(self) -> bool:
         return len(self.jobs) > 0
 
+    @property
+    def section(self) -> str:
+        return str(self.meta.get("section") or self.name)
+
+    def models(self) -> list[str]:
+        """The job models (config option names) in the order the sweep lists them."""
+        if not self.ran:
+            return []
+        jobs = self.jobs.sort_values("order") if "order" in self.jobs else self.jobs
+        return list(dict.fromkeys(jobs["model"].dropna()))
+
 
 def load_study(root: Path, name: str) -> Study:
-    """Read <root>/<name>/{jobs,metrics}.parquet (empty when absent)."""
+    """Read <root>/<name>/{jobs,metrics,study}.parquet (empty when absent)."""
     base = Path(root) / name
     jobs = pd.read_parquet(base / "jobs.parquet") if (base / "jobs.parquet").exists() \
         else pd.DataFrame(columns=["status", "model", *CELL, "seed"])
     metrics = pd.read_parquet(base / "metrics.parquet") if (base / "metrics.parquet").exists() \
         else pd.DataFrame(columns=["model", "job_model", *CELL, "seed", "metric", "value"])
-    return Study(name, jobs, metrics, base)
+    meta = {}
+    if (base / "study.parquet").exists():
+        row = pd.read_parquet(base / "study.parquet").iloc[0].to_dict()
+        meta = {k: v for k, v in row.items() if v is not None and not (
+            isinstance(v, float) and np.isnan(v))}
+    return Study(name, jobs, metrics, base, meta)
+
+
+def discover(root: Path) -> dict[str, Study]:
+    """Every study under root (a directory with a jobs.parquet), in the metadata's order."""
+    found = [load_study(root, p.parent.name) for p in sorted(Path(root).glob("*/jobs.parquet"))]
+    found.sort(key=lambda st: (float(st.meta.get("order", 1e9)), st.name))
+    return {st.name: st for st in found}
+
+
+@dataclass(frozen=True)
+class Display:
+    """How the report names and colours each model, from the models' own ``display`` blocks
+    (carried in every study's jobs.parquet); a model without one is shown by its name."""
+
+    labels: dict
+    mpc_labels: dict
+    colours: dict
+
+    def label(self, model: str) -> str:
+        return self.labels.get(model) or model
+
+    def mpc_label(self, model: str) -> str:
+        return self.mpc_labels.get(model) or self.label(model)
+
+    def colour(self, model: str) -> Optional[str]:
+        return self.colours.get(model)
+
+
+def display(studies: Sequence[Study]) -> Display:
+    labels, mpc, colours = {}, {}, {}
+    for st in studies:
+        if not st.ran or "label" not in st.jobs:
+            continue
+        for row in st.jobs.dropna(subset=["model"]).itertuples():
+            for table, value in ((labels, row.label), (mpc, row.mpc_label),
+                                 (colours, row.colour)):
+                if isinstance(value, str) and value:
+                    table.setdefault(row.model, value)
+    return Display(labels, mpc, colours)
 
 
 def _wide(metrics: pd.DataFrame, names: Sequence[str]) -> pd.DataFrame:
@@ -124,10 +181,11 @@ def cell_values(study: Study, model: str, cells: Sequence[tuple],
     return pd.DataFrame(rows)
 
 
-def nominal_dtw(study: Study) -> pd.Series:
-    """Nominal MPC's DTW per cell (median over its runs; nominal is deterministic)."""
+def nominal_dtw(study: Study, baseline: str = "nominal") -> pd.Series:
+    """The baseline's (nominal MPC's) DTW per cell (median over its runs; it is
+    deterministic)."""
     wide = _wide(study.metrics, ["dtw_3d", "diverged"])
-    wide = wide[wide["model"] == "nominal"] if len(wide) else wide
+    wide = wide[wide["model"] == baseline] if len(wide) else wide
     if wide.empty:
         return pd.Series(dtype=float)
     return wide.groupby(list(CELL))["dtw_3d"].median()
@@ -161,13 +219,15 @@ class Headline:
     expected: int  # cells in the grid
     note: str
     per_seed: tuple = ()  # the same improvement computed from each seed alone, %
+    model: str = ""  # the model whose improvement this is
 
     @property
     def complete(self) -> bool:
         return self.cells == self.expected
 
 
-def improvement(a: pd.DataFrame, b: Optional[pd.DataFrame], key: str, note: str) -> Headline:
+def improvement(a: pd.DataFrame, b: Optional[pd.DataFrame], key: str, note: str,
+                model: str = "") -> Headline:
     """100 (1 - median(a) / median(b)) over the cells both have; b None: over nominal."""
     ok_a = a[a["status"] == "ok"].set_index(list(CELL))["value"]
     if b is None:
@@ -183,14 +243,14 @@ def improvement(a: pd.DataFrame, b: Optional[pd.DataFrame], key: str, note: str)
     q = np.percentile(ratio_cells, [25, 75]) if len(ratio_cells) else (np.nan, np.nan)
     paper = PAPER[key][0] if key in PAPER else np.nan
     return Headline(key, paper, 100 * (1 - med), 100 * (1 - q[1]), 100 * (1 - q[0]),
-                    len(common), len(a), note)
+                    len(common), len(a), note, model=model)
 
 
-def table1(sample: Study, closed: Study, radii: Sequence[float] = (3.0, 4.0),
-           speed: float = 1.0) -> pd.DataFrame:
+def table1(sample: Study, closed: Study, baseline: str = "nominal",
+           radii: Sequence[float] = (3.0, 4.0), speed: float = 1.0) -> pd.DataFrame:
     """Table I: per fraction, normalised DTW [%] (median, IQR over seeds) per radius and
     the training time [s]; NaN + status where no run is behind a cell."""
-    base = nominal_dtw(closed)
+    base = nominal_dtw(closed, baseline)
     wide = _wide(sample.metrics, ["dtw_3d", "diverged", "train_seconds"])
     rows = []
     for frac in FRACTIONS:

@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from reports.tables import FRACTIONS, PAPER_TABLE1, Headline
+from reports.tables import FRACTIONS, PAPER_TABLE1, Headline, Study
 
-# Facts about this suite's setup that bear on a number that differs from the paper's.
+# Facts about this suite's setup that bear on a number that differs from the paper's. A
+# measured number is never typed here: a {placeholder} is filled from the tables (facts()).
 DIFFERENCES = {
     "open_gp_vs_nominal": (
         "The GP follows the paper's specification: ConstantKernel x RBF (one length scale, "
@@ -17,11 +18,11 @@ DIFFERENCES = {
         "points in the RBF metric and the GP's correction fades towards its prior mean, "
         "i.e. the nominal model (the by-speed table below). The paper's GP generalised "
         "better; its fitted length scales are not reported. Errors here are DTW over 1 s "
-        "windows re-initialised from the true state (README, 'Open-loop protocol'); the "
+        "windows re-initialised from the true state (docs/findings.md, 'Open-loop protocol'); the "
         "paper does not give its window."),
     "open_knode_vs_nominal": (
         "`model=knode` is a velocity-only residual trained on the paper's circles plus two "
-        "full laps (`data=extended`, README 'What generalises'); the paper's own recipe "
+        "full laps (`data=extended`, docs/findings.md, 'What generalises'); the paper's own recipe "
         "(`model=knode_paper`) is in the 'paper recipe' rows."),
     "open_knode_vs_gp": (
         "Follows from the GP row: the GP corrects little away from its training arcs, while "
@@ -33,21 +34,15 @@ DIFFERENCES = {
         "circles do not."),
     "closed_knode_vs_nominal": (
         "Our drag is a Crazyflie-like linear rotor drag plus quadratic fuselage drag "
-        "(README, 'Drag model'); nominal MPC's error is mostly the steady lag that drag "
-        "causes (5.5-6.5 cm at 1 m/s), which a residual that has seen every heading removes "
-        "almost entirely, so the improvement exceeds the paper's."),
+        "(docs/findings.md, 'Drag model'); nominal MPC's error is mostly the steady lag that "
+        "drag causes (its RMSE at 1 m/s: {nominal_rmse_1ms} across the grid's cells), which a "
+        "residual that has seen every heading removes almost entirely, so the improvement "
+        "exceeds the paper's."),
     "closed_knode_vs_gp": (
         "GP-MPC uses the paper's GP (see the open-loop notes); in closed loop over 20 s "
         "flights it is near, or worse than, nominal MPC in most cells (Fig. 4 and the "
         "by-speed table), which makes KNODE-MPC's margin over GP-MPC larger than the "
         "paper's."),
-    "knode_paper": (
-        "the paper's own KNODE (16 inputs [x, u], 12 outputs, 64-16 tanh, trained on the "
-        "paper's two 8 s circles only), in the same grids. It is the honest reproduction of "
-        "the paper's method; `model=knode` differs in its inputs (velocity only) and data "
-        "(two heading-covering laps added), and the paper-recipe rows above show what that "
-        "difference is worth. The paper-recipe model predicts well near its training arcs "
-        "but ties the drag to absolute position and heading, which other flights leave."),
     "table1": (
         "`model.data_fraction=f` trains on the first fraction f of every training flight "
         "(the paper does not say how its fractions were drawn). Each flight starts with a "
@@ -56,7 +51,7 @@ DIFFERENCES = {
         "wrongly (>= 100 % is no better than nominal MPC); the full data set, with its two "
         "heading-covering laps, gives far lower errors than the paper's."),
     "train_s": (
-        "the paper reports 876-1890 s (its hardware and epoch count are not given); here "
+        "the paper reports {paper_train_s} (its hardware and epoch count are not given); here "
         "KNODE trains a fixed 100 epochs (minibatches of 1000) on one core of a 2-core CPU "
         "(two jobs in parallel), so the time is seconds and grows with the number of "
         "samples, as in the paper."),
@@ -106,3 +101,14 @@ def table1_rows(t1: pd.DataFrame) -> list[str]:
     rows.append("| training time [s], paper | "
                 + " | ".join(f"{v:.0f}" for v in PAPER_TABLE1["train_s"]) + " |")
     return rows
+
+
+def facts(closed: Study, baseline: str = "nominal") -> dict[str, str]:
+    """The numbers the explanations quote, computed from the tables."""
+    rmse = closed.metrics
+    sel = (rmse[(rmse["metric"] == "rmse") & (rmse["model"] == baseline)
+                & np.isclose(rmse["speed"].astype(float), 1.0)] if len(rmse) else rmse)
+    span = (f"{100 * sel['value'].min():.1f}-{100 * sel['value'].max():.1f} cm" if len(sel)
+            else "not measured")
+    paper = PAPER_TABLE1["train_s"]
+    return {"nominal_rmse_1ms": span, "paper_train_s": f"{min(paper):.0f}-{max(paper):.0f} s"}

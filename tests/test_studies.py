@@ -115,6 +115,20 @@ def test_killed_sweep_resumes_without_duplicates_and_repeats_exactly(tmp_path):
 
 # --- report builder on hand-made tables --------------------------------------------------
 
+DISPLAY = {"nominal": ("nominal", "nominal MPC"), "gp": ("GP", "GP-MPC"),
+           "knode": ("KNODE", "KNODE-MPC")}
+
+
+def _study_meta(root: Path, name: str, **meta) -> None:
+    """The study.parquet a sweep writes from its experiment's meta block."""
+    write_parquet(pd.DataFrame([{"study": name, "section": name, **meta}]),
+                  root / name / "study.parquet")
+
+
+def _display(model: str) -> dict:
+    label, mpc = DISPLAY[model.removeprefix("cf_")]
+    return {"label": label, "mpc_label": mpc, "colour": None}
+
 def _fake_closed_loop(root: Path) -> None:
     """closed_loop_grid with 2 cells; GP-MPC's job in the 4 m cell failed."""
     jobs, metrics = [], []
@@ -125,7 +139,8 @@ def _fake_closed_loop(root: Path) -> None:
             jobs.append({"study": "closed_loop_grid", "job": job, "status":
                          "failed" if failed else "ok", "error": "X: boom" if failed else None,
                          "model": model, "traj": "circle", "radius": r, "speed": 1.0, "seed": 0,
-                         "seconds": 1.0, "overrides": job, "git_commit": "abc"})
+                         "seconds": 1.0, "overrides": job, "git_commit": "abc",
+                         **_display(model)})
             if not failed:
                 solver_fails = 3.0 if (model, r) == ("knode", 3.0) else 0.0
                 for metric, value in (("dtw_3d", dtw * r), ("diverged", 0.0),
@@ -136,6 +151,7 @@ def _fake_closed_loop(root: Path) -> None:
                                     "job_model": model, "study": "closed_loop_grid",
                                     "job": job, "config_hash": job, "data_fraction": 1.0})
     write_parquet(pd.DataFrame(jobs), root / "closed_loop_grid" / "jobs.parquet")
+    _study_meta(root, "closed_loop_grid", baseline="nominal", rival="gp", primary="knode")
     write_parquet(pd.DataFrame(metrics), root / "closed_loop_grid" / "metrics.parquet")
 
 
@@ -171,7 +187,7 @@ def _fake_physical(root: Path) -> None:
                 jobs.append({"study": "physical_analog", "job": job, "status": "ok",
                              "model": f"cf_{model}", "traj": "circle", "seed": seed,
                              "scenario": scen, "seconds": 1.0, "overrides": job,
-                             "git_commit": "abc"})
+                             "git_commit": "abc", **_display(model)})
                 diverged = float(model == "gp" and seed == 3 and scen == "large_circle")
                 for metric, value in (("dtw_planar", scale * dtw[model] * (1 + 0.1 * seed)),
                                       ("dtw_3d", 1.0), ("diverged", diverged),
@@ -183,24 +199,27 @@ def _fake_physical(root: Path) -> None:
                                     "study": "physical_analog", "job": job, "config_hash": job,
                                     "data_fraction": 1.0})
     write_parquet(pd.DataFrame(jobs), root / "physical_analog" / "jobs.parquet")
+    _study_meta(root, "physical_analog", baseline="cf_nominal", rival="cf_gp",
+                primary="cf_knode", training="training_circle")
     write_parquet(pd.DataFrame(metrics), root / "physical_analog" / "metrics.parquet")
 
 
 def test_physical_section_from_the_study_tables(tmp_path):
-    from reports.physical import headlines, paired_ratios, runs
+    from reports.physical import headlines, paired_ratios, roles, runs
 
     _fake_physical(tmp_path)
-    table = runs(load_study(tmp_path, "physical_analog"))
-    heads = {k: v for k, _, _, v in headlines(table)}
+    study = load_study(tmp_path, "physical_analog")
+    table = runs(study)
+    heads = {k: v for k, _, _, v in headlines(table, roles(study))}
     # medians over seeds 0-3: factor 1.15; knode 0.06 vs nominal 0.10 -> 40 %
     assert np.isclose(heads["train_vs_nominal"], 40.0)
     assert np.isclose(heads["train_vs_gp"], 25.0)
     # the diverged GP run is left out: gp median over seeds 0-2 of the large circle
     assert np.isclose(heads["gen_vs_gp"], 100 * (1 - 0.06 * 1.15 / (0.08 * 1.1)))
-    np.testing.assert_allclose(paired_ratios(table, "large_circle"), 0.6)
+    np.testing.assert_allclose(paired_ratios(table, "large_circle", "cf_knode", "cf_nominal"), 0.6)
     report = build(tmp_path, tmp_path / "report").read_text()
     assert "| training circle, KNODE-MPC vs nominal MPC | 34.1 | 40.0 |" in report
-    assert "| 0.3 m circle at 0.5 m/s | not run |" in report
+    assert "| 0.5 m circle at 0.5 m/s (training) | 0.1150 [" in report  # nominal MPC's median
     assert "0.600 [0.600, 0.600]" in report and "| 4/3/4 |" in report
     assert "physical_analog | `model=cf_gp,scenario=large_circle,seed=3` | diverged" in report
     for fig in ("fig6_physical_training", "fig7_physical_generalisation"):

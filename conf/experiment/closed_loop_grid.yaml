@@ -9,6 +9,18 @@ study: closed_loop_grid
 progress: false
 rrd: false        # the report writes the side-by-side recording; single runs keep rrd=true
 
+meta:                 # study metadata: the pipeline and the report read it (in no hash)
+  title: "Fig. 4: closed-loop tracking"
+  scope: "paper"
+  section: "closed_loop_grid"
+  order: 30
+  task: "closed_loop"
+  baseline: "nominal"
+  rival: "gp"
+  primary: "knode"
+  description: "DTW of each MPC's flight over nominal MPC's, on circles and lemniscates, r 2-7 m, 0.5-1.75 m/s."
+  quick: ["seed=0", "radius=3,4", "speed=1.0"]   # make reproduce-quick
+
 hydra:
   sweep:
     dir: ${study_root}/${study}

@@ -10,6 +10,16 @@ progress: false
 radius: 6.0
 speed: 1.0
 
+meta:                 # study metadata: the pipeline and the report read it (in no hash)
+  title: "Fig. 5: 3-D flights on the 6 m circle"
+  scope: "paper"
+  section: "trajectories_3d"
+  order: 40
+  task: "closed_loop"
+  baseline: "nominal"
+  description: "The frameworks' flights side by side."
+  quick: ["seed=0"]   # make reproduce-quick
+
 hydra:
   sweep:
     dir: ${study_root}/${study}

@@ -9,6 +9,18 @@ defaults:
 study: open_loop_grid
 progress: false
 
+meta:                 # study metadata: the pipeline and the report read it (in no hash)
+  title: "Fig. 3: open-loop prediction"
+  scope: "paper"
+  section: "open_loop_grid"
+  order: 20
+  task: "open_loop"
+  baseline: "nominal"
+  rival: "gp"
+  primary: "knode"
+  description: "DTW of each learned model's prediction over nominal's, on circles and lemniscates, r 2-7 m, 0.5-1.75 m/s."
+  quick: ["seed=0", "radius=3", "speed=0.5,1.0"]   # make reproduce-quick
+
 hydra:
   sweep:
     dir: ${study_root}/${study}

@@ -12,6 +12,19 @@ progress: false
 rrd: false
 model_seed: 0
 
+meta:                 # study metadata: the pipeline and the report read it (in no hash)
+  title: "Figs. 6-7: physical-experiment analog"
+  scope: "paper"
+  section: "physical_analog"
+  order: 70
+  task: "cascade"
+  baseline: "cf_nominal"
+  rival: "cf_gp"
+  primary: "cf_knode"
+  training: "training_circle"   # the scenario the models were trained on
+  description: "MPC over RotorPy's SE(3) controller, 15 mocap-noise seeds per scenario."
+  quick: ["+cascade_data_duration=20", "+cascade_val_duration=5", "seed=0", "duration=8", "scenario=training_circle,large_circle"]   # make reproduce-quick
+
 hydra:
   sweep:
     dir: ${study_root}/${study}

@@ -8,6 +8,15 @@ defaults:
 study: physical_models
 progress: false
 
+meta:                 # study metadata: the pipeline and the report read it (in no hash)
+  title: "Training the physical-analog models"
+  scope: "paper"
+  section: "training"
+  order: 60
+  task: "train"
+  description: "KNODE and GP of the physical-experiment analog, trained on RotorPy flight logs."
+  quick: ["+cascade_data_duration=20", "+cascade_val_duration=5"]   # make reproduce-quick
+
 hydra:
   sweep:
     dir: ${study_root}/${study}

@@ -14,6 +14,17 @@ progress: false
 rrd: false
 speed: 1.0
 
+meta:                 # study metadata: the pipeline and the report read it (in no hash)
+  title: "Table I: sample complexity of KNODE-MPC"
+  scope: "paper"
+  section: "sample_complexity"
+  order: 50
+  task: "closed_loop"
+  baseline: "nominal"
+  primary: "knode"
+  description: "KNODE-MPC trained on fractions of the data; normalised by nominal MPC of closed_loop_grid."
+  quick: ["seed=0", "model.data_fraction=0.0625,1.0"]   # make reproduce-quick
+
 hydra:
   sweep:
     dir: ${study_root}/${study}

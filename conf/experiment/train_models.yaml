@@ -7,6 +7,15 @@ defaults:
 study: train_models
 progress: false
 
+meta:                 # study metadata: the pipeline and the report read it (in no hash)
+  title: "Training the simulation models (3 seeds each)"
+  scope: "paper"
+  section: "training"
+  order: 10
+  task: "train"
+  description: "KNODE (ours and the paper's recipe) and the GP, trained once per seed; later studies reuse them from the model cache."
+  quick: ["seed=0"]   # make reproduce-quick
+
 hydra:
   sweep:
     dir: ${study_root}/${study}

@@ -14,3 +14,7 @@ outputs: [vx, vy, vz]
 n_points: 80
 restarts: 2
 ard: false
+display:             # the report's label and colour (no effect on any result)
+  label: "GP"
+  mpc_label: "GP-MPC"
+  colour: "tab:blue"

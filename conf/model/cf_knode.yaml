@@ -21,3 +21,7 @@ architecture:
 training:
   epochs: 100
   batch_size: 500
+display:             # the report's label and colour (no effect on any result)
+  label: "KNODE"
+  mpc_label: "KNODE-MPC"
+  colour: "tab:red"

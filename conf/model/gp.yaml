@@ -12,3 +12,7 @@ outputs: [vx, vy, vz]
 n_points: 80
 restarts: 2
 ard: false      # one RBF length scale (sklearn's RBF(), the paper's kernel); true: one per input
+display:             # the report's label and colour (no effect on any result)
+  label: "GP"
+  mpc_label: "GP-MPC"
+  colour: "tab:blue"

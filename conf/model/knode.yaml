@@ -12,3 +12,7 @@ architecture:
   outputs: [vx, vy, vz]
   hidden: [64, 16]
   activation: tanh
+display:             # the report's label and colour (no effect on any result)
+  label: "KNODE"
+  mpc_label: "KNODE-MPC"
+  colour: "tab:red"

@@ -15,3 +15,9 @@ architecture:
 training:
   epochs: 200       # 8000 samples: ~25 s here (make bench compares with a 10x longer run)
   batch_size: 500
+display:             # the report's label and colour (no effect on any result)
+  label: "KNODE, paper recipe"
+  mpc_label: "KNODE-MPC, paper recipe"
+  colour: "tab:purple"
+  note: >-
+    the paper's own KNODE (16 inputs [x, u], 12 outputs, 64-16 tanh, trained on the paper's two 8 s circles only), in the same grids. It is the honest reproduction of the paper's method; `model=knode` differs in its inputs (velocity only) and data (two heading-covering laps added), and the paper-recipe rows above show what that difference is worth. The paper-recipe model predicts well near its training arcs but ties the drag to absolute position and heading, which other flights leave.

@@ -14,3 +14,7 @@ architecture:
 training:
   epochs: 200       # 8000 samples: ~25 s here (make bench compares with a 10x longer run)
   batch_size: 500
+display:             # the report's label and colour (no effect on any result)
+  label: "KNODE, [x, u] to velocity"
+  mpc_label: "KNODE-MPC, [x, u] to velocity"
+  colour: "tab:green"

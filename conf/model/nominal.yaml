@@ -3,3 +3,7 @@ defaults:
   - nominal_schema
   - _self_
 _target_: knode_bench.models.NominalModel
+display:             # the report's label and colour (no effect on any result)
+  label: "nominal"
+  mpc_label: "nominal MPC"
+  colour: "tab:gray"

@@ -64,6 +64,7 @@ def _one_line(exc: Exception, config_name: str, overrides: Sequence[str]) -> str
             group, option = m.group(1), m.group(2)
             return (f"{group}={option} is not an option; allowed: "
                     f"{', '.join(_group_options(group))}")
+    hint = re.search(r"To append to your config use (\S.*)", msg)
     m = re.search(r"Could not override '([^']+)'", msg) or re.search(r"Key '([^']+)'", msg)
     if m:
         key = m.group(1)
@@ -72,9 +73,13 @@ def _one_line(exc: Exception, config_name: str, overrides: Sequence[str]) -> str
             base = compose(config_name=config_name,
                            overrides=[o for o in overrides if not o.lstrip("+~").startswith(key)])
             node = OmegaConf.select(base, parent) if parent else base
-            keys = ", ".join(k for k in node.keys() if k != "hydra") if node is not None else "?"
+            names = [k for k in node.keys() if k != "hydra"] if node is not None else []
+            keys = ", ".join(names) or "?"
         except Exception:  # the rest of the overrides is broken too
-            keys = "see conf/"
+            names, keys = [], "see conf/"
+        if hint and key.rsplit(".", 1)[-1] in names:  # a mapping replaced by a new mapping
+            return (f"{key} cannot be replaced as a whole; allowed: {hint.group(1).strip()} "
+                    f"(Hydra adds entries with a leading +), or one entry: +{key}.<name>=<value>")
         where = f"in '{parent}'" if parent else "at the top level"
         return f"unknown key '{key}'; allowed keys {where}: {keys}"
     lines = [line.strip() for line in msg.splitlines() if line.strip()]

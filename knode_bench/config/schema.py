@@ -189,6 +189,7 @@ class TaskConf:
     seed: int = 0
     output_dir: Optional[str] = None  # default: Hydra's run directory
     study: Optional[str] = None  # set by conf/experiment/<study>.yaml
+    meta: Any = None  # the study's metadata (title, scope, report section): in no hash
     study_root: str = "outputs/studies"  # where a study's sweep directory goes
     progress: bool = True
     vehicle: Any = MISSING

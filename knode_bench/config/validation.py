@@ -107,22 +107,22 @@ def validate(cfg: DictConfig, task_rules: Any = None) -> None:
     """
     from knode_bench.config.schema import TASK_SCHEMAS
 
-    _finite(cfg)
     schema = task_rules or TASK_SCHEMAS.get(str(cfg.get("task")))
     if schema is not None:
         check_node(cfg, schema.rules)
+    _finite(cfg)
+    if schema is not None:
+        if schema.plant_interfaces and "plant" in cfg:  # before the plant's own values
+            _check_plant(cfg, cfg.plant, schema.plant_interfaces, f"tasks.{cfg.task}")
     for key, node, target in _components(cfg):
+        needs = getattr(target, "plant_interfaces", None)
+        if needs and "plant" in node:  # a data generator: the plant it collects data from
+            _check_plant(cfg, node.plant, needs, f"the data of {key or 'this task'}")
         check_node(node, rules_of(target), key)
         cross = getattr(target, "__config_cross__", None)
         message = cross(node) if cross is not None else None
         if message:
             raise ConfigError(f"{key}.{message}" if key else message)
-        needs = getattr(target, "plant_interfaces", None)
-        if needs and "plant" in node:  # a data generator: the plant it collects data from
-            _check_plant(cfg, node.plant, needs, f"the data of {key or 'this task'}")
-    if schema is not None:
-        if schema.plant_interfaces and "plant" in cfg:
-            _check_plant(cfg, cfg.plant, schema.plant_interfaces, f"tasks.{cfg.task}")
-        message = schema.cross(cfg)
-        if message:
-            raise ConfigError(message)
+    message = schema.cross(cfg) if schema is not None else None
+    if message:
+        raise ConfigError(message)

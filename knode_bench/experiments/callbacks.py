@@ -29,9 +29,11 @@ class SweepSummary(Callback):
         jobs = sweep_jobs(params, list(config.hydra.overrides.task))
         self.start = time.time()
         sweep_dir = Path(config.hydra.sweep.dir)
-        write_json_atomic(sweep_dir / SWEEP_INFO, {"study": config.get("study"),
-                                                   "total": len(jobs), "jobs": jobs,
-                                                   "started": self.start})
+        meta = config.get("meta")
+        write_json_atomic(sweep_dir / SWEEP_INFO, {
+            "study": config.get("study"), "task": config.get("task"),
+            "meta": OmegaConf.to_container(meta, resolve=True) if meta is not None else {},
+            "total": len(jobs), "jobs": jobs, "started": self.start})
         launcher = config.hydra.launcher.get("_target_", "?").rsplit(".", 1)[-1]
         log.info(f"sweep {config.get('study') or ''}: {len(jobs)} jobs with {launcher} "
                  f"-> {sweep_dir}")

@@ -44,6 +44,10 @@ def _hydra() -> Any:
     return HydraConfig.get() if HydraConfig.initialized() else None
 
 
+def _container(node: Any) -> Any:
+    return OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node
+
+
 def job_identity(cfg: DictConfig) -> dict:
     """Study, component choices and grid coordinates of a job (no instantiation needed)."""
     hc = _hydra()
@@ -59,6 +63,7 @@ def job_identity(cfg: DictConfig) -> dict:
         "seed": int(cfg.seed),
         "data_fraction": float(model.get("data_fraction", 1.0)) if model is not None else 1.0,
         "scenario": cfg.get("scenario") or "",
+        "display": _container(model.get("display")) if model is not None else None,
     }
     if hc is not None:
         ids["overrides"] = " ".join(hc.overrides.task)

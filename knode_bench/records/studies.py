@@ -2,7 +2,9 @@
 
 ``collect_study(sweep_dir)`` writes, atomically, ``jobs.parquet`` (one row per expected
 job: its status ``ok``/``failed``/``missing``, error, identity, whether it was reused from
-an earlier run) and ``metrics.parquet`` (the long-form metrics of every ``ok`` job, with the
+an earlier run, its place in the sweep, and its model's display label and colour),
+``study.parquet`` (one row: the study's metadata from its experiment config) and
+``metrics.parquet`` (the long-form metrics of every ``ok`` job, with the
 job's identity columns). Re-collecting after a re-run replaces both, so a killed and re-run
 sweep has no duplicate rows. The report builder reads only these tables (and the job
 directories' own parquet files that ``jobs.parquet`` points to).
@@ -20,7 +22,11 @@ from knode_bench.records.markers import MARKER, SWEEP_INFO, read_marker
 from knode_bench.records.tables import write_parquet
 
 JOB_COLUMNS = ("study", "job", "status", "error", "reused", "config_hash", "git_commit",
-               "task", "model", "traj", "radius", "speed", "seed", "data_fraction", "scenario", "seconds", "overrides")
+               "task", "model", "traj", "radius", "speed", "seed", "data_fraction", "scenario",
+               "seconds", "overrides", "order", "label", "mpc_label", "colour", "note")
+DISPLAY = ("label", "mpc_label", "colour", "note")  # of a model's display block
+STUDY_COLUMNS = ("study", "task", "title", "scope", "section", "order", "baseline", "rival",
+                 "primary", "training", "metric", "description")
 IDENTITY = ("study", "job", "config_hash", "data_fraction")
 
 
@@ -50,6 +56,7 @@ def collect_study(sweep_dir: Path, started: Optional[float] = None) -> dict:
     sweep_dir = Path(sweep_dir)
     info = _sweep_info(sweep_dir)
     started = info.get("started", 0.0) if started is None else started
+    order = {" ".join(job): k for k, job in enumerate(info.get("jobs", []))}
     rows, frames, seen = [], [], set()
     for marker_path in sorted(sweep_dir.glob(f"*/{MARKER}")):
         job_dir = marker_path.parent
@@ -57,7 +64,10 @@ def collect_study(sweep_dir: Path, started: Optional[float] = None) -> dict:
         if marker is None:
             continue
         row = {c: marker.get(c) for c in JOB_COLUMNS}
-        row.update(job=job_dir.name, reused=marker_path.stat().st_mtime < started)
+        display = marker.get("display") or {}
+        row.update(job=job_dir.name, reused=marker_path.stat().st_mtime < started,
+                   order=order.get(marker.get("overrides")),
+                   **{k: display.get(k) for k in DISPLAY})
         rows.append(row)
         seen.add(marker.get("overrides"))
         metrics = job_dir / "metrics.parquet"
@@ -72,9 +82,15 @@ def collect_study(sweep_dir: Path, started: Optional[float] = None) -> dict:
         if text not in seen:
             rows.append({**{c: None for c in JOB_COLUMNS}, **_identity(overrides),
                          "study": info.get("study"), "status": "missing",
-                         "error": "no result: the job never finished", "overrides": text})
+                         "error": "no result: the job never finished", "overrides": text,
+                         "order": order[text]})
     jobs = pd.DataFrame(rows, columns=list(JOB_COLUMNS))
     write_parquet(jobs, sweep_dir / "jobs.parquet")
+    meta = {"study": info.get("study") or sweep_dir.name, "task": info.get("task"),
+            **(info.get("meta") or {})}
+    write_parquet(pd.DataFrame([{c: meta.get(c) for c in STUDY_COLUMNS}],
+                               columns=list(STUDY_COLUMNS)).astype(object),
+                  sweep_dir / "study.parquet")
     metrics = (pd.concat(frames, ignore_index=True).drop_duplicates(["job", "run_id", "model",
                                                                     "metric"])
                if frames else pd.DataFrame())

@@ -69,9 +69,8 @@ def residual_names(node) -> Optional[str]:
 
     base = field_value(node, "base")
     layout = (get_object(base["_target_"]) if base else NominalModel).layout
-    inputs = field_value(node, "architecture.inputs") or field_value(node, "inputs")
-    outputs = field_value(node, "architecture.outputs") or field_value(node, "outputs")
     key = "architecture." if field_value(node, "architecture") is not None else ""
+    inputs, outputs = field_value(node, f"{key}inputs"), field_value(node, f"{key}outputs")
     for name, given, allowed in (("inputs", inputs, layout.features),
                                  ("outputs", outputs, layout.state)):
         if given is not None and (not given or not set(given) <= set(allowed)):

@@ -1,9 +1,14 @@
 """Reference protocol and the speed profile shared by every path.
 
-A reference flies a planar closed curve c(phi) at constant height with path speed
-``speed`` (m/s), reached through a smooth start: the path speed rises as
+A reference flies a curve c(phi) with path speed ``speed`` (m/s, the 3-D speed along the
+path), reached through a smooth start: the path speed rises as
 v(t) = speed * (1 - cos(pi t / T)) / 2 over the ramp time T, so position, velocity and
-acceleration are continuous from a hover at c(phi0).
+acceleration are continuous from a hover at c(phi0). A curve is planar (two columns,
+flown at the constant ``height``) or 3-D (three columns: the height varies along the path).
+
+A new family is one class (``curve`` and ``phi_of_s``, or ``curve`` alone on
+:class:`ArcLengthPath`, which re-parameterises any curve by arc length numerically) plus one
+``conf/traj/<name>.yaml`` (docs/extending.md).
 """
 
 from __future__ import annotations
@@ -12,6 +17,8 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
+from scipy.integrate import cumulative_trapezoid
+from scipy.interpolate import CubicSpline
 
 from knode_bench.config.checks import declare, enforce, non_negative, number, positive
 
@@ -51,10 +58,11 @@ def arc_length_profile(t: np.ndarray, speed: float, ramp_time: float):
 @declare(radius=positive("m"), speed=positive("m/s"), height=number("m"), phase=number("rad"),
          ramp_time=non_negative("s"))
 class PathReference:
-    """Base for planar curves c(phi) at constant height, flown at constant path speed.
+    """Base for curves c(phi) flown at constant path speed.
 
-    Subclasses define ``curve(phi) -> (c, dc/dphi, d2c/dphi2)`` each (K, 2), and the
-    parameter phi as a function of arc length via ``phi_of_s(s) -> (phi, dphi/ds, d2phi/ds2)``.
+    Subclasses define ``curve(phi) -> (c, dc/dphi, d2c/dphi2)``, each (K, 2) for a planar
+    curve at ``height`` (m) or (K, 3) for a 3-D curve (its own z), and the parameter phi as
+    a function of arc length via ``phi_of_s(s) -> (phi, dphi/ds, d2phi/ds2)``.
     """
 
     name = "path"
@@ -76,9 +84,41 @@ class PathReference:
         s, sd, sdd = arc_length_profile(t, self.speed, self.ramp_time)
         phi, dphi, d2phi = self.phi_of_s(s)
         c, dc, d2c = self.curve(phi)
+        if c.shape[1] == 2:  # planar: at constant height
+            zero = np.zeros((len(t), 1))
+            c = np.column_stack([c, np.full_like(t, self.height)])
+            dc, d2c = np.hstack([dc, zero]), np.hstack([d2c, zero])
         phid = dphi * sd
         phidd = d2phi * sd**2 + dphi * sdd
-        pos = np.column_stack([c, np.full_like(t, self.height)])
-        vel = np.column_stack([dc * phid[:, None], np.zeros_like(t)])
-        acc = np.column_stack([d2c * phid[:, None] ** 2 + dc * phidd[:, None], np.zeros_like(t)])
-        return ReferenceSample(t=t, pos=pos, vel=vel, acc=acc)
+        vel = dc * phid[:, None]
+        acc = d2c * phid[:, None] ** 2 + dc * phidd[:, None]
+        return ReferenceSample(t=t, pos=c, vel=vel, acc=acc)
+
+
+class ArcLengthPath(PathReference):
+    """A closed curve of period ``lap_phi`` in phi, re-parameterised by arc length
+    numerically: a cubic spline of phi(s) through 4096 knots per lap, built from the exact
+    |c'(phi)| (2-D or 3-D), so the commanded path speed is exact to ~1e-8. Subclasses
+    define ``curve`` only."""
+
+    lap_phi: float = 2 * np.pi  # rad, one lap of the parameter
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        phi = np.linspace(0.0, self.lap_phi, 4097)
+        # Simpson-accurate lengths through a fine trapezoid on a 16x denser grid
+        fine = np.linspace(0.0, self.lap_phi, 16 * 4096 + 1)
+        _, dcf, _ = self.curve(fine)
+        sf = cumulative_trapezoid(np.linalg.norm(dcf, axis=1), fine, initial=0.0)
+        s = np.interp(phi, fine, sf)
+        self.lap_length = float(s[-1])  # m
+        self._spline = CubicSpline(s, phi)
+        # the phase is a start point on the curve: start the arc length there
+        self._s0 = float(np.interp(self.phase % self.lap_phi, phi, s))
+        self._phase_laps = self.lap_phi * np.floor(self.phase / self.lap_phi)
+
+    def phi_of_s(self, s):
+        s = np.asarray(s, dtype=float)
+        laps, rem = np.divmod(s + self._s0, self.lap_length)
+        phi = self._spline(rem) + self.lap_phi * laps + self._phase_laps
+        return phi, self._spline(rem, 1), self._spline(rem, 2)

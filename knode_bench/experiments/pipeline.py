@@ -1,0 +1,119 @@
+"""The study pipeline behind ``make reproduce-paper / reproduce-all / reproduce-quick``.
+
+Finds every study from its own ``conf/experiment/<study>.yaml`` metadata (``meta``: scope,
+order, task, quick overrides) and runs each as its Hydra multirun, in order, with progress
+and a closing summary; writes ``<root>/pipeline.parquet`` (study, scope, status, seconds)
+for the report's timing table. A study is added by its YAML alone.
+
+    python -m knode_bench.experiments.pipeline --scope paper --root outputs/studies
+    python -m knode_bench.experiments.pipeline --scope all --quick --root outputs/quick
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional, Sequence
+
+import pandas as pd
+from omegaconf import OmegaConf
+
+from knode_bench.records.tables import write_parquet
+
+CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
+SCOPES = ("paper", "beyond")
+
+
+@dataclass(frozen=True)
+class StudySpec:
+    """A study as its experiment YAML declares it (``meta`` block)."""
+
+    name: str
+    task: str
+    scope: str
+    order: int
+    title: str
+    quick: tuple[str, ...] = ()
+
+
+def discover(conf_dir: Path = CONF_DIR) -> list[StudySpec]:
+    """Every conf/experiment/*.yaml with a ``meta`` block, in (order, name) order."""
+    out = []
+    for path in sorted((conf_dir / "experiment").glob("*.yaml")):
+        meta = OmegaConf.load(path).get("meta")
+        if meta is None:
+            continue
+        if meta.get("scope") not in SCOPES or not meta.get("task"):
+            raise ValueError(f"{path}: meta.scope={meta.get('scope')} / meta.task="
+                             f"{meta.get('task')} is invalid; allowed: scope one of "
+                             f"{', '.join(SCOPES)} and a task name (tasks/<task>.py)")
+        out.append(StudySpec(path.stem, str(meta.task), str(meta.scope),
+                             int(meta.get("order", 1000)), str(meta.get("title", path.stem)),
+                             tuple(str(q) for q in meta.get("quick") or ())))
+    return sorted(out, key=lambda s: (s.order, s.name))
+
+
+def command(study: StudySpec, root: Path, quick: bool, python: str = sys.executable,
+            extra: Sequence[str] = ()) -> list[str]:
+    """The multirun command line of one study."""
+    args = [python, "-m", f"tasks.{study.task}", "-m", f"+experiment={study.name}",
+            f"study_root={root}"]
+    return args + (list(study.quick) if quick else []) + list(extra)
+
+
+def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str]] = None,
+        extra: Sequence[str] = ()) -> pd.DataFrame:
+    """Run the studies of ``scope`` ('paper' or 'all'); returns the timing table."""
+    studies = [s for s in discover() if (scope == "all" or s.scope == scope)
+               and (not only or s.name in only)]
+    root.mkdir(parents=True, exist_ok=True)
+    rows = []
+    start = time.perf_counter()
+    for k, study in enumerate(studies, 1):
+        print(f"[pipeline {k}/{len(studies)}] {study.name} ({study.scope}): {study.title}",
+              flush=True)
+        t0 = time.perf_counter()
+        proc = subprocess.run(command(study, root, quick, extra=extra))
+        rows.append({"study": study.name, "scope": study.scope, "task": study.task,
+                     "quick": quick, "status": "ok" if proc.returncode == 0 else "failed",
+                     "returncode": proc.returncode, "seconds": time.perf_counter() - t0,
+                     "finished": time.time()})
+        print(f"[pipeline {k}/{len(studies)}] {study.name}: {rows[-1]['status']} in "
+              f"{rows[-1]['seconds']:.0f} s", flush=True)
+    table = pd.DataFrame(rows)
+    if len(table):
+        write_parquet(table, root / "pipeline.parquet")
+    total = time.perf_counter() - start
+    failed = table[table["status"] != "ok"]["study"].tolist() if len(table) else []
+    print(f"pipeline: {len(studies)} studies in {total:.0f} s"
+          + (f"; FAILED: {', '.join(failed)}" if failed else "; all ok"), flush=True)
+    return table
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scope", default="paper", help="paper | beyond | all")
+    parser.add_argument("--root", type=Path, default=Path("outputs/studies"))
+    parser.add_argument("--quick", action="store_true", help="each study's tiny grid (meta.quick)")
+    parser.add_argument("--only", nargs="*", help="run only these studies")
+    parser.add_argument("--list", action="store_true", help="print the studies and exit")
+    args, extra = parser.parse_known_args(argv)
+    if args.scope not in (*SCOPES, "all"):
+        print(f"error: --scope={args.scope} is invalid; allowed: {', '.join(SCOPES)}, all",
+              file=sys.stderr)
+        return 2
+    if args.list:
+        for s in discover():
+            if args.scope in ("all", s.scope):
+                print(f"{s.order:4d}  {s.name:20s} {s.scope:7s} tasks.{s.task:18s} {s.title}")
+        return 0
+    table = run(args.scope, args.root, args.quick, args.only, extra)
+    return 0 if len(table) and (table["status"] == "ok").all() else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
