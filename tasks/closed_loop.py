@@ -8,14 +8,17 @@ from knode_bench.config.schema import register_configs
 from knode_bench.experiments.jobs import run_job
 from knode_bench.experiments.closed_loop import run_closed_loop
 
+CONFIG = "closed_loop"  # conf/closed_loop.yaml
+BODY = run_closed_loop  # the plain function tests call
+
 register_configs()
 
 
-@hydra.main(version_base="1.3", config_path="../conf", config_name="closed_loop")
+@hydra.main(version_base="1.3", config_path="../conf", config_name=CONFIG)
 def main(cfg: DictConfig) -> None:
-    run_job(cfg, run_closed_loop)
+    run_job(cfg, BODY)
 
 
 if __name__ == "__main__":
-    preflight("closed_loop")
+    preflight(CONFIG)
     main()

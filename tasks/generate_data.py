@@ -8,14 +8,17 @@ from knode_bench.config.schema import register_configs
 from knode_bench.experiments.jobs import run_job
 from knode_bench.experiments.generate_data import run_generate_data
 
+CONFIG = "generate_data"  # conf/generate_data.yaml
+BODY = run_generate_data  # the plain function tests call
+
 register_configs()
 
 
-@hydra.main(version_base="1.3", config_path="../conf", config_name="generate_data")
+@hydra.main(version_base="1.3", config_path="../conf", config_name=CONFIG)
 def main(cfg: DictConfig) -> None:
-    run_job(cfg, run_generate_data)
+    run_job(cfg, BODY)
 
 
 if __name__ == "__main__":
-    preflight("generate_data")
+    preflight(CONFIG)
     main()

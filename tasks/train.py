@@ -8,14 +8,17 @@ from knode_bench.config.schema import register_configs
 from knode_bench.experiments.jobs import run_job
 from knode_bench.experiments.train import run_train
 
+CONFIG = "train"  # conf/train.yaml
+BODY = run_train  # the plain function tests call
+
 register_configs()
 
 
-@hydra.main(version_base="1.3", config_path="../conf", config_name="train")
+@hydra.main(version_base="1.3", config_path="../conf", config_name=CONFIG)
 def main(cfg: DictConfig) -> None:
-    run_job(cfg, run_train)
+    run_job(cfg, BODY)
 
 
 if __name__ == "__main__":
-    preflight("train")
+    preflight(CONFIG)
     main()

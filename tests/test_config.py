@@ -71,7 +71,7 @@ def test_cascade_model_on_a_simulated_plant_is_refused():
     from knode_bench.config.validation import ConfigError, validate
 
     cfg = compose_cfg("train", ["model=cf_knode", *TINY_LEARNED])  # plant: sim_drag
-    with pytest.raises(ConfigError, match="plant=sim_drag is invalid for the data of model.data; "
+    with pytest.raises(ConfigError, match="plant=sim_drag is invalid for the training data (model.data); "
                                           "allowed: recorded, rotorpy"):
         validate(cfg)
 

@@ -90,8 +90,8 @@ def preflight(config_name: str, argv: Sequence[str] | None = None) -> None:
     """Check every job the command line asks for; on a bad input print one line, exit 2."""
     register_configs()
     args = list(sys.argv[1:] if argv is None else argv)
-    overrides = [a for a in args if not a.startswith("-") and not a.startswith("hydra")
-                 and not a.startswith("+hydra")]
+    overrides = [a for a in args if not a.startswith("-") and (
+        a.lstrip("+").startswith("hydra.searchpath") or not a.lstrip("+").startswith("hydra"))]
     try:
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
             for job in _cover(_jobs(config_name, overrides)):

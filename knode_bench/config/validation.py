@@ -117,7 +117,7 @@ def validate(cfg: DictConfig, task_rules: Any = None) -> None:
     for key, node, target in _components(cfg):
         needs = getattr(target, "plant_interfaces", None)
         if needs and "plant" in node:  # a data generator: the plant it collects data from
-            _check_plant(cfg, node.plant, needs, f"the data of {key or 'this task'}")
+            _check_plant(cfg, node.plant, needs, f"the training data ({key or 'data'})")
         check_node(node, rules_of(target), key)
         cross = getattr(target, "__config_cross__", None)
         message = cross(node) if cross is not None else None
