@@ -38,3 +38,16 @@ def drag() -> DragParams:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(1234)
+
+
+TIERS = ("unit", "integration", "golden", "slow")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Every test belongs to a tier (markers in pyproject.toml): unit, integration, golden
+    or slow; `make test` runs all but slow, `make test-all` everything."""
+    untiered = [item.nodeid for item in items
+                if not any(item.get_closest_marker(t) for t in TIERS)]
+    if untiered:
+        raise pytest.UsageError("tests without a tier marker (unit, integration, golden, slow): "
+                                + ", ".join(untiered[:5]))

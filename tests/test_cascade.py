@@ -22,6 +22,8 @@ from knode_bench.physics.ops import torch_ops
 from knode_bench.trajectories import Circle
 from tests.conftest import compose_cfg
 
+pytestmark = pytest.mark.integration
+
 TINY_DATA = ["model.data.duration=1.5", "model.data.validation=[{radius:0.75,speed:0.5,duration:1.0}]"]
 
 
@@ -269,7 +271,7 @@ def test_closed_loop_refuses_a_recorded_plant(tmp_path):
 BAD_CASCADE = [
     (["scenario=foo"], "scenario=foo is not an option; allowed: large_circle, slow_circle, "
                        "small_circle, training_circle"),
-    (["plant=recorded"], "plant.flights is not set; allowed: a list of {path, split} flight logs"),
+    (["plant=recorded"], "plant=recorded is invalid for tasks.cascade; allowed: rotorpy"),
     (["plant.inner_rate_hz=500"], "plant.inner_rate_hz=500.0 is invalid; allowed: a multiple of "
                                   "mocap.rate_hz=98.0"),
     (["mpc.dt=0.02"], "mpc.dt=0.02 is invalid; allowed: 1/mocap.rate_hz"),

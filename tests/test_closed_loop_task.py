@@ -15,6 +15,8 @@ from knode_bench.physics.layout import INPUT_NAMES, STATE_NAMES
 from knode_bench.records.tables import METRIC_COLUMNS
 from tests.conftest import ROOT, compose_cfg
 
+pytestmark = pytest.mark.integration
+
 
 def run(tmp_path, *overrides):
     cfg = compose_cfg(overrides=[f"output_dir={tmp_path}", "progress=false", *overrides])

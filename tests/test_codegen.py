@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import pytest
+
 import casadi as ca
 import numpy as np
 
 from knode_bench.control import codegen
+
+pytestmark = pytest.mark.unit
 
 
 def test_compile_once_then_reuse(tmp_path, monkeypatch):

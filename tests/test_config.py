@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -14,6 +15,8 @@ from knode_bench.experiments.common import build
 from knode_bench.config.cli import preflight
 from knode_bench.control.mpc import MPC
 from tests.conftest import CONF, ROOT, compose_cfg
+
+pytestmark = pytest.mark.integration
 
 GROUPS = ["vehicle", "drag", "plant", "model", "traj", "mpc", "mocap"]
 # options that belong to the cascade (physical-experiment analog): composed in conf/cascade.yaml
@@ -71,8 +74,8 @@ def test_cascade_model_on_a_simulated_plant_is_refused():
     from knode_bench.config.validation import ConfigError, validate
 
     cfg = compose_cfg("train", ["model=cf_knode", *TINY_LEARNED])  # plant: sim_drag
-    with pytest.raises(ConfigError, match="plant=sim_drag is invalid for the training data (model.data); "
-                                          "allowed: recorded, rotorpy"):
+    with pytest.raises(ConfigError, match=re.escape("plant=sim_drag is invalid for the training "
+                                                    "data (model.data); allowed: recorded, rotorpy")):
         validate(cfg)
 
 

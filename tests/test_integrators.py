@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 import casadi as ca
 import numpy as np
 import torch
@@ -10,6 +12,8 @@ from scipy.linalg import expm
 from knode_bench.integrators import rk4_rollout, rk4_step
 from knode_bench.physics.dynamics import plant_xdot
 from knode_bench.plants.sim import SimulatedPlant
+
+pytestmark = pytest.mark.unit
 
 
 def test_rk4_fourth_order_on_linear_system():

@@ -23,6 +23,8 @@ from knode_bench.training.gp import fit_gp
 from knode_bench.training.knode import KNODETraining, train_knode
 from tests.conftest import compose_cfg
 
+pytestmark = pytest.mark.integration
+
 # tiny training setups: seconds, not minutes
 TINY_DATA = ["model.data.duration=2.0",
              "model.data.train=[{radius:3.0,speed:1.0},{radius:2.0,speed:1.5}]"]

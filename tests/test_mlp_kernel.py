@@ -20,6 +20,8 @@ from knode_bench.physics.params import DragParams, VehicleParams
 from knode_bench.plants import SimulatedPlant
 from knode_bench.trajectories import Circle
 
+pytestmark = pytest.mark.unit
+
 
 @pytest.fixture(autouse=True)
 def cache(tmp_path, monkeypatch):

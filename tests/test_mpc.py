@@ -13,6 +13,8 @@ from knode_bench.physics.params import DragParams, VehicleParams
 from knode_bench.plants import SimulatedPlant
 from knode_bench.trajectories import Circle
 
+pytestmark = pytest.mark.unit
+
 # First three inputs [N, N*m] of nominal RTI-MPC (default weights, N=20, dt=0.05) flying the
 # default drag plant from hover at the start of a 4 m circle at 1 m/s. Recorded once from
 # this implementation and cross-checked against the general QP (qrqp) path and ipopt.
@@ -29,6 +31,7 @@ def short_flight(solver, duration=0.15, x0=None, plant_drag=DragParams()):
     return fly(SimulatedPlant(v, plant_drag), mpc, Circle(4.0, 1.0), duration, x0=x0), mpc
 
 
+@pytest.mark.golden
 def test_golden_first_steps():
     flight, _ = short_flight(RTISolver())
     np.testing.assert_allclose(flight.u, GOLDEN_U, rtol=1e-6, atol=1e-12)

@@ -13,6 +13,8 @@ from knode_bench.physics.ops import MATH, NUMPY
 from knode_bench.physics.params import DragParams, VehicleParams
 from knode_bench.physics.rotations import euler_rate_map, euler_rates, rotation_body_to_world
 
+pytestmark = pytest.mark.unit
+
 
 def random_states(rng, n):
     x = np.zeros((n, layout.NX))
@@ -56,6 +58,7 @@ def test_hover_is_equilibrium(vehicle):
     np.testing.assert_allclose(nominal_xdot(x, vehicle.hover_input, vehicle), 0.0, atol=1e-15)
 
 
+@pytest.mark.golden
 def test_golden_roll_tilts_thrust(vehicle):
     x = np.zeros(12)
     x[6] = 0.1  # roll
@@ -64,6 +67,7 @@ def test_golden_roll_tilts_thrust(vehicle):
     np.testing.assert_allclose(xd[layout.VEL], [0.0, -g * np.sin(0.1), g * np.cos(0.1) - g], atol=1e-14)
 
 
+@pytest.mark.golden
 def test_golden_moments_and_gyroscopic(vehicle):
     x = np.zeros(12)
     u = np.array([vehicle.hover_thrust, 1e-6, -2e-6, 3e-7])
@@ -77,6 +81,7 @@ def test_golden_moments_and_gyroscopic(vehicle):
     np.testing.assert_allclose(xd[layout.EULER], [1.0, 0.0, 3.0], atol=1e-15)  # level: rates = w
 
 
+@pytest.mark.golden
 def test_golden_drag(vehicle):
     d = DragParams(fuselage_cd=0.0105, rotor_k=0.0075)
     x = np.zeros(12)

@@ -10,6 +10,8 @@ from tslearn.metrics import dtw
 from knode_bench.evaluation.metrics import dtw_distance, tracking_metrics
 from knode_bench.records.tables import metrics_frame, write_parquet
 
+pytestmark = pytest.mark.unit
+
 
 def test_atomic_write_replaces_and_leaves_no_temp(tmp_path):
     path = tmp_path / "t.parquet"

@@ -19,6 +19,8 @@ from reports.build import build
 from reports.tables import MissingCell, cell_lookup, cell_values, load_study, nominal_dtw
 from tests.conftest import CONF, ROOT, compose_cfg
 
+pytestmark = pytest.mark.integration
+
 EXPERIMENT_TASK = {"train_models": "train", "open_loop_grid": "open_loop",
                    "closed_loop_grid": "closed_loop", "fig5_trajectories": "closed_loop",
                    "sample_complexity": "closed_loop", "physical_models": "train",

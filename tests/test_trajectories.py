@@ -7,6 +7,8 @@ import pytest
 
 from knode_bench.trajectories import Circle, Lemniscate
 
+pytestmark = pytest.mark.unit
+
 
 @pytest.mark.parametrize("cls", [Circle, Lemniscate])
 @pytest.mark.parametrize("radius,speed", [(2.0, 0.5), (5.0, 1.25), (7.0, 1.75)])
