@@ -24,6 +24,7 @@ import pandas as pd
 from reports import figures, physical
 from reports.tables import (PAPER_TABLE1, Display, Headline, Study, cell_values, discover,
                             display, grid_cells, improvement, nominal_dtw, solve_times, table1)
+from reports.summary import run_summary, summary_section
 from reports.text import DIFFERENCES, facts, fmt, headline_rows, table1_rows
 
 # The sections of the paper's reproduction, in the report's order; a study names its own.
@@ -200,7 +201,7 @@ def build(studies_dir: Path, out: Path) -> Path:
              ""]
     commits = sorted({c for st in studies.values() if st.ran and "git_commit" in st.jobs
                       for c in st.jobs["git_commit"].dropna()})
-    lines += _run_summary(studies, commits, studies_dir)
+    lines += run_summary(studies, commits, studies_dir, PAPER_SECTIONS)
     lines += ["## Paper vs measured", "",
               "Improvement = 100 (1 - median A / median B) %, medians over grid cells, each cell "
               "the median over seeds of DTW / nominal's DTW in that cell. IQR: the same "
@@ -260,38 +261,6 @@ def _model_note(studies: dict[str, Study], model: str) -> str:
     return ""
 
 
-def summary_section(study: Study, show: Display) -> list[str]:
-    """Any study without a dedicated drawing: per model and grid cell, the median over
-    seeds of the study's metric (meta.metric, default dtw_3d), and its ratio to the
-    baseline's in the same cell when the study names a baseline."""
-    title = study.meta.get("title") or study.name
-    lines = [f"## {title}", "", f"Study `{study.name}` ({study.meta.get('scope') or 'unscoped'}"
-             f"): {study.meta.get('description') or ''}".rstrip(": "), ""]
-    m = study.metrics
-    metric = str(study.meta.get("metric") or "dtw_3d")
-    if not study.ran or m.empty or metric not in set(m["metric"]):
-        return lines + [f"No `{metric}` results.", ""]
-    sel = m[(m["metric"] == metric) & (m["model"] == m["job_model"])]
-    cell = [c for c in ("traj", "radius", "speed", "scenario") if c in sel and sel[c].notna().any()]
-    med = sel.groupby(["job_model", *cell])["value"].median()
-    base = study.meta.get("baseline")
-    models = [x for x in study.models() if x in set(sel["job_model"])]
-    lines += ["| model | " + " | ".join(cell) + f" | {metric} (median over seeds) |"
-              + (f" / {show.mpc_label(base)}'s |" if base else ""),
-              "|---" * (len(cell) + 2 + bool(base)) + "|"]
-    for model in models:
-        for key, value in med.loc[model].items():
-            key = key if isinstance(key, tuple) else (key,)
-            row = f"| {show.mpc_label(model)} | " + " | ".join(f"{k:g}" if isinstance(k, float)
-                                                               else str(k) for k in key)
-            row += f" | {fmt(value, 4)} |"
-            if base:
-                ref = med.get((base, *key), np.nan)
-                row += f" {fmt(value / ref, 3)} |"
-            lines.append(row)
-    return lines + [""]
-
-
 def _breakdown(ol: Study, cl: Study, show: Display) -> list[str]:
     """Median normalised error per trajectory and per speed: where the models differ."""
     lines = []
@@ -313,31 +282,6 @@ def _breakdown(ol: Study, cl: Study, show: Display) -> list[str]:
                          + " | ".join(fmt(v, 3) for v in by.loc[model]) + " | "
                          + " | ".join(fmt(v, 3) for v in tr.loc[model]) + " |")
         lines.append("")
-    return lines
-
-
-def _run_summary(studies: dict[str, Study], commits: list[str], root: Path) -> list[str]:
-    lines = ["| study | jobs | ok | failed | missing | compute [s] |", "|---|---|---|---|---|---|"]
-    for name, st in studies.items():
-        counts = st.jobs["status"].value_counts()
-        lines.append(f"| {name} | {len(st.jobs)} | {counts.get('ok', 0)} | "
-                     f"{counts.get('failed', 0)} | {counts.get('missing', 0)} | "
-                     f"{st.jobs['seconds'].fillna(0).sum():.0f} |")
-    for section in PAPER_SECTIONS:
-        if not any(st.section == section for st in studies.values()):
-            lines.append(f"| {section} | not run | | | | |")
-    shown = [f"`{c[:12]}{'-dirty' if c.endswith('-dirty') else ''}`" for c in commits]
-    lines += ["", f"Code: commit(s) {', '.join(shown) or 'unknown'} (from the job markers).",
-              ""]
-    timing = Path(root) / "pipeline.parquet"
-    if timing.exists():
-        t = pd.read_parquet(timing)
-        lines += ["Wall-clock time of the last pipeline run (`make reproduce-*`), per study, on "
-                  "the machine that ran it:", "", "| study | scope | status | wall [s] |",
-                  "|---|---|---|---|"]
-        lines += [f"| {r.study} | {r.scope} | {r.status} | {r.seconds:.0f} |"
-                  for r in t.itertuples()]
-        lines += [f"| total | | | {t['seconds'].sum():.0f} |", ""]
     return lines
 
 

@@ -1,6 +1,6 @@
 # The paper's two 8 s circles plus two full laps that cover every heading: r = 2 m at 1 m/s
 # and r = 3 m at 1.5 m/s (each 8 s flight of the paper sweeps only 67-134 deg of its circle,
-# so a velocity-input residual never sees most directions). See README "what generalises".
+# so a velocity-input residual never sees most directions). See docs/findings.md, "What generalises".
 defaults:
   - data_schema
   - /mpc@mpc: rti

@@ -1,5 +1,5 @@
 # Default true-plant drag: quadratic fuselage drag + velocity-proportional rotor drag
-# (Torrente et al. 2021). 0.60 m/s^2 at 1 m/s, 0.21 at 0.5 m/s, 1.52 at 1.75 m/s (README).
+# (Torrente et al. 2021). 0.60 m/s^2 at 1 m/s, 0.21 at 0.5 m/s, 1.52 at 1.75 m/s (docs/design.md).
 defaults:
   - drag_schema
   - _self_

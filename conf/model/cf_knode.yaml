@@ -3,7 +3,7 @@
 # derivative (as model=knode in simulation). Reading the acceleration command too
 # (model.architecture.inputs=[vx,vy,vz,ax,ay,az]) fits the logs better but flies worse:
 # on circles the command is nearly a rotated copy of the velocity, and the fit trades one
-# for the other (README, "Physical-experiment analog").
+# for the other (docs/physical_analog.md).
 defaults:
   - knode_schema
   - /data@data: crazyflie

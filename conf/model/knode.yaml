@@ -1,4 +1,4 @@
-# KNODE, best-generalising variant (README "what generalises"): the residual sees only the
+# KNODE, best-generalising variant (docs/findings.md, "What generalises"): the residual sees only the
 # world-frame velocity and adds to the velocity derivatives; trained on the paper's circles
 # plus one at 1.5 m/s. The paper's own variant is model=knode_paper.
 defaults:

@@ -139,7 +139,7 @@ class RotorPyPlant:
         self._s, self.t = s, self.t + h
 
     def describe(self) -> dict:
-        """The aerodynamic effects and their values, for the records and the README."""
+        """The aerodynamic effects and their values, for the records and docs/physical_analog.md."""
         keys = ("c_Dx", "c_Dy", "c_Dz", "k_d", "k_z", "k_h", "k_flap", "tau_m", "mass")
         return {"aero": self.aero, **{k: float(self.params[k]) for k in keys},
                 "inner_rate_hz": 1.0 / self.sample_dt,
