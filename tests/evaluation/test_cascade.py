@@ -21,22 +21,11 @@ from knode_bench.models.physical import TranslationalModel
 from knode_bench.physics.ops import torch_ops
 from knode_bench.trajectories import Circle
 from tests.conftest import compose_cfg
+from tests.helpers import synthetic_log
 
 pytestmark = pytest.mark.integration
 
 TINY_DATA = ["model.data.duration=1.5", "model.data.validation=[{radius:0.75,speed:0.5,duration:1.0}]"]
-
-
-def synthetic_log(n: int = 300, rate: float = 98.0, radius: float = 0.5,
-                  speed: float = 0.5) -> pd.DataFrame:
-    """A schema-valid log of a perfect circle (for the validation and recorded-plant tests)."""
-    t = np.arange(n) / rate
-    w = speed / radius
-    df = pd.DataFrame({"t": t, "x": radius * np.cos(w * t), "y": radius * np.sin(w * t),
-                       "z": np.ones(n), "qx": 0.0, "qy": 0.0, "qz": 0.0, "qw": 1.0,
-                       "ax_cmd": -w * speed * np.cos(w * t), "ay_cmd": -w * speed * np.sin(w * t),
-                       "az_cmd": 0.0})
-    return df
 
 
 def cascade_mpc(horizon: int = 10) -> MPC:

@@ -42,7 +42,7 @@ def test_every_option_composes_and_instantiates(group, option, tmp_path, monkeyp
     name = "cascade" if cascade else "closed_loop"
     base = [f"{group}={option}"]
     if (group, option) == ("plant", "recorded"):
-        from tests.test_cascade import synthetic_log
+        from tests.helpers import synthetic_log
 
         synthetic_log().to_parquet(tmp_path / "log.parquet")
         base.append(f"plant.flights=[{{path:{tmp_path / 'log.parquet'},split:test}}]")

@@ -35,7 +35,7 @@ def test_every_task_and_plant_is_covered():
 
 
 def _recorded(tmp: Path) -> list[str]:
-    from tests.test_cascade import synthetic_log
+    from tests.helpers import synthetic_log
 
     paths = []
     for split, radius in (("train", 0.5), ("val", 0.75), ("test", 0.3)):
