@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 from hydra import compose, initialize_config_dir
 
-from knode_bench.config.cli import CONF_DIR
+from knode_bench.config import CONF_DIR
 from knode_bench.config.schema import register_configs
 from knode_bench.experiments.closed_loop import run_closed_loop
 from knode_bench.experiments.open_loop import run_open_loop

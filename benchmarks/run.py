@@ -16,7 +16,7 @@ from hydra.utils import instantiate
 
 from knode_bench.experiments.common import build
 
-from knode_bench.config.cli import CONF_DIR
+from knode_bench.config import CONF_DIR
 from knode_bench.config.schema import register_configs
 from knode_bench.evaluation.closed_loop import fly
 from knode_bench.evaluation.metrics import tracking_metrics

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import re
 import sys
-from pathlib import Path
 from typing import Sequence
 
 from hydra import compose, initialize_config_dir
@@ -16,11 +15,11 @@ from hydra.errors import HydraException, MissingConfigException
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from knode_bench.config import CONF_DIR
 from knode_bench.config.schema import register_configs
 from knode_bench.config.sweep import is_sweep, sweep_jobs
 from knode_bench.config.validation import ConfigError, validate
 
-CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
 
 def _group_options(group: str) -> list[str]:

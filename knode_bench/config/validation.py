@@ -15,16 +15,15 @@ imports nothing from the layers above it.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Any, Iterator, Optional, Sequence
 
 from hydra.utils import get_object
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
+from knode_bench.config import CONF_DIR
 from knode_bench.config.checks import ConfigError, check_node, rules_of
 
 __all__ = ["ConfigError", "validate", "plant_options"]
-CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
 
 def _resolve(dotted: str, key: str) -> Any:
@@ -74,7 +73,7 @@ def plant_options(interfaces: Sequence[str]) -> list[str]:
     out = []
     for path in sorted((CONF_DIR / "plant").glob("*.yaml")):
         target = OmegaConf.load(path).get("_target_")
-        if target is None:  # the target comes from the option's schema
+        if target is None:  # not a component
             continue
         try:
             iface = getattr(get_object(str(target)), "interface", "")

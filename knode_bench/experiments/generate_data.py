@@ -6,7 +6,7 @@ import logging
 
 from omegaconf import DictConfig
 
-from knode_bench.experiments.common import build, output_dir
+from knode_bench.experiments.common import output_dir
 from knode_bench.records.provenance import write_provenance
 from knode_bench.training.data import load_or_generate, save_dataset
 

@@ -22,9 +22,9 @@ from typing import Optional, Sequence
 import pandas as pd
 from omegaconf import OmegaConf
 
+from knode_bench.config import CONF_DIR
 from knode_bench.records.tables import write_parquet
 
-CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 SCOPES = ("paper", "beyond")
 
 

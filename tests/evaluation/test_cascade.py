@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -37,7 +36,6 @@ def cascade_mpc(horizon: int = 10) -> MPC:
 # --- physics and plant ------------------------------------------------------------------
 
 def test_translational_model_backends_agree(rng):
-    import casadi as ca
     import torch
 
     model = TranslationalModel()

@@ -193,7 +193,6 @@ def test_a_regenerated_dataset_retrains_the_cached_model(cache, tmp_path, caplog
     regenerated the dataset) is rebuilt, never reused."""
     import json
 
-    from hydra.utils import instantiate
 
     cfg = compose_cfg(overrides=["model=knode", *TINY_KNODE])
     build(cfg, "model")
