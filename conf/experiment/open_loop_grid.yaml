@@ -30,6 +30,7 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
+    _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
     params:           # first key varies slowest
       seed: 0,1,2
       model: gp,knode,knode_paper

@@ -34,6 +34,7 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
+    _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
     params:
       scenario: training_circle,small_circle,large_circle,slow_circle
       model: cf_nominal,cf_gp,cf_knode

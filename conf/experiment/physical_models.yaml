@@ -26,5 +26,6 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
+    _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
     params:
       model: cf_knode,cf_gp

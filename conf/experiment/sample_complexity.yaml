@@ -34,6 +34,7 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
+    _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
     params:
       radius: 3,4
       seed: 0,1,2

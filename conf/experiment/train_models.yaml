@@ -25,6 +25,7 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
+    _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
     params:
       seed: 0,1,2
       model: knode,gp,knode_paper

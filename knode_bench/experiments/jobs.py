@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import logging
+import os
 import time
 import traceback
 from pathlib import Path
@@ -70,6 +71,29 @@ def job_identity(cfg: DictConfig) -> dict:
     return ids
 
 
+def _source_key() -> str | None:
+    """The key the skipping sweeper compares before launch (None outside Hydra)."""
+    hc = _hydra()
+    if hc is None:
+        return None
+    from knode_bench.experiments.sweeper import source_key
+
+    return source_key(str(hc.job.config_name), list(hc.overrides.task),
+                      [str(s) for s in hc.searchpath])
+
+
+def _refresh_source_key(job_dir: Path, marker: dict) -> None:
+    """A job skipped on its full config hash records today's source key, so that the next
+    sweep leaves it out before launch; the marker keeps its time (it still counts as reused)."""
+    key = _source_key()
+    if key is None or marker.get("source_key") == key:
+        return
+    path = job_dir / MARKER
+    stat = path.stat()
+    write_json_atomic(path, {**marker, "source_key": key})
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+
+
 def _progress_prefix() -> str:
     """'[study k/N]' inside a multirun (N from the sweep's sweep.json), else ''."""
     if not in_multirun():
@@ -105,10 +129,12 @@ def run_job(cfg: DictConfig, body: Callable[[DictConfig], dict],
     marker = read_marker(out)
     if skip_done and marker and marker.get("status") == "ok" and marker.get("config_hash") == key:
         log.info(f"{prefix}skipped: results for config {key} already in {out}")
+        _refresh_source_key(out, marker)
         return {"out_dir": out, "status": "skipped", "config_hash": key}
     out.mkdir(parents=True, exist_ok=True)
     _clear(out)
-    record = {"config_hash": key, **job_identity(cfg), "git_commit": git_commit()}
+    record = {"config_hash": key, **job_identity(cfg), "git_commit": git_commit(),
+              "source_key": _source_key()}
     start = time.perf_counter()
     try:
         result = body(cfg)

@@ -2,7 +2,8 @@
 
 Finds every study from its own ``conf/experiment/<study>.yaml`` metadata (``meta``: scope,
 order, task, quick overrides) and runs each as its Hydra multirun, in order, with progress
-and a closing summary; writes ``<root>/pipeline.parquet`` (study, scope, status, seconds)
+and a closing summary; a study whose every job is done for the same sources (the skipping
+sweeper's check) is not launched at all; writes ``<root>/pipeline.parquet`` (study, scope, status, seconds)
 for the report's timing table. A study is added by its YAML alone.
 
     python -m knode_bench.experiments.pipeline --scope paper --root outputs/studies
@@ -23,6 +24,8 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 from knode_bench.config import CONF_DIR
+from knode_bench.config.sweep import sweep_jobs
+from knode_bench.experiments.sweeper import pending
 from knode_bench.records.tables import write_parquet
 
 SCOPES = ("paper", "beyond")
@@ -65,30 +68,57 @@ def command(study: StudySpec, root: Path, quick: bool, python: str = sys.executa
     return args + (list(study.quick) if quick else []) + list(extra)
 
 
+def pending_jobs(study: StudySpec, root: Path, quick: bool,
+                 extra: Sequence[str] = ()) -> tuple[int, int]:
+    """(jobs, jobs without an ok result for their source key) of a study, without launching
+    anything: the skipping sweeper's check, made here so that a study with nothing to redo
+    costs no process start (with ``hydra.searchpath`` every job counts as pending)."""
+    node = OmegaConf.load(CONF_DIR / "experiment" / f"{study.name}.yaml")
+    params = OmegaConf.to_container(node.hydra.sweeper.params)
+    args = command(study, root, quick, extra=extra)[4:]
+    jobs = sweep_jobs(params, [a for a in args if not a.lstrip("+").startswith("hydra")])
+    if any(a.lstrip("+").startswith("hydra.searchpath") for a in args):
+        return len(jobs), len(jobs)  # configs from elsewhere: let the sweep decide
+    exclude = list(node.hydra.job.config.override_dirname.exclude_keys)
+    return len(jobs), len(pending(jobs, root / str(node.study), study.task, exclude))
+
+
 def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str]] = None,
         extra: Sequence[str] = ()) -> pd.DataFrame:
     """Run the studies of ``scope`` ('paper' or 'all'); returns the timing table."""
     studies = [s for s in discover() if (scope == "all" or s.scope == scope)
                and (not only or s.name in only)]
     root.mkdir(parents=True, exist_ok=True)
+    timing = root / "pipeline.parquet"
+    earlier = ({r["study"]: r for r in pd.read_parquet(timing).to_dict("records")}
+               if timing.exists() else {})
     rows = []
     start = time.perf_counter()
     for k, study in enumerate(studies, 1):
         print(f"[pipeline {k}/{len(studies)}] {study.name} ({study.scope}): {study.title}",
               flush=True)
         t0 = time.perf_counter()
-        proc = subprocess.run(command(study, root, quick, extra=extra))
-        rows.append({"study": study.name, "scope": study.scope, "task": study.task,
-                     "quick": quick, "status": "ok" if proc.returncode == 0 else "failed",
-                     "returncode": proc.returncode, "seconds": time.perf_counter() - t0,
-                     "finished": time.time()})
-        print(f"[pipeline {k}/{len(studies)}] {study.name}: {rows[-1]['status']} in "
-              f"{rows[-1]['seconds']:.0f} s", flush=True)
+        total, todo = pending_jobs(study, root, quick, extra)
+        if todo == 0:
+            print(f"[pipeline {k}/{len(studies)}] {study.name}: all {total} jobs done for the same "
+                  "sources: reused, not launched", flush=True)
+            status, code = "reused", 0
+        else:
+            code = subprocess.run(command(study, root, quick, extra=extra)).returncode
+            status = "ok" if code == 0 else "failed"
+        row = {"study": study.name, "scope": study.scope, "task": study.task, "quick": quick,
+               "jobs": total, "launched": todo, "status": status, "returncode": code,
+               "seconds": time.perf_counter() - t0, "finished": time.time()}
+        if status == "reused" and study.name in earlier:  # keep the time of the run that worked
+            row = {**earlier[study.name], "checked": time.time()}
+        rows.append(row)
+        print(f"[pipeline {k}/{len(studies)}] {study.name}: {status} in "
+              f"{time.perf_counter() - t0:.0f} s", flush=True)
     table = pd.DataFrame(rows)
     if len(table):
-        write_parquet(table, root / "pipeline.parquet")
+        write_parquet(table, timing)
     total = time.perf_counter() - start
-    failed = table[table["status"] != "ok"]["study"].tolist() if len(table) else []
+    failed = table[table["status"] == "failed"]["study"].tolist() if len(table) else []
     print(f"pipeline: {len(studies)} studies in {total:.0f} s"
           + (f"; FAILED: {', '.join(failed)}" if failed else "; all ok"), flush=True)
     return table
@@ -112,7 +142,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 print(f"{s.order:4d}  {s.name:20s} {s.scope:7s} tasks.{s.task:18s} {s.title}")
         return 0
     table = run(args.scope, args.root, args.quick, args.only, extra)
-    return 0 if len(table) and (table["status"] == "ok").all() else 1
+    return 0 if len(table) and (table["status"] != "failed").all() else 1
 
 
 if __name__ == "__main__":

@@ -79,7 +79,8 @@ def test_sweep_survives_a_failing_job_and_skips_done_ones(tmp_path):
     assert status == {False: "ok", True: "failed"}
     assert "bogus" in jobs.loc[jobs["status"] == "failed", "error"].iloc[0]
     again = sweep(tmp_path, "seed=0", broken)
-    assert "skipped: results for config" in again.stderr + again.stdout
+    assert "1 of 2 jobs already done for the same sources: left out before launch" in \
+        again.stderr + again.stdout
     jobs2 = pd.read_parquet(tmp_path / "fig5_trajectories" / "jobs.parquet")
     assert jobs2.set_index("job").loc[jobs.loc[jobs.status == "ok", "job"].iloc[0], "reused"]
     assert (jobs2["status"] == "failed").sum() == 1  # redone, and still failing
@@ -244,3 +245,34 @@ def test_reproduce_quick(tmp_path):
         assert (tmp_path / "report" / "figures" / f"{fig}.png").exists()
     assert (tmp_path / "report" / "flights.rrd").stat().st_size > 0
     print(f"reproduce-quick: {time.perf_counter() - start:.0f} s")
+
+
+def test_source_key_follows_the_sources_not_the_override_order(tmp_path):
+    from knode_bench.experiments.sweeper import source_hash, source_key
+
+    extra = tmp_path / "conf"
+    (extra / "traj").mkdir(parents=True)
+    (extra / "traj" / "x.yaml").write_text("_target_: a.B\n")
+    search = [f"file://{extra}"]
+    key = source_key("closed_loop", ["seed=0", "model=gp"], search)
+    assert key == source_key("closed_loop", ["model=gp", "seed=0"], search)
+    assert key != source_key("open_loop", ["seed=0", "model=gp"], search)
+    assert key != source_key("closed_loop", ["seed=1", "model=gp"], search)
+    (extra / "traj" / "x.yaml").write_text("_target_: a.C\n")
+    source_hash.cache_clear()
+    assert key != source_key("closed_loop", ["seed=0", "model=gp"], search)
+
+
+def test_a_study_with_nothing_to_redo_is_not_launched(tmp_path):
+    """The pipeline's check before launch agrees with the sweeper's markers."""
+    from knode_bench.experiments.pipeline import StudySpec, pending_jobs
+
+    grid = ("seed=0", "model=nominal", "duration=1.0", "rrd=false", "hydra/launcher=basic")
+    spec = StudySpec("fig5_trajectories", "closed_loop", "paper", 40, "Fig. 5", grid)
+    assert pending_jobs(spec, tmp_path, quick=True) == (1, 1)
+    proc = subprocess.run([sys.executable, "-m", "tasks.closed_loop", "-m",
+                           "+experiment=fig5_trajectories", f"study_root={tmp_path}", *grid],
+                          cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert pending_jobs(spec, tmp_path, quick=True) == (1, 0)
+    assert pending_jobs(spec, tmp_path, quick=True, extra=["seed=1"]) == (1, 1)

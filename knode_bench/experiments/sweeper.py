@@ -1,0 +1,119 @@
+"""A Hydra sweeper that leaves out, before launch, the jobs whose results already exist.
+
+``SkippingSweeper`` (the studies select it: ``hydra.sweeper._target_:
+hydra_plugins.knode_bench_sweeper.SkippingSweeper`` in their YAML; Hydra loads sweepers
+only from that namespace) is
+Hydra's basic sweeper with one step added: before a batch is validated and launched, every job whose directory holds an ``ok``
+marker (``job.json``) with the same *source key* is dropped. The source key is cheap to
+compute without composing the job: the job's overrides, the task's config name and the
+content hash of everything the job's config is composed from (the YAML files of ``conf/``
+and of ``hydra.searchpath``, and the package's Python sources, which declare the schema
+defaults). When it matches, the job's resolved config, and so its config hash, is the one the
+marker was written for; when anything differs the job is launched and ``run_job`` makes the
+authoritative check on the full config hash (and skips it if that still matches). Jobs left
+out keep their markers, so the sweep summary lists them as reused.
+
+Only sweeps whose job directories are named by their overrides (``subdir:
+${hydra.job.override_dirname}``, as every study's) can be filtered: with the job number in
+the name, dropping a job would rename the others, so such sweeps run as with the basic sweeper.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import logging
+from pathlib import Path
+from typing import Any, Iterable, List, Sequence
+
+from hydra._internal.config_loader_impl import get_overrides_dirname
+from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from omegaconf import OmegaConf
+
+from knode_bench.config import CONF_DIR
+from knode_bench.records.cache import spec_hash
+from knode_bench.records.markers import read_marker
+
+log = logging.getLogger("knode_bench.sweep")
+PACKAGE_DIR = Path(__file__).resolve().parents[1]
+
+
+def _files(root: Path, patterns: Iterable[str]) -> list[Path]:
+    return sorted(p for pattern in patterns for p in root.rglob(pattern)
+                  if "__pycache__" not in p.parts)
+
+
+@functools.lru_cache(maxsize=16)
+def source_hash(searchpath: tuple[str, ...] = ()) -> str:
+    """sha256 (16 hex) of conf/ and the searchpath's YAMLs and the package's sources."""
+    digest = hashlib.sha256()
+    roots = [(CONF_DIR, ("*.yaml",)), (PACKAGE_DIR, ("*.py",))]
+    roots += [(Path(p.removeprefix("file://")), ("*.yaml",)) for p in searchpath
+              if p.startswith("file://")]
+    for root, patterns in roots:
+        for path in _files(root, patterns):
+            digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def source_key(config_name: str, overrides: Sequence[str], searchpath: Sequence[str] = ()) -> str:
+    """The job's source key (see the module docstring)."""
+    return spec_hash({"config": config_name, "overrides": sorted(overrides),
+                      "sources": source_hash(tuple(searchpath))})
+
+
+def job_dirname(overrides: Sequence[str], exclude_keys: Sequence[str], item_sep: str = ",",
+                kv_sep: str = "=") -> str:
+    """``hydra.job.override_dirname`` of a job with these overrides, as Hydra computes it."""
+    parsed = OverridesParser.create().parse_overrides(list(overrides))
+    return get_overrides_dirname(parsed, list(exclude_keys), item_sep, kv_sep)
+
+
+def is_done(job_dir: Path, key: str) -> bool:
+    marker = read_marker(job_dir)
+    return bool(marker) and marker.get("status") == "ok" and marker.get("source_key") == key
+
+
+def pending(jobs: Sequence[Sequence[str]], sweep_dir: Path, config_name: str,
+            exclude_keys: Sequence[str], searchpath: Sequence[str] = ()) -> list[list[str]]:
+    """The jobs (override lists) that have no ok result for their source key."""
+    return [list(job) for job in jobs
+            if not is_done(sweep_dir / job_dirname(job, exclude_keys),
+                           source_key(config_name, job, searchpath))]
+
+
+class SkippingSweeper(BasicSweeper):
+    """BasicSweeper that drops done jobs before validating and launching a batch."""
+
+    def _filterable(self) -> bool:
+        subdir = OmegaConf.to_container(self.config.hydra.sweep, resolve=False).get("subdir", "")
+        return "override_dirname" in str(subdir) and "job.num" not in str(subdir)
+
+    def sweep(self, arguments: List[str]) -> Any:
+        parser = OverridesParser.create(config_loader=self.hydra_context.config_loader)
+        overrides = parser.parse_overrides(self._parse_config() + list(arguments))
+        batches = self.split_arguments(overrides, self.max_batch_size)
+        sweep_dir = Path(self.config.hydra.sweep.dir)
+        sweep_dir.mkdir(parents=True, exist_ok=True)
+        OmegaConf.save(self.config, sweep_dir / "multirun.yaml")
+        total = sum(len(b) for b in batches)
+        if self._filterable():
+            od = self.config.hydra.job.config.override_dirname
+            name = str(self.config.hydra.job.config_name)
+            search = [str(s) for s in self.config.hydra.searchpath]
+            batches = [pending(b, sweep_dir, name, list(od.exclude_keys), search)
+                       for b in batches]
+        todo = sum(len(b) for b in batches)
+        if todo < total:
+            log.info(f"{total - todo} of {total} jobs already done for the same sources: "
+                     f"left out before launch ({todo} to run)")
+        returns, index = [], 0
+        for batch in (b for b in batches if b):
+            self.validate_batch_is_legal(batch)
+            results = self.launcher.launch(batch, initial_job_idx=index)
+            for r in results:
+                _ = r.return_value  # raises if a job failed outside run_job's protocol
+            index += len(batch)
+            returns.append(results)
+        return returns
