@@ -24,6 +24,7 @@ from pathlib import Path
 import casadi as ca
 
 from knode_bench.records.cache import cache_root
+from knode_bench.records.locks import exclusive
 
 FLAGS = ("-O3", "-march=native", "-fPIC", "-shared")
 # tried first for builds with extra sources: vectorised tanh/exp from glibc's libmvec
@@ -55,6 +56,14 @@ def _build(name: str, sources: list[bytes], simd: bool) -> Path | None:
     for target in targets:
         if target.exists():
             return target
+    with exclusive(targets[0]):  # concurrent workers compile each library once
+        for target in targets:
+            if target.exists():
+                return target
+        return _compile(compiler, name, sources, variants, targets)
+
+
+def _compile(compiler: str, name: str, sources: list[bytes], variants, targets) -> Path | None:
     last_error = ""
     for (cflags, libs), target in zip(variants, targets):
         with tempfile.TemporaryDirectory() as tmp:

@@ -25,6 +25,7 @@ from knode_bench.models.io import load_model, model_file_exists, read_meta, save
 from knode_bench.models.physical import NominalModel
 from knode_bench.models.residual import ACTIVATIONS, ResidualModel
 from knode_bench.records.cache import cache_root, spec_hash
+from knode_bench.records.locks import exclusive
 from knode_bench.records.progress import Progress
 from knode_bench.training.data import cached_content_hash, load_or_generate
 
@@ -93,6 +94,11 @@ def load_or_build(kind: str, cfg: DictConfig, build: Callable[[], tuple[Residual
         return load_model(Path(cfg.checkpoint), vehicle, expect_kind=kind, base=base)
     key = model_key(kind, cfg)
     path = cached_model_path(kind, cfg)
+    with exclusive(path):  # concurrent workers: one builds, the others wait and load
+        return _cached_or_built(kind, cfg, build, force, key, path, vehicle, base)
+
+
+def _cached_or_built(kind, cfg, build, force, key, path, vehicle, base) -> ResidualModel:
     if path.with_suffix(".json").exists() and not force:
         built_on = read_meta(path).get("dataset_hash")
         current = cached_content_hash(cfg.data)

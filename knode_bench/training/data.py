@@ -27,6 +27,8 @@ from knode_bench.models.physical import NominalModel
 from knode_bench.physics.layout import (INPUT_NAMES, QUADROTOR_LAYOUT, STATE_NAMES, Layout,
                                        layout_from_dict)
 from knode_bench.records.cache import cache_root, spec_hash
+from knode_bench.records.locks import exclusive
+from knode_bench.records.markers import write_json_atomic
 from knode_bench.records.tables import write_parquet
 
 log = logging.getLogger(__name__)
@@ -158,7 +160,7 @@ def save_dataset(frame: pd.DataFrame, spec: DictConfig, directory: Path,
             "layout": layout.as_dict(),
             "spec": OmegaConf.to_container(spec, resolve=True), "rows": len(frame),
             "trajectories": sorted(frame.traj_id.unique().tolist())}
-    (directory / "data.json").write_text(json.dumps(meta, indent=2, default=str))
+    write_json_atomic(directory / "data.json", meta)  # last: its presence means complete
     return ds
 
 
@@ -195,9 +197,12 @@ def load_or_generate(spec: DictConfig) -> Dataset:
     directory = cache_root() / "datasets" / dataset_key(spec)
     if (directory / "data.json").exists():
         return load_dataset(directory)
-    log.info(f"dataset {dataset_key(spec)} not cached yet: generating it -> {directory}")
-    from hydra.utils import get_method
+    with exclusive(directory):  # concurrent workers: one generates, the others wait and load
+        if (directory / "data.json").exists():
+            return load_dataset(directory)
+        log.info(f"dataset {dataset_key(spec)} not cached yet: generating it -> {directory}")
+        from hydra.utils import get_method
 
-    out = get_method(spec.generator)(spec)
-    frame, lay = out if isinstance(out, tuple) else (out, QUADROTOR_LAYOUT)
-    return save_dataset(frame, spec, directory, lay)
+        out = get_method(spec.generator)(spec)
+        frame, lay = out if isinstance(out, tuple) else (out, QUADROTOR_LAYOUT)
+        return save_dataset(frame, spec, directory, lay)
