@@ -22,7 +22,8 @@ venv: $(STAMP)  ## create/refresh the virtual environment (.venv)
 test: $(STAMP)  ## run the test suite (fast tiers; slow tests excluded)
 	$(PYTHON) -m pytest -q
 
-test-all: $(STAMP)  ## run every test, including those marked slow
+test-all: $(STAMP)  ## run every test, including those marked slow (installs the Ray launcher)
+	$(PYTHON) -m pip install -q hydra-ray-launcher 'ray[default]>=2.9,<3'
 	$(PYTHON) -m pytest -q -m ""
 
 bench: $(STAMP)  ## performance figures and ratios (MPC solve times, real-time factor)

@@ -73,7 +73,7 @@ def _one_line(exc: Exception, config_name: str, overrides: Sequence[str]) -> str
                            overrides=[o for o in overrides if not o.lstrip("+~").startswith(key)])
             node = OmegaConf.select(base, parent) if parent else base
             names = [k for k in node.keys() if k != "hydra"] if node is not None else []
-            keys = ", ".join(names) or "?"
+            keys = ", ".join(names) or f"none ('{parent}' does not exist with these choices)"
         except Exception:  # the rest of the overrides is broken too
             names, keys = [], "see conf/"
         if hint and key.rsplit(".", 1)[-1] in names:  # a mapping replaced by a new mapping

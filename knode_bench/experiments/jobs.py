@@ -22,21 +22,14 @@ from typing import Any, Callable
 from omegaconf import DictConfig, OmegaConf
 
 from knode_bench.experiments.common import output_dir, prepare
-from knode_bench.records.cache import spec_hash
 from knode_bench.records.markers import MARKER, SWEEP_INFO, read_marker, write_json_atomic
-from knode_bench.records.provenance import git_commit
+from knode_bench.records.provenance import config_hash, git_commit
 
 log = logging.getLogger("knode_bench.jobs")
 
 RESULT_FILES = ("metrics.parquet", "steps.parquet", "history.parquet", "run.rrd",
                 "model.npz", "model.json", "config.yaml", "provenance.json")
-VOLATILE_KEYS = ("progress", "output_dir", "study_root")  # change no result: not part of the job hash
-
-
-def job_hash(cfg: DictConfig) -> str:
-    """Content hash (16 hex digits) of the resolved config, without presentation keys."""
-    node = OmegaConf.to_container(cfg, resolve=True)
-    return spec_hash({k: v for k, v in node.items() if k not in VOLATILE_KEYS})
+job_hash = config_hash  # the job's identity is its config's content hash (records.provenance)
 
 
 def _hydra() -> Any:

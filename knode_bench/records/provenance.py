@@ -15,9 +15,17 @@ from omegaconf import DictConfig, OmegaConf
 from knode_bench.records.cache import spec_hash
 
 
+# Keys that change no result: where a run is written and how it reports progress. The
+# content hash, and so the run id and the sweep's skip decision, ignore them, so the same
+# job has the same id wherever its study directory is and on whichever launcher it ran.
+VOLATILE_KEYS = ("progress", "output_dir", "study_root")
+
+
 def config_hash(cfg: DictConfig) -> str:
-    """sha256 (first 16 hex digits) of the resolved config as sorted JSON."""
-    return spec_hash(cfg)
+    """sha256 (first 16 hex digits) of the resolved config as sorted JSON, without the
+    VOLATILE_KEYS and presentation metadata (records.cache.METADATA_KEYS)."""
+    node = OmegaConf.to_container(cfg, resolve=True)
+    return spec_hash({k: v for k, v in node.items() if k not in VOLATILE_KEYS})
 
 
 def git_commit(cwd: Path | None = None) -> str:
