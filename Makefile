@@ -26,7 +26,8 @@ test-all: $(STAMP)  ## run every test, including those marked slow (installs the
 	$(PYTHON) -m pip install -q hydra-ray-launcher 'ray[default]>=2.9,<3'
 	$(PYTHON) -m pytest -q -m ""
 
-bench: $(STAMP)  ## performance figures and ratios (MPC solve times, real-time factor)
+bench: $(STAMP)  ## performance figures and ratios (MPC solve times, per-job overhead, training)
+	$(PYTHON) -m benchmarks.overhead
 	$(PYTHON) -m benchmarks.run
 
 closed-loop: $(STAMP)  ## one example flight: nominal MPC on a 5 m lemniscate

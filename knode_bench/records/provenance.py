@@ -28,8 +28,11 @@ def config_hash(cfg: DictConfig) -> str:
     return spec_hash({k: v for k, v in node.items() if k not in VOLATILE_KEYS})
 
 
+@functools.lru_cache(maxsize=4)
 def git_commit(cwd: Path | None = None) -> str:
-    """Current commit (with '-dirty' if the tree has changes), or 'unknown' outside git."""
+    """Current commit (with '-dirty' if the tree has changes), or 'unknown' outside git.
+
+    Looked up once per process (two git calls; a sweep worker writes hundreds of records)."""
     try:
         root = Path(cwd or Path(__file__).resolve().parent)
         sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True,
