@@ -76,14 +76,16 @@ def _source_key() -> str | None:
 
 
 def _refresh_source_key(job_dir: Path, marker: dict) -> None:
-    """A job skipped on its full config hash records today's source key, so that the next
-    sweep leaves it out before launch; the marker keeps its time (it still counts as reused)."""
-    key = _source_key()
-    if key is None or marker.get("source_key") == key:
+    """A job skipped on its full config hash records today's source key and overrides (a
+    study moved to another study_root has other overrides), so that the next sweep leaves it
+    out before launch; the marker keeps its time (it still counts as reused)."""
+    key, hc = _source_key(), _hydra()
+    overrides = " ".join(hc.overrides.task) if hc is not None else marker.get("overrides")
+    if key is None or (marker.get("source_key") == key and marker.get("overrides") == overrides):
         return
     path = job_dir / MARKER
     stat = path.stat()
-    write_json_atomic(path, {**marker, "source_key": key})
+    write_json_atomic(path, {**marker, "source_key": key, "overrides": overrides})
     os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
 
 

@@ -83,6 +83,15 @@ def pending_jobs(study: StudySpec, root: Path, quick: bool,
     return len(jobs), len(pending(jobs, root / str(node.study), study.task, exclude))
 
 
+def _all_reused(root: Path, study: StudySpec) -> bool:
+    """Whether the study's last sweep found every job done (its jobs.parquet says reused)."""
+    path = root / study.name / "jobs.parquet"
+    if not path.exists():
+        return False
+    jobs = pd.read_parquet(path, columns=["status", "reused"])
+    return len(jobs) > 0 and bool((jobs["status"] == "ok").all() and jobs["reused"].all())
+
+
 def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str]] = None,
         extra: Sequence[str] = ()) -> pd.DataFrame:
     """Run the studies of ``scope`` ('paper' or 'all'); returns the timing table."""
@@ -109,6 +118,8 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
         row = {"study": study.name, "scope": study.scope, "task": study.task, "quick": quick,
                "jobs": total, "launched": todo, "status": status, "returncode": code,
                "seconds": time.perf_counter() - t0, "finished": time.time()}
+        if status == "ok" and _all_reused(root, study):
+            status = "reused"
         if status == "reused" and study.name in earlier:  # keep the time of the run that worked
             row = {**earlier[study.name], "checked": time.time()}
         rows.append(row)
