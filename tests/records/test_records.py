@@ -43,3 +43,17 @@ def test_tracking_metrics_of_a_shifted_path():
     assert m["rmse"] == pytest.approx(0.1) and m["max_error"] == pytest.approx(0.1)
     assert m["dtw_planar"] == pytest.approx(0.0, abs=1e-12)
     assert m["dtw_3d"] == pytest.approx(0.1 * np.sqrt(1001), rel=1e-6)
+
+
+def test_progress_in_a_log_is_whole_lines():
+    import io
+
+    from knode_bench.records.progress import Progress
+
+    out = io.StringIO()  # not a terminal
+    progress = Progress("train", stream=out, log_every=0.0)
+    for k in range(1, 4):
+        progress(k, 3, "loss 1e-3")
+    assert out.getvalue().splitlines() == [f"[train] {k}/3 ({100 * k / 3:.0f}%) loss 1e-3"
+                                           for k in range(1, 4)]
+    assert "\r" not in out.getvalue()
