@@ -2,10 +2,12 @@
 
 ``SkippingSweeper`` (the studies select it: ``hydra.sweeper._target_:
 hydra_plugins.knode_bench_sweeper.SkippingSweeper`` in their YAML; Hydra loads sweepers
-only from that namespace) is
-Hydra's basic sweeper with one step added: before a batch is validated and launched, every job whose directory holds an ``ok``
-marker (``job.json``) with the same *source key* is dropped. The source key is cheap to
-compute without composing the job: the job's overrides, the task's config name and the
+only from that namespace) is Hydra's basic sweeper with two changes. Before a batch is
+launched, every job whose directory holds an ``ok`` marker (``job.json``) with the same
+*source key* is dropped; and the batch is not composed once more in the launching process
+(Hydra's ``validate_batch_is_legal``: ~0.1 s a job, minutes for a grid), since the
+preflight has composed and checked jobs covering every value of the grid and each job
+checks itself. The source key is cheap to compute without composing the job: the job's overrides, the task's config name and the
 content hash of everything the job's config is composed from (the YAML files of ``conf/``
 and of ``hydra.searchpath``, and the package's Python sources, which declare the schema
 defaults). When it matches, the job's resolved config, and so its config hash, is the one the
@@ -110,7 +112,7 @@ class SkippingSweeper(BasicSweeper):
                      f"left out before launch ({todo} to run)")
         returns, index = [], 0
         for batch in (b for b in batches if b):
-            self.validate_batch_is_legal(batch)
+            # no validate_batch_is_legal: see the module docstring
             results = self.launcher.launch(batch, initial_job_idx=index)
             for r in results:
                 _ = r.return_value  # raises if a job failed outside run_job's protocol
