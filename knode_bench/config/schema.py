@@ -46,15 +46,9 @@ TranslationalWeightsConf = builds(P + "control.ocp.TranslationalWeights")
 AccelerationCommandConf = builds(P + "control.ocp.acceleration_command")
 
 
-@dataclass
-class MPCConf:
-    _target_: str = "knode_bench.control.mpc.MPC"
-    _partial_: bool = True  # the model and vehicle are passed in at run time
-    horizon: int = 20
-    dt: float = 0.05  # s
-    tilt_max_deg: Optional[float] = None  # deg
-    weights: Any = field(default_factory=WeightsConf)
-    solver: Any = MISSING
+# the model and vehicle are passed in at run time (_partial_); the actuation is the cascade's
+MPCConf = builds(P + "control.mpc.MPC", exclude=("model", "vehicle", "actuation"),
+                 _partial_=(bool, True), weights=(Any, WeightsConf), solver=(Any, MISSING))
 
 
 @dataclass
