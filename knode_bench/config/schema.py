@@ -59,12 +59,8 @@ class FlightConf:
     duration: Optional[float] = None  # s; null = the dataset's duration
 
 
-@dataclass
-class DataTrajConf:
-    _target_: str = "knode_bench.trajectories.Circle"
-    height: float = 1.0  # m
-    phase: float = 0.0  # rad
-    ramp_time: float = 2.0  # s
+# the data flights' circle; each flight gives its radius and speed
+DataTrajConf = builds(P + "trajectories.Circle", exclude=("radius", "speed"))
 
 
 @dataclass
