@@ -74,6 +74,14 @@ def in_range(lo: float, hi: float, unit: str = "", lo_open: bool = False,
     return Rule(test, f"a number in {left}{lo:g}, {hi:g}{right}{_unit(unit)}")
 
 
+MAX_FLIGHT_S = 3600.0  # s of simulated flight: a longer one is a typo (hours of compute)
+
+
+def flight_duration() -> Rule:
+    """A simulated flight's length: in (0, MAX_FLIGHT_S] s (tasks and data specs alike)."""
+    return in_range(0, MAX_FLIGHT_S, "s", lo_open=True)
+
+
 def integer(minimum: int = 0) -> Rule:
     return Rule(lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= minimum,
                 f"an integer >= {minimum}")

@@ -17,10 +17,9 @@ from typing import Any, ClassVar, List, Mapping, Optional, Sequence
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
-from knode_bench.config.checks import (Rule, in_range, integer, optional, positive)
+from knode_bench.config.checks import Rule, flight_duration, integer, optional, positive
 from knode_bench.config.structured import builds
 
-MAX_DURATION_S = 3600.0  # s of simulated flight: more is a typo (hours of compute)
 
 
 # Component schemas generated from the runtime signatures (config/structured.py): the
@@ -189,7 +188,7 @@ class TaskConf:
 
 FLIGHT_RULES: Mapping[str, Rule] = {
     "radius": positive("m"), "speed": positive("m/s"),
-    "duration": in_range(0, MAX_DURATION_S, "s", lo_open=True), "dtw_dt": positive("s"),
+    "duration": flight_duration(), "dtw_dt": positive("s"),
     "window": optional(positive("s"))}
 
 

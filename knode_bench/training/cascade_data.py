@@ -18,13 +18,13 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig
 from scipy.signal import butter, filtfilt
 
-from knode_bench.config.checks import declare, in_range, integer, list_of, one_of, positive
+from knode_bench.config.checks import declare, flight_duration, integer, list_of, one_of, positive
 from knode_bench.evaluation.cascade import CascadeFlight, fly_cascade
 from knode_bench.models.physical import TranslationalModel
 from knode_bench.physics.layout import TRANSLATIONAL_LAYOUT, Layout
 from knode_bench.plants.base import interface_of
 from knode_bench.records import flight_log as logs
-from knode_bench.training.data import FLIGHT, MAX_FLIGHT_S
+from knode_bench.training.data import FLIGHT
 from knode_bench.trajectories.base import Reference
 
 log = logging.getLogger(__name__)
@@ -92,7 +92,7 @@ def plant_logs(plant, spec: DictConfig) -> list[tuple[str, dict, pd.DataFrame]]:
 
 
 @declare(train=list_of(FLIGHT, min_length=1), validation=list_of(FLIGHT, min_length=1),
-         duration=in_range(0, MAX_FLIGHT_S, "s", lo_open=True),
+         duration=flight_duration(),
          velocity=one_of(*VELOCITY_SOURCES), latency_frames=integer(0),
          **{"filter.order": integer(1), "filter.cutoff_hz": positive("Hz")})
 def generate(spec: DictConfig) -> tuple[pd.DataFrame, Layout]:

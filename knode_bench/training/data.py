@@ -21,7 +21,8 @@ import pandas as pd
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from knode_bench.config.checks import Rule, declare, in_range, is_number, list_of
+from knode_bench.config.checks import (MAX_FLIGHT_S, Rule, declare, flight_duration, is_number,
+                                       list_of)
 from knode_bench.evaluation.closed_loop import fly
 from knode_bench.models.physical import NominalModel
 from knode_bench.physics.layout import (INPUT_NAMES, QUADROTOR_LAYOUT, STATE_NAMES, Layout,
@@ -33,7 +34,6 @@ from knode_bench.records.tables import write_parquet
 
 log = logging.getLogger(__name__)
 DATA_VERSION = "1"
-MAX_FLIGHT_S = 3600.0  # s: a longer simulated flight is a typo (hours of compute)
 
 
 def _flight_ok(f) -> bool:
@@ -104,7 +104,7 @@ def record_flight(plant, mpc, reference, duration: float):
 
 
 @declare(train=list_of(FLIGHT, min_length=1), validation=list_of(FLIGHT, min_length=1),
-         duration=in_range(0, MAX_FLIGHT_S, "s", lo_open=True))
+         duration=flight_duration())
 def generate(spec: DictConfig) -> pd.DataFrame:
     """Fly every circle of spec.train and spec.validation; one row per 2 ms sample."""
     vehicle = instantiate(spec.vehicle)
