@@ -79,7 +79,11 @@ def rk4_linearisation_kernel(base: ca.Function, dt: float, kernel: ResidualKerne
                              hold_residual_jacobian: bool) -> ca.Function:
     """The same step as :func:`rk4_linearisation`, with the residual's core (the MLP) in C.
 
-    ``core`` = (z -> y, z -> (y, dy/dz)): the compiled kernel as CasADi external functions.
+    Returns (x, F, theta) -> (x_next, dx_next/dx, dx_next/dF), theta =
+    ``kernel.parameters()``: the model's numbers (normalisation and weights) are an input,
+    so the code depends on the residual's structure only. ``core`` = ((z, theta) -> y,
+    (z, theta) -> (y, dy/dz)): the compiled kernel (``kernel.c_source``) as CasADi external
+    functions, reading the weights from theta at ``kernel.core_offset``.
     The normalisation, the physics and the chain rule stay CasADi expressions (SX); only
     the network evaluations at the four stage points call the kernel, so the result equals
     :func:`rk4_linearisation` on the same model to rounding (tested).
@@ -88,53 +92,61 @@ def rk4_linearisation_kernel(base: ca.Function, dt: float, kernel: ResidualKerne
     nx, nf = base.size1_in(0), base.size1_in(1)
     m, k = len(kernel.out_idx), len(kernel.in_idx)
     x, F = ca.SX.sym("x", nx), ca.SX.sym("F", nf)
+    th = ca.SX.sym("theta", kernel.n_parameters)  # [in_offset, in_scale, out_scale, core]
+    in_offset, in_scale, out_scale = th[:k], th[k:2 * k], th[2 * k:2 * k + m]
     feats = ca.vertcat(x, ca.mtimes(ca.DM(mixing), F))
-    z = (feats[list(kernel.in_idx)] - kernel.in_offset) / kernel.in_scale
+    z = (feats[list(kernel.in_idx)] - in_offset) / in_scale
 
     def scatter(v):  # v (m, ...) -> rows out_idx of an (nx, ...) matrix, times out_scale
         rows = [ca.SX.zeros(1, v.shape[1])] * nx
         for j, i in enumerate(kernel.out_idx):
-            rows[i] = kernel.out_scale[j] * v[j, :]
+            rows[i] = out_scale[j] * v[j, :]
         return ca.vertcat(*rows)
 
     ys = [ca.SX.sym(f"y{i}", m) for i in range(4)]
     n_jac = 1 if hold_residual_jacobian else 4
     js = [ca.SX.sym(f"J{i}", m, k) for i in range(n_jac)]
-    zf = ca.Function("res_features", [x, F], [z])
-    kf = ca.Function("stage_rate", [x, F, ys[0]], [base(x, F) + scatter(ys[0])])
+    zf = ca.Function("res_features", [x, F, th], [z])
+    kf = ca.Function("stage_rate", [x, F, th, ys[0]], [base(x, F) + scatter(ys[0])])
     lin_res = scatter(ca.mtimes(js[0], z))  # linear in (x, F): its Jacobians are the chain rule
-    rj = ca.Function("res_jac", [js[0], x, F], [ca.jacobian(lin_res, x), ca.jacobian(lin_res, F)])
+    rj = ca.Function("res_jac", [js[0], x, F, th],
+                     [ca.jacobian(lin_res, x), ca.jacobian(lin_res, F)])
     jb = _with_jacobians(base, "b_jac")
 
     def stage(i):
         def f(xi):
             b, bjx, bju = jb(xi, F)
-            rjx, rju = rj(js[min(i, n_jac - 1)], xi, F)
+            rjx, rju = rj(js[min(i, n_jac - 1)], xi, F, th)
             return b + scatter(ys[i]), bjx + rjx, bju + rju
         return f
-    assemble = ca.Function("rk4_assemble", [x, F, *ys, *js],
+    assemble = ca.Function("rk4_assemble", [x, F, th, *ys, *js],
                            list(_rk4_chain(x, dt, [stage(i) for i in range(4)])))
 
     xm, Fm = ca.MX.sym("x", nx), ca.MX.sym("F", nf)
+    # theta travels whole (an MX slice would copy the weights at every call)
+    thm = ca.MX.sym("theta", kernel.n_parameters)
     y_vals, j_vals, xi = [], [], xm
     for i, c in enumerate((0.5, 0.5, 1.0, None)):
         if i < n_jac:
-            y, J = jac(zf(xi, Fm))
+            y, J = jac(zf(xi, Fm, thm), thm)
             j_vals.append(J)
         else:
-            y = val(zf(xi, Fm))
+            y = val(zf(xi, Fm, thm), thm)
         y_vals.append(y)
         if c is not None:
-            xi = xm + c * dt * kf(xi, Fm, y)
-    return ca.Function("rk4_lin", [xm, Fm], list(assemble(xm, Fm, *y_vals, *j_vals)))
+            xi = xm + c * dt * kf(xi, Fm, thm, y)
+    return ca.Function("rk4_lin", [xm, Fm, thm], list(assemble(xm, Fm, thm, *y_vals, *j_vals)))
 
 
 def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool,
                           core: Optional[tuple[ca.Function, ca.Function]] = None) -> ca.Function:
-    """Function (w, p) -> (dw, lin_viol) for the RTI QP linearised at w.
+    """Function (w, p) -> (dw, lin_viol) for the RTI QP linearised at w; with ``core``,
+    (w, p, theta) -> (dw, lin_viol), theta = ``ocp.residual_kernel.parameters()``.
 
     ``core``: the compiled kernel of ``ocp.residual_kernel`` (see
     :func:`rk4_linearisation_kernel`); None evaluates the residual as CasADi expressions.
+    With the kernel the function (and its compiled library) is the same for every model
+    of the residual's structure; the model's numbers are the theta input.
 
     Outputs: dw (equality-constrained QP step), viol (max violation of the simple bounds
     (rotor limits, tilt) by w + dw; <= 0 means dw solves the full QP).
@@ -149,12 +161,16 @@ def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool,
     gbody = ca.reshape(grad[: n * (nx + nu)], nx + nu, n)
     gq, gr, gN = gbody[:nx, :], gbody[nx:, :], grad[n * (nx + nu):]
     base, residual = ocp.split
-    if core is not None and ocp.residual_kernel is not None:
-        lin = rk4_linearisation_kernel(base, ocp.dt, ocp.residual_kernel, ocp.mixing, core,
+    kern = ocp.residual_kernel if core is not None else None
+    theta = [] if kern is None else [ca.MX.sym("theta", kern.n_parameters)]
+    if kern is not None:
+        lin = rk4_linearisation_kernel(base, ocp.dt, kern, ocp.mixing, core,
                                        hold_residual_jacobian)
     else:
         lin = rk4_linearisation(base, ocp.dt, residual, hold_residual_jacobian)
-    x_next, A_all, B_all = lin.map(n)(X[:, :n], F)
+    # theta is the same at every stage: passed once (reduce_in), not repeated n times
+    mapped = lin.map(n)
+    x_next, A_all, B_all = mapped(X[:, :n], F, *theta)
     c = x_next - X[:, 1:]
 
     Pk, pk = pn, gN
@@ -186,6 +202,7 @@ def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool,
     dw = ca.vertcat(*parts)
     w_new = w + dw
     viol = ca.mmax(ca.fmax(ocp.lbw - w_new, w_new - ocp.ubw))
-    name = (f"riccati_rti_{ocp.meta['model']}{'_held' if hold_residual_jacobian else ''}"
-            f"{'_kernel' if core is not None else ''}")
-    return ca.Function(name, [w, p], [dw, viol])
+    model = ocp.meta["model"] if kern is None else kern.name  # kernel: the structure's name
+    name = (f"riccati_rti_{model}{'_held' if hold_residual_jacobian else ''}"
+            f"{'_kernel' if kern is not None else ''}")
+    return ca.Function(name, [w, p, *theta], [dw, viol])

@@ -6,14 +6,15 @@ neither raises on a failed solve: the MPC decides what to apply.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import Optional
 
 import casadi as ca
 import numpy as np
 
-from knode_bench.config.checks import Rule, boolean, declare, enforce, integer
-from knode_bench.control.codegen import compiled, external_library
+from knode_bench.config.checks import Rule, boolean, declare, enforce, integer, one_of
+from knode_bench.codegen import compiled, external_library
 from knode_bench.control.ocp import OCP
 from knode_bench.control.riccati import riccati_step_function
 
@@ -33,6 +34,7 @@ def _maybe_compiled(fn: ca.Function, jit: bool) -> ca.Function:
     return compiled(fn) if jit else fn
 
 
+KERNEL_WEIGHTS = ("runtime", "literal")  # the MLP kernel's weights: an input, or constants
 QP_PLUGINS = ("qrqp", "osqp", "qpoases", "proxqp", "hpipm", "daqp")  # CasADi conic plugins
 NLP_PLUGINS = ("ipopt", "sqpmethod", "fatrop")  # CasADi nlpsol plugins (never HSL in ipopt)
 
@@ -44,7 +46,8 @@ def _plugins(names, has) -> str:
 @declare(qp_solver=Rule(lambda v: isinstance(v, str) and ca.has_conic(v),
                         "a CasADi QP plugin available here: " + _plugins(QP_PLUGINS, ca.has_conic)),
          iterations=integer(1), jit=boolean(), riccati=boolean(),
-         hold_residual_jacobian=boolean(), compiled_residual=boolean())
+         hold_residual_jacobian=boolean(), compiled_residual=boolean(),
+         kernel_weights=one_of(*KERNEL_WEIGHTS))
 class RTISolver:
     """Gauss-Newton real-time iteration (Diehl et al. 2005) on the multiple-shooting OCP.
 
@@ -54,27 +57,47 @@ class RTISolver:
     mapped over the horizon) is one code-generated, -O3 compiled CasADi function; the QP is
     solved by CasADi's sparse active-set solver ``qrqp`` (or any conic plugin named in
     ``qp_solver``). ``iterations`` > 1 turns it into a full Gauss-Newton SQP.
+
+    With a learned MLP residual (``compiled_residual``), the network is the C kernel of
+    :mod:`knode_bench.models.mlp_kernel` inside the compiled Riccati step, and its weights
+    are a runtime input (``kernel_weights="runtime"``): one library per architecture, and
+    :meth:`set_parameters` swaps a model's weights without recompiling.
+    ``kernel_weights="literal"`` compiles them into the code (one library per model; the
+    benchmark's reference).
     """
 
     def __init__(self, qp_solver: str = "qrqp", iterations: int = 1, jit: bool = True,
                  riccati: bool = True, hold_residual_jacobian: bool = True,
-                 compiled_residual: bool = True, qp_options: Optional[dict] = None) -> None:
+                 compiled_residual: bool = True, kernel_weights: str = "runtime",
+                 qp_options: Optional[dict] = None) -> None:
         self.qp_solver, self.iterations, self.jit = qp_solver, iterations, jit
         self.riccati = riccati
         self.hold_residual_jacobian = hold_residual_jacobian
         self.compiled_residual = compiled_residual
+        self.kernel_weights = kernel_weights
         self.qp_fallbacks = 0  # steps where an active inequality needed the general QP
         self.qp_options = dict(qp_options or {})
         self.name = "rti" if iterations == 1 else f"gn-sqp{iterations}"
         enforce(self, "mpc.solver")
 
     def prepare(self, ocp: OCP) -> None:
+        self._ocp = ocp
+        self._data = self._qp = None  # the general QP: built on first need (below)
+        self.build_seconds = 0.0  # s spent building it inside solve (not solve time)
+        self._theta: tuple = ()
+        self._riccati = self._riccati_function(ocp) if self.riccati else None
+        if not self.riccati:
+            self._general_qp()
+
+    def _general_qp(self) -> None:
+        """The general QP's data function and solver. With the Riccati step it is only
+        needed when an inequality is active, so it is built (not compiled) the first time
+        that happens: most flights never pay for its symbolic Jacobians."""
+        ocp = self._ocp
         w, p = ocp.w, ocp.p
         hess = ca.hessian(ocp.cost, w)[0]
         grad = ca.gradient(ocp.cost, w)
         jac = ca.jacobian(ocp.g, w)
-        # the general-QP data is only needed when an inequality is active: compile it only
-        # when it is the main path (no Riccati)
         self._data = _maybe_compiled(
             ca.Function("qp_data", [w, p], [grad, ocp.g, jac, hess]), self.jit and not self.riccati)
         opts = {"error_on_fail": False}
@@ -87,20 +110,36 @@ class RTISolver:
         opts.update(self.qp_options)
         self._qp = ca.conic("qp", self.qp_solver, {"h": hess.sparsity(), "a": jac.sparsity()},
                             opts)
-        self._ocp = ocp
-        self._riccati = self._riccati_function(ocp) if self.riccati else None
 
     def _riccati_function(self, ocp: OCP) -> ca.Function:
         """The Riccati step; with a learned MLP (and jit), its network is the C kernel of
         :mod:`knode_bench.models.mlp_kernel` compiled into the same library."""
         kern = ocp.residual_kernel if (self.compiled_residual and self.jit) else None
-        source = None if kern is None else kern.core.c_source(kern.name)
-        core = None if kern is None else external_library(
-            kern.name, source, (f"{kern.name}_val", f"{kern.name}_jac"))
+        if kern is None:
+            return _maybe_compiled(riccati_step_function(ocp, self.hold_residual_jacobian),
+                                   self.jit)
+        literal = self.kernel_weights == "literal"
+        lib = f"{kern.name}_{kern.core.parameters_digest()}" if literal else kern.name
+        source = kern.c_source(lib, literal=literal)
+        core = external_library(lib, source, (f"{lib}_val", f"{lib}_jac"))
         fn = riccati_step_function(ocp, self.hold_residual_jacobian, core)
         if core is None:
-            return _maybe_compiled(fn, self.jit)
+            return _maybe_compiled(riccati_step_function(ocp, self.hold_residual_jacobian),
+                                   self.jit)
+        self._theta = (kern.parameters(),)
         return compiled(fn, (source,))
+
+    def set_parameters(self, theta: np.ndarray) -> None:
+        """Swap the learned residual's numbers (``OCP.residual_kernel.parameters()`` layout)
+        into the compiled step: no recompilation (online learning)."""
+        if not self._theta:
+            raise ValueError("this solver has no runtime residual parameters "
+                             "(no compiled MLP kernel)")
+        theta = np.asarray(theta, dtype=float).ravel()
+        if theta.shape != self._theta[0].shape or not np.all(np.isfinite(theta)):
+            raise ValueError(f"theta must be {self._theta[0].shape[0]} finite numbers, got "
+                             f"shape {theta.shape}")
+        self._theta = (theta,)
 
     def solve(self, w0: np.ndarray, p: np.ndarray, lam_g0: Optional[np.ndarray]) -> SolveOutcome:
         ocp = self._ocp
@@ -109,12 +148,16 @@ class RTISolver:
         success, status, iters = True, "ok", 0
         for _ in range(self.iterations):
             if self._riccati is not None:
-                dw, viol = self._riccati(w, p)
+                dw, viol = self._riccati(w, p, *self._theta)
                 dw = np.asarray(dw).ravel()
                 if float(viol) <= 1e-9 and np.all(np.isfinite(dw)):
                     w, iters, lam = w + dw, iters + 1, None
                     continue
                 self.qp_fallbacks += 1
+                if self._qp is None:
+                    t0 = time.perf_counter()
+                    self._general_qp()
+                    self.build_seconds += time.perf_counter() - t0
             grad, g, jac, hess = self._data(w, p)
             g = np.asarray(g).ravel()
             args = dict(h=hess, g=grad, a=jac, lba=ocp.lbg - g, uba=ocp.ubg - g,

@@ -67,11 +67,16 @@ def fly(plant: SimulatedPlant, mpc: MPC, reference: Reference, duration: float,
                            "success", "fallback")}
     dense_t, dense_x = [np.array([0.0])], [x[None]]
     start = time.perf_counter()
-    mpc.reset(x, reference_states(reference.sample(horizon_t), g))
+    # every horizon's reference at once (pointwise maths: the same numbers as one call per
+    # step, at a fraction of the cost); row k is the horizon of the update at t = k dt
+    times = np.array([k * mpc.dt for k in range(n_steps)])[:, None] + horizon_t[None, :]
+    refs = reference_states(reference.sample(times.ravel()), g).reshape(
+        n_steps, mpc.horizon + 1, -1)
+    mpc.reset(x, refs[0])
     diverged = False
     for k in range(n_steps):
         t = k * mpc.dt
-        xref = reference_states(reference.sample(t + horizon_t), g)
+        xref = refs[k]
         step = mpc.step(x, xref)
         for key, val in (("t", t), ("x", x), ("xref", xref[0]), ("u", step.u),
                          ("solve_time", step.solve_time), ("iterations", step.iterations),

@@ -3,15 +3,21 @@
 CasADi expands an MLP into straight-line scalar code (about 4000 instructions per
 evaluation of the 3-64-16-3 network, ~27k per RK4 linearisation): the code does not fit the
 instruction cache and calls the scalar libm ``tanh`` 80 times per evaluation. Here the same
-network (the weights of a trained :class:`~knode_bench.models.residual.KNODEModel`, written
-into the source as exact hexadecimal literals) is a few loops over contiguous arrays, which
-gcc vectorises; with glibc's libmvec the ``tanh`` loop is vectorised too.
+network is a few loops over contiguous arrays, which gcc vectorises; with glibc's libmvec
+the ``tanh`` loop is vectorised too.
+
+The weights are a runtime input, not part of the code: one compiled library serves every
+trained model of an architecture (seeds, data fractions, an online weight update), and a
+new model costs no compilation. ``theta`` = :meth:`MLPKernel.parameters` holds, layer by
+layer, W transposed (column-major W) and then b. ``literal=True`` writes the weights into
+the source as exact hexadecimal literals instead (the earlier, one-library-per-model
+kernel; kept as the benchmark's reference).
 
 The generated source exports two functions with CasADi's external-function C API, so they
 load with ``casadi.external`` and sit inside the MPC's code-generated functions:
 
-* ``<name>_val``: z (k,) -> y (m,), the network output on normalised features;
-* ``<name>_jac``: z (k,) -> (y (m,), dy/dz (m, k) column-major), forward-mode.
+* ``<name>_val``: (z (k,), theta (n,)) -> y (m,), the network output on normalised features;
+* ``<name>_jac``: (z (k,), theta (n,)) -> (y (m,), dy/dz (m, k) column-major), forward-mode.
 
 The network itself stays defined once (:func:`~knode_bench.models.residual.mlp_forward`);
 tests check this code against it (values and CasADi's Jacobian) to rounding.
@@ -19,6 +25,7 @@ tests check this code against it (values and CasADi's Jacobian) to rounding.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -60,8 +67,38 @@ class MLPKernel:
         """[k, hidden..., m]: the widths from the input to the output."""
         return [int(self.layers[0][0].shape[1])] + [int(W.shape[0]) for W, _ in self.layers]
 
-    def c_source(self, name: str) -> str:
-        """The C translation unit defining ``<name>_val`` and ``<name>_jac``."""
+    @property
+    def architecture(self) -> str:
+        """A C identifier for the architecture, e.g. ``3x64x16x3_tanh``."""
+        return "x".join(map(str, self.dims)) + f"_{self.act}"
+
+    def parameters(self) -> np.ndarray:
+        """theta (n_parameters,): per layer W transposed (row-major), then b."""
+        parts = []
+        for W, b in self.layers:
+            parts += [np.ravel(np.asarray(W, float).T), np.ravel(np.asarray(b, float))]
+        theta = np.concatenate(parts)
+        if not np.all(np.isfinite(theta)):
+            raise ValueError("a KNODE weight is not finite; the model file is corrupt")
+        return theta
+
+    def parameters_digest(self) -> str:
+        """A short content hash of the weights (names the literal-weight library)."""
+        return hashlib.sha256(self.parameters().tobytes()).hexdigest()[:12]
+
+    @property
+    def n_parameters(self) -> int:
+        dims = self.dims
+        return sum(o * i + o for i, o in zip(dims[:-1], dims[1:]))
+
+    def c_source(self, name: str, literal: bool = False, offset: int = 0) -> str:
+        """The C translation unit defining ``<name>_val`` and ``<name>_jac``.
+
+        The theta input has ``offset + n_parameters`` entries and the weights start at
+        ``offset`` (the caller's own numbers may come first: one input, never sliced).
+        ``literal``: the weights are constants in the code and the theta input is ignored
+        (the benchmark's reference); otherwise they are read from theta at every call.
+        """
         dims, n_layers = self.dims, len(self.layers)
         k, m = dims[0], dims[-1]
         fn, dfn = ACTIVATION_C[self.act]
@@ -71,12 +108,14 @@ class MLPKernel:
                  "#ifdef KNODE_SIMD_MATH", "#pragma omp declare simd notinbranch",
                  f"extern double {fn}(double);", "#endif",
                  "typedef long long int kb_int;"]
-        for i, (W, b) in enumerate(self.layers):
-            # transposed (column-major W): column j of W is contiguous, so each input's
-            # contribution is an axpy over the outputs, which vectorises without reordering
-            # any sum
-            lines.append(_array(f"{name}_Wt{i}", np.asarray(W, float).T))
-            lines.append(_array(f"{name}_b{i}", np.asarray(b, float)))
+        # transposed (column-major W): column j of W is contiguous, so each input's
+        # contribution is an axpy over the outputs, which vectorises without reordering any sum
+        if literal:
+            lines.append(_array(f"{name}_theta", self.parameters()))
+        offsets, at = [], 0 if literal else int(offset)
+        for i, o in zip(dims[:-1], dims[1:]):
+            offsets.append((at, at + i * o))
+            at += i * o + o
         lines += [
             f"static inline void {name}_affine(int no, int ni, const double* restrict Wt,",
             "    const double* restrict b, const double* restrict x, double* restrict y) {",
@@ -89,8 +128,14 @@ class MLPKernel:
             "    for (i = 0; i < no; ++i) y[i] += c[i] * xj;",
             "  }",
             "}",
-            f"static void {name}_eval(const double* z, double* y, double* J) {{",
+            f"static void {name}_eval(const double* z, const double* theta, double* y, "
+            "double* J) {",
         ]
+        if literal:
+            lines.append(f"  theta = {name}_theta;")
+        for i, (w_at, b_at) in enumerate(offsets):
+            lines.append(f"  const double* restrict {name}_Wt{i} = theta + {w_at};")
+            lines.append(f"  const double* restrict {name}_b{i} = theta + {b_at};")
         prev = "z"
         for i in range(n_layers - 1):  # hidden layers: a_i = W h + b, h_i = act(a_i)
             n = dims[i + 1]
@@ -122,10 +167,11 @@ class MLPKernel:
             lines.append(f"    for (c = 0; c < {k}; ++c) {name}_affine({m}, {p}, {name}_Wt{last}, "
                          f"NULL, T{last - 1} + c * {p}, J + c * {m});")
         lines += ["  }", "}"]
-        lines += _casadi_api(f"{name}_val", [(k, 1)], [(m, 1)],
-                             f"{name}_eval(arg[0], res[0], NULL);")
-        lines += _casadi_api(f"{name}_jac", [(k, 1)], [(m, 1), (m, k)],
-                             f"{name}_eval(arg[0], res[0], res[1]);")
+        n_theta = int(offset) + self.n_parameters
+        lines += _casadi_api(f"{name}_val", [(k, 1), (n_theta, 1)], [(m, 1)],
+                             f"{name}_eval(arg[0], arg[1], res[0], NULL);")
+        lines += _casadi_api(f"{name}_jac", [(k, 1), (n_theta, 1)], [(m, 1), (m, k)],
+                             f"{name}_eval(arg[0], arg[1], res[0], res[1]);")
         return "\n".join(lines) + "\n"
 
     def evaluate(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -73,8 +73,10 @@ class ResidualSpec:
 class ResidualKernel:
     """A residual as the MPC's fast path sees it (see ResidualModel.residual):
     residual[out_idx] = out_scale * core((features[in_idx] - in_offset) / in_scale), with
-    features = [x, u] and ``core`` an :class:`MLPKernel`; ``name`` is a C identifier unique
-    to the weights (a content hash), so two models never share a symbol."""
+    features = [x, u] and ``core`` an :class:`MLPKernel`. ``name`` is a C identifier for the
+    structure (architecture, which features in, which derivatives out): every trained model
+    of that structure shares the compiled code, and its numbers travel at run time as
+    :meth:`parameters`."""
 
     in_idx: tuple[int, ...]
     out_idx: tuple[int, ...]
@@ -83,6 +85,25 @@ class ResidualKernel:
     out_scale: np.ndarray
     core: MLPKernel
     name: str
+
+    def parameters(self) -> np.ndarray:
+        """theta (n_parameters,) = [in_offset (k,), in_scale (k,), out_scale (m,), the
+        core's parameters]: everything that differs between models of one structure."""
+        return np.concatenate([self.in_offset, self.in_scale, self.out_scale,
+                               self.core.parameters()])
+
+    @property
+    def core_offset(self) -> int:
+        """Where the core's parameters start in :meth:`parameters`."""
+        return 2 * len(self.in_idx) + len(self.out_idx)
+
+    @property
+    def n_parameters(self) -> int:
+        return self.core_offset + self.core.n_parameters
+
+    def c_source(self, name: str, literal: bool = False) -> str:
+        """The core's C kernel, reading its weights from the whole theta at core_offset."""
+        return self.core.c_source(name, literal=literal, offset=self.core_offset)
 
 
 class ResidualModel(DynamicsModel):
@@ -144,12 +165,13 @@ class ResidualModel(DynamicsModel):
         core = self.compiled_core()
         if core is None:
             return None
-        digest = hashlib.sha256(core.c_source("k").encode() + repr(
-            (self._in_idx, self._out_idx, self.layout.as_dict())).encode()).hexdigest()[:16]
+        digest = hashlib.sha256(repr((core.architecture, self._in_idx, self._out_idx,
+                                      self.layout.as_dict())).encode()).hexdigest()[:10]
         s = self.spec
         return ResidualKernel(tuple(self._in_idx), tuple(self._out_idx),
                               np.asarray(s.in_offset, float), np.asarray(s.in_scale, float),
-                              np.asarray(s.out_scale, float), core, f"mlp_{digest}")
+                              np.asarray(s.out_scale, float), core,
+                              f"mlp_{core.architecture}_{digest}")
 
     def spec_arrays(self) -> dict[str, np.ndarray]:
         s = self.spec

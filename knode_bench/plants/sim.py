@@ -1,20 +1,47 @@
-"""Simulated true plant: nominal dynamics plus translational drag, integrated with RK45."""
+"""Simulated true plant: nominal dynamics plus translational drag, integrated with RK45.
+
+``integrator="compiled"`` (default) runs scipy's RK45 algorithm as generated C on the
+CasADi form of the same physics (:mod:`knode_bench.integrators.rk45`): one call per
+segment instead of one Python call per right-hand side, equal to ``solve_ivp`` to rounding
+(tested on full flights). ``integrator="scipy"`` calls ``solve_ivp`` itself (the reference;
+also used when no C compiler is available).
+"""
 
 from __future__ import annotations
 
+import functools
+import hashlib
 from typing import ClassVar, Optional
 
+import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from knode_bench.config.checks import declare, enforce, positive
+from knode_bench.config.checks import declare, enforce, one_of, positive
+from knode_bench.integrators import rk45
+from knode_bench.physics import layout
 from knode_bench.physics.dynamics import plant_xdot
 from knode_bench.physics.ops import MATH
 from knode_bench.physics.params import DragParams, VehicleParams
 from knode_bench.plants.base import PlantSegment
 
 
-@declare(sample_dt=positive("s"), rtol=positive("1"), atol=positive("state units"))
+INTEGRATORS = ("compiled", "scipy")
+
+
+@functools.lru_cache(maxsize=16)
+def compiled_integrator(vehicle: VehicleParams,
+                        drag: Optional[DragParams]) -> Optional[rk45.CompiledRK45]:
+    """The compiled RK45 of plant_xdot for this vehicle and drag (None without a compiler);
+    built once per process and once per machine (code cache)."""
+    tag = hashlib.sha256(repr((vehicle, drag)).encode()).hexdigest()[:10]
+    x, u = ca.SX.sym("x", layout.NX), ca.SX.sym("u", layout.NU)
+    rhs = ca.Function(f"plant_xdot_{tag}", [x, u], [plant_xdot(x, u, vehicle, drag)])
+    return rk45.load(rhs)
+
+
+@declare(sample_dt=positive("s"), rtol=positive("1"), atol=positive("state units"),
+         integrator=one_of(*INTEGRATORS))
 class SimulatedPlant:
     """The paper's simulated quadrotor (Sec. IV-A): RK45 with outputs every ``sample_dt``.
 
@@ -23,15 +50,18 @@ class SimulatedPlant:
         drag: drag of the true plant; None gives a drag-free plant (= the nominal model).
         sample_dt: sampling interval of the recorded states, s (paper: 2 ms).
         rtol, atol: RK45 tolerances.
+        integrator: "compiled" (scipy's RK45 as generated C; default) or "scipy"
+            (``solve_ivp`` with a Python right-hand side; the reference).
     """
 
     interface: ClassVar[str] = "sampled"
 
     def __init__(self, vehicle: VehicleParams, drag: Optional[DragParams] = None,
                  sample_dt: float = 0.002, rtol: float = 1e-8, atol: float = 1e-10,
-                 name: str = "sim") -> None:
+                 integrator: str = "compiled", name: str = "sim") -> None:
         self.vehicle, self.drag, self.sample_dt = vehicle, drag, float(sample_dt)
         self.rtol, self.atol, self.name = rtol, atol, name
+        self.integrator = integrator
         enforce(self, "plant")
 
     def xdot(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -44,6 +74,10 @@ class SimulatedPlant:
         t_eval = t0 + self.sample_dt * np.arange(1, n + 1)
         u = np.asarray(u, dtype=float)
         vehicle, drag = self.vehicle, self.drag
+        fast = compiled_integrator(vehicle, drag) if self.integrator == "compiled" else None
+        if fast is not None:
+            x = fast.solve(t0, np.asarray(x0, dtype=float), u, t_eval, self.rtol, self.atol)
+            return PlantSegment(t=t_eval, x=x)
 
         def rhs(_t: float, x: np.ndarray) -> np.ndarray:
             return plant_xdot(x, u, vehicle, drag, MATH)
@@ -57,4 +91,5 @@ class SimulatedPlant:
     def describe(self) -> dict:
         """The drag of the true plant and the integrator, for the records."""
         return {"drag": None if self.drag is None else vars(self.drag).copy(),
-                "sample_dt": self.sample_dt, "rtol": self.rtol, "atol": self.atol}
+                "sample_dt": self.sample_dt, "rtol": self.rtol, "atol": self.atol,
+                "integrator": self.integrator}

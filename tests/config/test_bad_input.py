@@ -59,6 +59,9 @@ BAD = [
     # plant and trajectory
     ("closed_loop", ["plant.sample_dt=0"], "plant.sample_dt=0.0 is invalid; allowed: a number > 0 (s)"),
     ("closed_loop", ["plant.rtol=0"], "plant.rtol=0.0 is invalid"),
+    ("closed_loop", ["plant.integrator=euler"], "plant.integrator=euler is invalid; allowed: compiled, scipy"),
+    ("closed_loop", ["mpc.solver.kernel_weights=baked"],
+     "mpc.solver.kernel_weights=baked is invalid; allowed: runtime, literal"),
     ("closed_loop", ["plant=rotorpy"], "plant=rotorpy is invalid for tasks.closed_loop; allowed: sim_drag, sim_nodrag"),
     ("closed_loop", ["plant=recorded"], "plant=recorded is invalid for tasks.closed_loop; allowed: sim_drag, sim_nodrag"),
     ("closed_loop", ["traj=foo"], "traj=foo is not an option; allowed: circle, lemniscate"),

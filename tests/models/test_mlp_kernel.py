@@ -6,7 +6,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from knode_bench.control import codegen
+from knode_bench import codegen
 from knode_bench.control.mpc import MPC
 from knode_bench.control.ocp import CostWeights, TranslationalWeights, acceleration_command, build_ocp
 from knode_bench.control.riccati import rk4_linearisation, rk4_linearisation_kernel
@@ -45,13 +45,15 @@ def test_kernel_equals_the_network_and_its_jacobian(dims, rng):
     z_sym = ca.SX.sym("z", dims[0])
     y_sym = mlp_forward(ops_for(z_sym), z_sym, layers)
     ref = ca.Function("ref", [z_sym], [y_sym, ca.jacobian(y_sym, z_sym)])
+    theta = kernel.parameters()
+    assert theta.shape == (kernel.n_parameters,)
     for _ in range(5):
         z = rng.normal(size=dims[0]) * 2.0
         y_ref, j_ref = (np.array(a) for a in ref(z))
-        y, j = (np.array(a) for a in jac(z))
+        y, j = (np.array(a) for a in jac(z, theta))
         np.testing.assert_allclose(y, y_ref, rtol=1e-12, atol=1e-14)
         np.testing.assert_allclose(j, j_ref, rtol=1e-12, atol=1e-14)
-        np.testing.assert_allclose(np.array(val(z)), y_ref, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(np.array(val(z, theta)), y_ref, rtol=1e-12, atol=1e-14)
         y_np, j_np = kernel.evaluate(z)
         np.testing.assert_allclose(y_np, y_ref.ravel(), rtol=1e-12, atol=1e-14)
         np.testing.assert_allclose(j_np, j_ref, rtol=1e-12, atol=1e-14)
@@ -61,7 +63,7 @@ def test_bad_weights_and_activations_are_refused(rng):
     layers = random_layers([3, 4, 3], rng)
     layers[0][0][1, 2] = np.nan
     with pytest.raises(ValueError, match="not finite"):
-        MLPKernel(layers).c_source("bad")
+        MLPKernel(layers).parameters()
     with pytest.raises(ValueError, match="no C kernel for activation 'relu'; allowed: tanh"):
         MLPKernel(random_layers([3, 3], rng), act="relu")
 
@@ -74,10 +76,34 @@ def knode(rng, inputs=("vx", "vy", "vz"), hidden=(64, 16), base=None, outputs=("
                       base=base)
 
 
-def test_kernel_names_follow_the_weights(rng):
+def test_one_library_per_architecture_weights_at_run_time(rng):
+    """Two trained models of one architecture share the kernel's name and code; their
+    weights differ only in the runtime input, and the compiled code gives each model's own
+    network; another architecture or another input set gets other code."""
     a, b = knode(np.random.default_rng(1)), knode(np.random.default_rng(2))
-    assert a.residual_kernel().name == knode(np.random.default_rng(1)).residual_kernel().name
-    assert a.residual_kernel().name != b.residual_kernel().name
+    ka, kb = a.residual_kernel(), b.residual_kernel()
+    assert ka.name == kb.name and ka.core.c_source(ka.name) == kb.core.c_source(kb.name)
+    assert not np.array_equal(ka.parameters(), kb.parameters())
+    assert knode(rng, hidden=(32, 16)).residual_kernel().name != ka.name
+    assert knode(rng, inputs=("vx", "vy", "thrust")).residual_kernel().name != ka.name
+    val, _ = load(ka.core, ka.name)
+    z = rng.normal(size=3)
+    for k in (ka, kb):
+        np.testing.assert_allclose(np.array(val(z, k.core.parameters())).ravel(),
+                                   k.core.evaluate(z)[0], rtol=1e-12, atol=1e-14)
+
+
+def test_literal_weights_kernel_is_the_same_network(rng):
+    """The benchmark's reference kernel (weights compiled in) computes the same network."""
+    kernel = MLPKernel(random_layers([3, 64, 16, 3], rng))
+    name = "probe_literal"
+    val, jac = codegen.external_library(name, kernel.c_source(name, literal=True),
+                                        (f"{name}_val", f"{name}_jac"))
+    z, ignored = rng.normal(size=3), np.zeros(kernel.n_parameters)
+    y, j = (np.array(a) for a in jac(z, ignored))
+    y_np, j_np = kernel.evaluate(z)
+    np.testing.assert_allclose(y.ravel(), y_np, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(j, j_np, rtol=1e-12, atol=1e-14)
 
 
 CASES = {
@@ -101,7 +127,8 @@ def test_kernel_linearisation_equals_the_casadi_one(case, hold, rng):
                     TranslationalWeights() if translational else CostWeights(),
                     actuation=acceleration_command() if translational else None)
     kern = ocp.residual_kernel
-    core = load(kern.core, kern.name)
+    core = codegen.external_library(kern.name, kern.c_source(kern.name),
+                                    (f"{kern.name}_val", f"{kern.name}_jac"))
     base, residual = ocp.split
     sx = rk4_linearisation(base, ocp.dt, residual, hold)
     ours = rk4_linearisation_kernel(base, ocp.dt, kern, ocp.mixing, core, hold)
@@ -111,10 +138,11 @@ def test_kernel_linearisation_equals_the_casadi_one(case, hold, rng):
     for _ in range(4):
         x = rng.normal(size=ocp.nx) * 0.3
         F = rng.uniform(-1, 1, 3) if translational else rng.uniform(0.05, 0.1, 4)
-        for a, b in zip(sx(x, F), ours(x, F)):
+        theta = kern.parameters()
+        for a, b in zip(sx(x, F), ours(x, F, theta)):
             np.testing.assert_allclose(np.array(b), np.array(a), rtol=1e-10, atol=1e-12)
         if not hold:  # the exact scheme is automatic differentiation of the RK4 step
-            for a, b in zip(ad(x, F), ours(x, F)):
+            for a, b in zip(ad(x, F), ours(x, F, theta)):
                 np.testing.assert_allclose(np.array(b), np.array(a), rtol=1e-10, atol=1e-12)
 
 
@@ -129,6 +157,30 @@ def test_knode_mpc_flies_the_same_with_and_without_the_kernel(rng):
     ref = short_knode_flight(model, RTISolver(hold_residual_jacobian=True, compiled_residual=False))
     np.testing.assert_allclose(fast.u, ref.u, rtol=1e-8, atol=1e-12)
     assert fast.success.all()
+
+
+def test_weight_swap_without_recompiling(rng):
+    """set_parameters gives the compiled step another model's numbers: the flight equals
+    the one with a solver built for that model, and nothing is compiled again."""
+    a, b = knode(np.random.default_rng(1)), knode(np.random.default_rng(2))
+    solver = RTISolver()
+    v = VehicleParams()
+    mpc = MPC(a, v, solver)
+    before = set(codegen.cache_dir().glob("*.so"))
+    solver.set_parameters(MPC(b, v, RTISolver()).ocp.residual_kernel.parameters())
+    assert set(codegen.cache_dir().glob("*.so")) == before
+    swapped = fly(SimulatedPlant(v, DragParams()), mpc, Circle(4.0, 1.0), 0.3)
+    own = short_knode_flight(b, RTISolver())
+    np.testing.assert_allclose(swapped.u, own.u, rtol=1e-10, atol=1e-14)
+    with pytest.raises(ValueError, match="theta must be"):
+        solver.set_parameters(np.zeros(3))
+
+
+def test_literal_and_runtime_weights_fly_the_same(rng):
+    model = knode(rng)
+    lit = short_knode_flight(model, RTISolver(kernel_weights="literal"), duration=0.15)
+    run = short_knode_flight(model, RTISolver(), duration=0.15)
+    np.testing.assert_allclose(lit.u, run.u, rtol=1e-10, atol=1e-14)
 
 
 def test_without_a_compiler_the_casadi_residual_is_used(rng, monkeypatch):

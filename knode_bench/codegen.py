@@ -29,6 +29,7 @@ from knode_bench.records.locks import exclusive
 FLAGS = ("-O3", "-march=native", "-fPIC", "-shared")
 # tried first for builds with extra sources: vectorised tanh/exp from glibc's libmvec
 SIMD_MATH = (("-fopenmp-simd", "-DKNODE_SIMD_MATH"), ("-lmvec",))
+STRICT_FP = ("-ffp-contract=off",)  # each a * b + c rounded twice, as in numpy
 
 
 def cache_dir() -> Path:
@@ -39,15 +40,19 @@ def _compiler() -> str | None:
     return shutil.which("gcc") or shutil.which("cc")
 
 
-def _build(name: str, sources: list[bytes], simd: bool) -> Path | None:
+def _build(name: str, sources: list[bytes], simd: bool,
+           strict_fp: bool = False) -> Path | None:
     """Compile sources into a cached shared library; None if the compiler fails.
 
     Returns the library path, built once per content hash (sources, flags, machine).
+    ``strict_fp``: no fused multiply-add contraction (the arithmetic of numpy's loops).
     """
     compiler = _compiler()
     if compiler is None:
         return None
     variants = [SIMD_MATH, ((), ())] if simd else [((), ())]
+    if strict_fp:
+        variants = [(cflags + STRICT_FP, libs) for cflags, libs in variants]
     targets = []
     for cflags, libs in variants:
         key = hashlib.sha256(b"\0".join(sources) + " ".join(FLAGS + cflags + libs).encode()
@@ -92,6 +97,21 @@ def can_compile() -> bool:
     return _compiler() is not None
 
 
+def casadi_source(fn: ca.Function) -> str:
+    """The C source CasADi generates for fn (exported under fn's name)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        cg = ca.CodeGenerator(f"{fn.name()}.c", {"with_header": False})
+        cg.add(fn)
+        return Path(cg.generate(tmp + os.sep)).read_text()
+
+
+def build_library(name: str, sources: list[str]) -> Path | None:
+    """Compile C sources into one cached shared library, without fused multiply-adds (so
+    that a transcribed numpy algorithm rounds as numpy does); None without a working
+    compiler. For callers that load the library themselves (ctypes)."""
+    return _build(name, [s.encode() for s in sources], False, strict_fp=True)
+
+
 def compiled(fn: ca.Function, extra_sources: tuple[str, ...] = ()) -> ca.Function:
     """Return a compiled twin of fn (same name, inputs, outputs) from the cache.
 
@@ -100,10 +120,7 @@ def compiled(fn: ca.Function, extra_sources: tuple[str, ...] = ()) -> ca.Functio
     if _compiler() is None:
         return fn  # no C compiler: fall back to CasADi's virtual machine (slower, same result)
     name = fn.name()
-    with tempfile.TemporaryDirectory() as tmp:
-        cg = ca.CodeGenerator(f"{name}.c", {"with_header": False})
-        cg.add(fn)
-        source = Path(cg.generate(tmp + os.sep)).read_bytes()
+    source = casadi_source(fn).encode()
     target = _build(name, [source, *(s.encode() for s in extra_sources)], bool(extra_sources))
     return fn if target is None else ca.external(name, str(target))
 

@@ -7,7 +7,7 @@ import pytest
 import casadi as ca
 import numpy as np
 
-from knode_bench.control import codegen
+from knode_bench import codegen
 
 pytestmark = pytest.mark.unit
 
