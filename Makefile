@@ -28,6 +28,7 @@ test-all: $(STAMP)  ## run every test, including those marked slow (installs the
 
 bench: $(STAMP)  ## performance figures and ratios (MPC solve times, per-job overhead, training)
 	$(PYTHON) -m benchmarks.overhead
+	$(PYTHON) -m benchmarks.speedups
 	$(PYTHON) -m benchmarks.run
 
 closed-loop: $(STAMP)  ## one example flight: nominal MPC on a 5 m lemniscate

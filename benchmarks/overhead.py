@@ -59,7 +59,8 @@ def instrumented(clock: Clock):
                (task, "tracking_metrics", "metrics"), (task, "solver_metrics", "metrics"),
                (task, "write_parquet", "records"), (task, "write_provenance", "records"),
                (jobs, "write_json_atomic", "records"), (jobs, "git_commit", "records"),
-               (task, "build", "setup"), (jobs, "prepare", "validate")]
+               (task, "build", "setup"), (MPC, "__init__", "setup"),
+               (jobs, "prepare", "validate")]
     saved = [(obj, name, getattr(obj, name)) for obj, name, _ in patches]
     try:
         for obj, name, part in patches:

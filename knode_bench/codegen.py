@@ -12,6 +12,7 @@ compiled into the same library, first with vectorised libm (glibc's libmvec:
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import os
 import platform
@@ -22,6 +23,7 @@ import warnings
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
 from knode_bench.records.cache import cache_root
 from knode_bench.records.locks import exclusive
@@ -132,3 +134,72 @@ def external_library(name: str, source: str, functions: tuple[str, ...]) -> tupl
     """
     target = _build(name, [source.encode()], True)
     return None if target is None else tuple(ca.external(f, str(target)) for f in functions)
+
+
+class NativeFunction:
+    """A compiled CasADi function called through ctypes: no CasADi Python layer per call.
+
+    CasADi's own call from Python converts every numpy argument to a DM and back (~30-50 us
+    here, more than many of the compiled functions take); this calls the generated C entry
+    point directly with preallocated argument, result and work arrays. Inputs and outputs
+    must be dense; results are fresh numpy arrays of the output shapes.
+    """
+
+    def __init__(self, library: Path, fn: ca.Function) -> None:
+        name = fn.name()
+        self._name, self._fn = name, fn
+        lib = ctypes.CDLL(str(library))
+        self._lib = lib  # keeps the library loaded
+        self._call = getattr(lib, name)
+        self._call.restype = ctypes.c_int
+        self._call.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_int]
+        sizes = [ctypes.c_longlong() for _ in range(4)]
+        getattr(lib, f"{name}_work")(*map(ctypes.byref, sizes))
+        sz_arg, sz_res, sz_iw, sz_w = (max(1, v.value) for v in sizes)
+        if hasattr(lib, f"{name}_incref"):
+            getattr(lib, f"{name}_incref")()
+        self._arg = (ctypes.c_void_p * sz_arg)()
+        self._res = (ctypes.c_void_p * sz_res)()
+        self._iw = np.zeros(sz_iw, dtype=np.int64)
+        self._w = np.zeros(sz_w)
+        self._shapes_in = [fn.size_in(i) for i in range(fn.n_in())]
+        self._shapes_out = [fn.size_out(i) for i in range(fn.n_out())]
+
+    def name(self) -> str:
+        return self._name
+
+    def __call__(self, *args) -> list[np.ndarray]:
+        if len(args) != len(self._shapes_in):
+            raise TypeError(f"{self._name} takes {len(self._shapes_in)} inputs, got {len(args)}")
+        keep = []
+        for i, (a, shape) in enumerate(zip(args, self._shapes_in)):
+            a = np.asarray(a, dtype=float)
+            if a.size != shape[0] * shape[1]:
+                raise ValueError(f"{self._name}: input {i} must have {shape[0]}x{shape[1]} "
+                                 f"entries, got shape {a.shape}")
+            a = np.ascontiguousarray(a.T if a.ndim == 2 else a)  # column-major data
+            keep.append(a)
+            self._arg[i] = a.ctypes.data
+        outs = [np.empty((c, r)) for r, c in self._shapes_out]  # transposed: column-major
+        for i, o in enumerate(outs):
+            self._res[i] = o.ctypes.data
+        if self._call(self._arg, self._res, self._iw.ctypes.data, self._w.ctypes.data, 0):
+            raise RuntimeError(f"{self._name} failed")
+        return [o.T for o in outs]
+
+
+def _dense(fn: ca.Function) -> bool:
+    return (all(fn.sparsity_in(i).is_dense() for i in range(fn.n_in()))
+            and all(fn.sparsity_out(i).is_dense() for i in range(fn.n_out())))
+
+
+def native(fn: ca.Function, extra_sources: tuple[str, ...] = ()):
+    """A fast callable for fn: its compiled library called through ctypes
+    (:class:`NativeFunction`), or fn itself without a compiler or for sparse inputs/outputs
+    (CasADi's call; same numbers). Returns a callable f(*arrays) -> list of outputs."""
+    if _compiler() is None or not _dense(fn):
+        return compiled(fn, extra_sources)
+    source = casadi_source(fn).encode()
+    target = _build(fn.name(), [source, *(s.encode() for s in extra_sources)],
+                    bool(extra_sources))
+    return fn if target is None else NativeFunction(target, fn)

@@ -14,7 +14,7 @@ import casadi as ca
 import numpy as np
 
 from knode_bench.config.checks import Rule, boolean, declare, enforce, integer, one_of
-from knode_bench.codegen import compiled, external_library
+from knode_bench.codegen import compiled, external_library, native
 from knode_bench.control.ocp import OCP
 from knode_bench.control.riccati import riccati_step_function
 
@@ -115,9 +115,9 @@ class RTISolver:
         """The Riccati step; with a learned MLP (and jit), its network is the C kernel of
         :mod:`knode_bench.models.mlp_kernel` compiled into the same library."""
         kern = ocp.residual_kernel if (self.compiled_residual and self.jit) else None
-        if kern is None:
-            return _maybe_compiled(riccati_step_function(ocp, self.hold_residual_jacobian),
-                                   self.jit)
+        if kern is None:  # compiled: called natively (no CasADi Python layer per step)
+            fn = riccati_step_function(ocp, self.hold_residual_jacobian)
+            return native(fn) if self.jit else fn
         literal = self.kernel_weights == "literal"
         lib = f"{kern.name}_{kern.core.parameters_digest()}" if literal else kern.name
         source = kern.c_source(lib, literal=literal)
@@ -127,7 +127,7 @@ class RTISolver:
             return _maybe_compiled(riccati_step_function(ocp, self.hold_residual_jacobian),
                                    self.jit)
         self._theta = (kern.parameters(),)
-        return compiled(fn, (source,))
+        return native(fn, (source,))
 
     def set_parameters(self, theta: np.ndarray) -> None:
         """Swap the learned residual's numbers (``OCP.residual_kernel.parameters()`` layout)
@@ -150,7 +150,7 @@ class RTISolver:
             if self._riccati is not None:
                 dw, viol = self._riccati(w, p, *self._theta)
                 dw = np.asarray(dw).ravel()
-                if float(viol) <= 1e-9 and np.all(np.isfinite(dw)):
+                if float(np.asarray(viol).ravel()[0]) <= 1e-9 and np.all(np.isfinite(dw)):
                     w, iters, lam = w + dw, iters + 1, None
                     continue
                 self.qp_fallbacks += 1

@@ -82,14 +82,19 @@ def fly_cascade(plant: SetpointPlant, mocap: MotionCapture, mpc: MPC, reference:
     n = int(round(duration / mocap.period))
     horizon_t = mpc.dt * np.arange(mpc.horizon + 1)
     rows, dense_t, dense_p = [], [np.array([0.0])], [start_pos[None]]
-    mpc.reset(np.concatenate([start_pos, np.zeros(3)]), translational_reference(reference, horizon_t)[0])
+    # every frame's horizon at once (pointwise maths: the numbers of one call per frame)
+    times = np.array([k * mocap.period for k in range(n)])[:, None] + horizon_t[None, :]
+    xrefs, arefs = translational_reference(reference, times.ravel())
+    xrefs = xrefs.reshape(n, mpc.horizon + 1, -1)
+    arefs = arefs.reshape(n, mpc.horizon + 1, -1)
+    mpc.reset(np.concatenate([start_pos, np.zeros(3)]), xrefs[0])
     wall0, diverged = time.perf_counter(), False
     for k in range(n):
         t = k * mocap.period
         true_pos, true_vel = plant.position, plant.velocity
         frame = mocap.capture(t, true_pos, plant.quaternion)
         x_est = np.concatenate([frame.pos, frame.vel])
-        xref, aref = translational_reference(reference, t + horizon_t)
+        xref, aref = xrefs[k], arefs[k]
         step = mpc.step(x_est, xref, aref[:-1])  # inputs regularised to the path's acceleration
         rows.append({"t": t, **dict(zip(logs.POSITION, frame.pos)),
                      **dict(zip(logs.ATTITUDE, frame.quat)),

@@ -8,6 +8,11 @@ only integrates them: each inner-loop period the controller turns the set-point 
 velocity and the MPC's acceleration command as feed-forward) into motor-speed commands,
 which are held while RotorPy's state derivative is integrated with classical RK4 (RotorPy's
 own ``step`` calls ``solve_ivp`` each period: ~2x slower for the same result, tested).
+
+``engine="compiled"`` (default) runs that same period (controller, clip, RK4, renormalise) as
+one compiled CasADi function transcribed from RotorPy (:mod:`.rotorpy_compiled`), without
+RotorPy's per-call Python and scipy ``Rotation`` overhead; ``engine="rotorpy"`` calls
+RotorPy's objects (the reference the compiled step is tested against).
 """
 
 from __future__ import annotations
@@ -18,15 +23,16 @@ from typing import ClassVar, Optional, Sequence
 import numpy as np
 
 from knode_bench.config.checks import (boolean, declare, enforce, field_value, list_of,
-                                       non_negative, positive)
+                                       non_negative, one_of, positive)
 from knode_bench.plants.base import SetPoint
 
 ROTORPY_STATE_KEYS = ("x", "v", "q", "w", "wind", "rotor_speeds")
+ENGINES = ("compiled", "rotorpy")
 
 
 @declare(inner_rate_hz=positive("Hz"), aero=boolean(),
          kp_pos=list_of(non_negative("1/s^2"), length=3),
-         kd_pos=list_of(non_negative("1/s"), length=3))
+         kd_pos=list_of(non_negative("1/s"), length=3), engine=one_of(*ENGINES))
 class RotorPyPlant:
     """RotorPy Multirotor (Crazyflie) + SE3Control, stepped at ``inner_rate_hz``.
 
@@ -41,6 +47,8 @@ class RotorPyPlant:
         kp_pos, kd_pos: position/velocity gains of the geometric controller on the error to
             the set-point, 1/s^2 and 1/s per axis (RotorPy's defaults); zero gains give a
             pure acceleration-command interface.
+        engine: "compiled" (the inner period as one compiled function transcribed from
+            RotorPy; default) or "rotorpy" (RotorPy's own Python objects; the reference).
         name: recorded in every result row.
     """
 
@@ -60,13 +68,14 @@ class RotorPyPlant:
     def __init__(self, inner_rate_hz: float = 490.0, aero: bool = True,
                  param_overrides: Optional[dict] = None,
                  kp_pos: Sequence[float] = (6.5, 6.5, 15.0),
-                 kd_pos: Sequence[float] = (4.0, 4.0, 9.0), name: str = "rotorpy") -> None:
+                 kd_pos: Sequence[float] = (4.0, 4.0, 9.0), engine: str = "compiled",
+                 name: str = "rotorpy") -> None:
         from rotorpy.controllers.quadrotor_control import SE3Control
         from rotorpy.vehicles.crazyflie_params import quad_params
         from rotorpy.vehicles.multirotor import Multirotor
 
         self.inner_rate_hz, self.aero, self.param_overrides = inner_rate_hz, aero, param_overrides
-        self.kp_pos, self.kd_pos = kp_pos, kd_pos
+        self.kp_pos, self.kd_pos, self.engine = kp_pos, kd_pos, engine
         enforce(self, "plant")
         params = copy.deepcopy(quad_params)
         self.controller = SE3Control(copy.deepcopy(params))
@@ -82,6 +91,7 @@ class RotorPyPlant:
                                                / (params["num_rotors"] * params["k_eta"])))
         self.t = 0.0
         self._s = np.zeros(20)
+        self._inner = None  # the compiled inner period, built on the first step
 
     # --- state -----------------------------------------------------------------------
     def reset(self, pos: np.ndarray) -> None:
@@ -125,6 +135,20 @@ class RotorPyPlant:
 
     def step(self, setpoint: SetPoint) -> None:
         """One inner-loop period: controller update, then RK4 of RotorPy's ODE over sample_dt."""
+        if self.engine == "compiled":
+            if self._inner is None:
+                from knode_bench.plants.rotorpy_compiled import inner_step
+
+                self._inner = inner_step(self.vehicle, self.controller, self.sample_dt)
+            sp = np.concatenate([setpoint.pos, setpoint.vel, setpoint.acc, [setpoint.yaw]])
+            s = np.asarray(self._inner(self._s, sp)[0]).ravel()
+        else:
+            s = self._rotorpy_step(setpoint)
+        if not np.all(np.isfinite(s)):
+            raise RuntimeError(f"RotorPy state became non-finite at t={self.t:.3f}s")
+        self._s, self.t = s, self.t + self.sample_dt
+
+    def _rotorpy_step(self, setpoint: SetPoint) -> np.ndarray:
         cmd = self.motor_command(setpoint)
         f = lambda s: self.vehicle._s_dot_fn(0.0, s, cmd)  # noqa: E731
         h, s = self.sample_dt, self._s
@@ -134,9 +158,7 @@ class RotorPyPlant:
         k4 = f(s + h * k3)
         s = s + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
         s[6:10] = s[6:10] / np.linalg.norm(s[6:10])  # as RotorPy's step: renormalise q
-        if not np.all(np.isfinite(s)):
-            raise RuntimeError(f"RotorPy state became non-finite at t={self.t:.3f}s")
-        self._s, self.t = s, self.t + h
+        return s
 
     def describe(self) -> dict:
         """The aerodynamic effects and their values, for the records and docs/physical_analog.md."""
@@ -144,4 +166,4 @@ class RotorPyPlant:
         return {"aero": self.aero, **{k: float(self.params[k]) for k in keys},
                 "inner_rate_hz": 1.0 / self.sample_dt,
                 "kp_pos": self.controller.kp_pos.tolist(),
-                "kd_pos": self.controller.kd_pos.tolist()}
+                "kd_pos": self.controller.kd_pos.tolist(), "engine": self.engine}

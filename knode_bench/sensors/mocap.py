@@ -9,6 +9,7 @@ Butterworth filter (order ``vel_filter_order``, cutoff ``vel_cutoff_hz``); with
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 from typing import Optional
@@ -31,12 +32,26 @@ class MocapFrame:
 
 
 def _noisy_quat(q: np.ndarray, std: float, rng: np.random.Generator) -> np.ndarray:
-    """q rotated by a small random rotation with per-axis angle std ``std`` rad."""
+    """q rotated by a small random rotation with per-axis angle std ``std`` rad.
+
+    ``Rotation.from_rotvec(r) * Rotation.from_quat(q)`` written out (scipy's formulas:
+    Taylor scale below 1e-3 rad, q normalised, Hamilton product, scalar last), without
+    building Rotation objects at every frame (tested equal to scipy to rounding).
+    """
     if std <= 0:
         return q
-    from scipy.spatial.transform import Rotation
-
-    return (Rotation.from_rotvec(rng.normal(0.0, std, 3)) * Rotation.from_quat(q)).as_quat()
+    r = rng.normal(0.0, std, 3)
+    angle = math.sqrt(float(r @ r))
+    if angle <= 1e-3:
+        scale = 0.5 - angle**2 / 48 + angle**4 / 3840
+    else:
+        scale = math.sin(angle / 2) / angle
+    p = np.array([r[0] * scale, r[1] * scale, r[2] * scale, math.cos(angle / 2)])
+    q = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    c = (p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2], p[0] * q[1] - p[1] * q[0])
+    return np.array([p[3] * q[0] + q[3] * p[0] + c[0], p[3] * q[1] + q[3] * p[1] + c[1],
+                     p[3] * q[2] + q[3] * p[2] + c[2],
+                     p[3] * q[3] - p[0] * q[0] - p[1] * q[1] - p[2] * q[2]])
 
 
 @declare(rate_hz=positive("Hz"), pos_noise_std=non_negative("m"),
