@@ -18,6 +18,7 @@ from typing import Optional
 import numpy as np
 
 from knode_bench.evaluation.metrics import tracking_metrics
+from knode_bench.evaluation.rollout import stepper
 from knode_bench.integrators import rk4_step
 from knode_bench.models.base import DynamicsModel
 
@@ -33,10 +34,12 @@ class Prediction:
 
 
 def predict_recorded(model: DynamicsModel, t: np.ndarray, x: np.ndarray, u: np.ndarray,
-                     window: Optional[float]) -> Prediction:
+                     window: Optional[float], compiled: bool = True) -> Prediction:
     """Predict the recorded flight (t (M,), x (M, 12), u (M, 4) ZOH) window by window.
 
-    All windows are integrated at once as a batch (numpy), one RK4 step per sample.
+    All windows are integrated at once as a batch, one RK4 step per sample: compiled
+    (:mod:`knode_bench.evaluation.rollout`; equal to numpy to rounding) unless ``compiled``
+    is False or no C compiler is available, then numpy.
     """
     dt = float(np.median(np.diff(t)))
     m = len(t)
@@ -50,9 +53,12 @@ def predict_recorded(model: DynamicsModel, t: np.ndarray, x: np.ndarray, u: np.n
     state = x[starts].copy()  # (n_win, 12)
     pred = np.empty((n_win, per, x.shape[1]))
     pred[:, 0] = state
-    f = model.xdot
+    fast = stepper(model, dt, n_win) if compiled else None
+    if fast is None:
+        f = model.xdot
+        fast = lambda xs, us: rk4_step(f, xs, us, dt)  # noqa: E731
     for k in range(1, per):
-        state = rk4_step(f, state, u[idx_c[:, k - 1]], dt)
+        state = fast(state, u[idx_c[:, k - 1]])
         pred[:, k] = state
     flat = pred.reshape(-1, x.shape[1])[valid.reshape(-1)]
     return Prediction(t=t, x_pred=flat, x_true=x, window_starts=starts)

@@ -34,10 +34,18 @@ log = logging.getLogger(__name__)
 
 
 @declare(epochs=integer(1), lr=positive("1"), lr_final=positive("1"), batch_size=integer(0),
-         val_every=integer(1), weight_decay=non_negative("1"), last_layer_init=non_negative("1"))
+         val_every=integer(1), weight_decay=non_negative("1"), last_layer_init=non_negative("1"),
+         threads=integer(1))
 @dataclass(frozen=True)
 class KNODETraining:
-    """Optimiser settings; lr decays by cosine to lr_final over the epochs."""
+    """Optimiser settings; lr decays by cosine to lr_final over the epochs.
+
+    ``threads``: torch's intra-op threads while training. One by default: the networks are
+    small, so a second thread costs more than it gives, and a sweep already runs one job
+    per core (two threads per job oversubscribe the machine). The thread count moves the
+    trained weights at rounding level (~1e-14 after 10 epochs), so it is part of the
+    model's training setup.
+    """
 
     epochs: int = 100
     lr: float = 3e-2
@@ -46,6 +54,7 @@ class KNODETraining:
     val_every: int = 5
     weight_decay: float = 0.0
     last_layer_init: float = 0.1
+    threads: int = 1
 
 
 @dataclass
@@ -102,6 +111,19 @@ def train_knode(data: Dataset, vehicle: VehicleParams, inputs: Sequence[str],
 
     base = base if base is not None else NominalModel(vehicle)
     start = time.perf_counter()
+    saved_threads = torch.get_num_threads()
+    torch.set_num_threads(int(cfg.threads))
+    try:
+        return _train(data, vehicle, inputs, outputs, hidden, act, cfg, seed, name, progress,
+                      fraction, base, start)
+    finally:
+        torch.set_num_threads(saved_threads)
+
+
+def _train(data, vehicle, inputs, outputs, hidden, act, cfg, seed, name, progress, fraction,
+           base, start) -> TrainResult:
+    import torch
+
     gen = torch.Generator().manual_seed(int(seed))
     train = data.trajectories("train")
     if fraction < 1.0:  # sample-complexity study: the first fraction of every trajectory

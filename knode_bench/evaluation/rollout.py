@@ -1,0 +1,80 @@
+"""One RK4 step of a model for a batch of states, compiled: the open-loop predictions' hot loop.
+
+The open-loop protocol integrates every window of a recorded flight at once, one RK4 step per
+2 ms sample (~500 steps per model and flight). In numpy each step is four batched model
+evaluations of a few dozen small-array operations: the interpreter's overhead, not the
+arithmetic, is the cost (~2 s per job). Here the same step (:func:`knode_bench.integrators.rk4_step`
+on the model's CasADi form) is mapped over the batch, compiled and called natively:
+
+* a model with a C kernel (KNODE) uses it with its weights as a runtime input, so one library
+  serves every model of an architecture (as the MPC's Riccati step);
+* any other model (nominal, GP, oracle) compiles its own CasADi expression (its numbers are
+  constants in the code: one library per model content, built once per machine).
+
+The values equal the numpy step to rounding (tested). Without a C compiler ``stepper``
+returns None and the caller keeps numpy.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from typing import Callable, Optional
+
+import casadi as ca
+import numpy as np
+
+from knode_bench.codegen import can_compile, external_library, native
+from knode_bench.integrators import rk4_step
+from knode_bench.models.base import DynamicsModel
+
+BatchStep = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (x (B, nx), u (B, nu)) -> x'
+
+
+def _kernel_rate(model: DynamicsModel, kern, core) -> tuple[ca.Function, int]:
+    """(x, u, theta) -> xdot: the model's physics plus its residual through the C kernel."""
+    nx, nu = model.layout.nx, model.layout.nu
+    base, _ = model.casadi_split()
+    k, m = len(kern.in_idx), len(kern.out_idx)
+    x, u, th = ca.MX.sym("x", nx), ca.MX.sym("u", nu), ca.MX.sym("theta", kern.n_parameters)
+    feats = ca.vertcat(x, u)
+    z = (feats[list(kern.in_idx)] - th[:k]) / th[k:2 * k]
+    y = core[0](z, th)
+    rows = [ca.MX(1, 1)] * nx
+    for j, i in enumerate(kern.out_idx):
+        rows[i] = th[2 * k + j] * y[j]
+    rate = ca.Function("rate", [x, u, th], [base(x, u) + ca.vertcat(*rows)])
+    return rate, m
+
+
+def stepper(model: DynamicsModel, dt: float, batch: int) -> Optional[BatchStep]:
+    """A compiled ``x_{k+1} = rk4_step(model.xdot, x_k, u_k, dt)`` for ``batch`` rows at once,
+    or None without a C compiler."""
+    if not can_compile():
+        return None
+    nx, nu = model.layout.nx, model.layout.nu
+    kern = model.residual_kernel()
+    core = None if kern is None else external_library(
+        kern.name, kern.c_source(kern.name), (f"{kern.name}_val", f"{kern.name}_jac"))
+    if core is not None:
+        rate, _ = _kernel_rate(model, kern, core)
+        x, u = ca.MX.sym("x", nx), ca.MX.sym("u", nu)
+        th = ca.MX.sym("theta", kern.n_parameters)
+        f = lambda a, b: rate(a, b, th)  # noqa: E731
+        one = ca.Function("ol_step", [x, u, th], [rk4_step(f, x, u, dt)])
+        X, U = ca.MX.sym("X", nx, batch), ca.MX.sym("U", nu, batch)
+        mapped = one.map(batch)(X, U, th)
+        name = f"ol_rk4_{kern.name}_b{batch}_{_tag(dt)}"
+        fn = native(ca.Function(name, [X, U, th], [mapped]), (kern.c_source(kern.name),))
+        theta = kern.parameters()
+        return lambda xs, us: np.asarray(fn(xs.T, us.T, theta)[0]).T
+    x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
+    cont = model.casadi_function()
+    one = ca.Function("ol_step", [x, u], [rk4_step(lambda a, b: cont(a, b), x, u, dt)])
+    X, U = ca.MX.sym("X", nx, batch), ca.MX.sym("U", nu, batch)  # a loop over the batch
+    name = f"ol_rk4_{model.name}_b{batch}_{_tag(one.serialize())}"
+    fn = native(ca.Function(name, [X, U], [one.map(batch)(X, U)]))
+    return lambda xs, us: np.asarray(fn(xs.T, us.T)[0]).T
+
+
+def _tag(content) -> str:
+    return hashlib.sha256(repr(content).encode()).hexdigest()[:10]
