@@ -121,10 +121,14 @@ def compiled(fn: ca.Function, extra_sources: tuple[str, ...] = ()) -> ca.Functio
     """
     if _compiler() is None:
         return fn  # no C compiler: fall back to CasADi's virtual machine (slower, same result)
-    name = fn.name()
-    source = casadi_source(fn).encode()
-    target = _build(name, [source, *(s.encode() for s in extra_sources)], bool(extra_sources))
-    return fn if target is None else ca.external(name, str(target))
+    target = _library(fn, extra_sources)
+    return fn if target is None else ca.external(fn.name(), str(target))
+
+
+def _library(fn: ca.Function, extra_sources: tuple[str, ...]) -> Path | None:
+    """The cached library of fn's generated C plus the extra sources (None: no build)."""
+    sources = [casadi_source(fn), *extra_sources]
+    return _build(fn.name(), [s.encode() for s in sources], bool(extra_sources))
 
 
 def external_library(name: str, source: str, functions: tuple[str, ...]) -> tuple | None:
@@ -199,7 +203,5 @@ def native(fn: ca.Function, extra_sources: tuple[str, ...] = ()):
     (CasADi's call; same numbers). Returns a callable f(*arrays) -> list of outputs."""
     if _compiler() is None or not _dense(fn):
         return compiled(fn, extra_sources)
-    source = casadi_source(fn).encode()
-    target = _build(fn.name(), [source, *(s.encode() for s in extra_sources)],
-                    bool(extra_sources))
+    target = _library(fn, extra_sources)
     return fn if target is None else NativeFunction(target, fn)

@@ -30,11 +30,11 @@ from knode_bench.models.base import DynamicsModel
 BatchStep = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (x (B, nx), u (B, nu)) -> x'
 
 
-def _kernel_rate(model: DynamicsModel, kern, core) -> tuple[ca.Function, int]:
+def _kernel_rate(model: DynamicsModel, kern, core) -> ca.Function:
     """(x, u, theta) -> xdot: the model's physics plus its residual through the C kernel."""
     nx, nu = model.layout.nx, model.layout.nu
     base, _ = model.casadi_split()
-    k, m = len(kern.in_idx), len(kern.out_idx)
+    k = len(kern.in_idx)
     x, u, th = ca.MX.sym("x", nx), ca.MX.sym("u", nu), ca.MX.sym("theta", kern.n_parameters)
     feats = ca.vertcat(x, u)
     z = (feats[list(kern.in_idx)] - th[:k]) / th[k:2 * k]
@@ -42,8 +42,7 @@ def _kernel_rate(model: DynamicsModel, kern, core) -> tuple[ca.Function, int]:
     rows = [ca.MX(1, 1)] * nx
     for j, i in enumerate(kern.out_idx):
         rows[i] = th[2 * k + j] * y[j]
-    rate = ca.Function("rate", [x, u, th], [base(x, u) + ca.vertcat(*rows)])
-    return rate, m
+    return ca.Function("rate", [x, u, th], [base(x, u) + ca.vertcat(*rows)])
 
 
 def stepper(model: DynamicsModel, dt: float, batch: int) -> Optional[BatchStep]:
@@ -56,7 +55,7 @@ def stepper(model: DynamicsModel, dt: float, batch: int) -> Optional[BatchStep]:
     core = None if kern is None else external_library(
         kern.name, kern.c_source(kern.name), (f"{kern.name}_val", f"{kern.name}_jac"))
     if core is not None:
-        rate, _ = _kernel_rate(model, kern, core)
+        rate = _kernel_rate(model, kern, core)
         x, u = ca.MX.sym("x", nx), ca.MX.sym("u", nu)
         th = ca.MX.sym("theta", kern.n_parameters)
         f = lambda a, b: rate(a, b, th)  # noqa: E731
