@@ -23,6 +23,7 @@ import numpy as np
 from hydra import compose, initialize_config_dir
 
 from knode_bench.config import CONF_DIR
+from knode_bench.config.loader import memoise_compose
 from knode_bench.config.schema import register_configs
 from knode_bench.control.mpc import MPC
 from knode_bench.experiments import closed_loop as task
@@ -76,6 +77,7 @@ def one_job(overrides: list[str], out: Path) -> dict[str, float]:
     start = time.perf_counter()
     t0 = time.perf_counter()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        memoise_compose()  # as in a sweep: the skipping sweeper hands workers this loader
         cfg = compose(config_name="closed_loop", overrides=[*overrides, f"output_dir={out}",
                                                              "rrd=false", "progress=false"])
     clock.add("compose", time.perf_counter() - t0)

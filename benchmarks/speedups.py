@@ -96,8 +96,10 @@ def bench_kernel(duration: float, repeats: int) -> None:
     lit, run = float(np.median(med["literal"])), float(np.median(med["runtime"]))
     with tempfile.TemporaryDirectory() as tmp:
 
-        saved = os.environ.get("KNODE_BENCH_CACHE")
-        os.environ["KNODE_BENCH_CACHE"] = tmp
+        names = ("KNODE_BENCH_CACHE", "KNODE_BENCH_CODE_CACHE")
+        saved = {n: os.environ.get(n) for n in names}
+        os.environ["KNODE_BENCH_CACHE"] = tmp  # an empty code cache too
+        os.environ.pop("KNODE_BENCH_CODE_CACHE", None)
         try:
             libraries = {}
             for kind in ("runtime", "literal"):
@@ -108,10 +110,11 @@ def bench_kernel(duration: float, repeats: int) -> None:
                 libraries[kind] = (len(set(Path(tmp).rglob("*.so")) - before),
                                    time.perf_counter() - t0)
         finally:
-            if saved is None:
-                os.environ.pop("KNODE_BENCH_CACHE")
-            else:
-                os.environ["KNODE_BENCH_CACHE"] = saved
+            for name, value in saved.items():
+                if value is None:
+                    os.environ.pop(name, None)
+                else:
+                    os.environ[name] = value
     print(f"\nKNODE-MPC (3-64-16-3 MLP residual), {duration:g} s flights, median solve per step "
           f"over {repeats} interleaved flights [ms]:")
     print(f"  weights compiled in (literal)  {lit:7.3f}")

@@ -2,8 +2,8 @@
 
 CasADi's own JIT recompiles in every process (seconds per MPC build); here the generated C
 source is hashed (with the compiler flags and machine), compiled with gcc -O3 once into
-``$KNODE_BENCH_CACHE/casadi`` (default ``~/.cache/knode_bench/casadi``) and loaded with
-``casadi.external``. The cache only holds build artefacts, never results.
+``$KNODE_BENCH_CACHE/casadi`` (default ``~/.cache/knode_bench/casadi``; or
+``$KNODE_BENCH_CODE_CACHE``) and loaded with ``casadi.external``. The cache only holds build artefacts, never results.
 
 Extra C sources (the KNODE MLP kernel of :mod:`knode_bench.models.mlp_kernel`) are
 compiled into the same library, first with vectorised libm (glibc's libmvec:
@@ -20,7 +20,9 @@ import shutil
 import subprocess
 import tempfile
 import warnings
+from collections import OrderedDict
 from pathlib import Path
+from typing import Callable
 
 import casadi as ca
 import numpy as np
@@ -35,7 +37,10 @@ STRICT_FP = ("-ffp-contract=off",)  # each a * b + c rounded twice, as in numpy
 
 
 def cache_dir() -> Path:
-    return cache_root() / "casadi"
+    """Where compiled libraries live: ``$KNODE_BENCH_CODE_CACHE`` if set (e.g. one shared
+    directory for test runs that isolate the model cache), else ``$KNODE_BENCH_CACHE/casadi``.
+    Libraries are keyed by content, so any number of model caches may share one."""
+    return Path(os.environ.get("KNODE_BENCH_CODE_CACHE") or cache_root() / "casadi")
 
 
 def _compiler() -> str | None:
@@ -140,6 +145,33 @@ def external_library(name: str, source: str, functions: tuple[str, ...]) -> tupl
     return None if target is None else tuple(ca.external(f, str(target)) for f in functions)
 
 
+class BuildMemo:
+    """A small per-process memo of built artefacts (compiled functions) by content key.
+
+    Building a compiled function from its symbolic form costs ~0.1-0.5 s (the expression
+    graph and its C source) even when the library is in the disk cache; a sweep worker
+    meets the same structure job after job. Keys must cover everything the artefact is
+    built from; least recently used entries are dropped beyond ``size``."""
+
+    def __init__(self, size: int) -> None:
+        self.size = int(size)
+        self._items: "OrderedDict[str, object]" = OrderedDict()
+
+    def get(self, key: str, build: Callable[[], object]) -> object:
+        key = f"{cache_dir()}|{_compiler()}|{key}"  # from this code cache and compiler
+        if key in self._items:
+            self._items.move_to_end(key)
+            return self._items[key]
+        value = build()
+        self._items[key] = value
+        while len(self._items) > self.size:
+            self._items.popitem(last=False)
+        return value
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+
 class NativeFunction:
     """A compiled CasADi function called through ctypes: no CasADi Python layer per call.
 
@@ -171,6 +203,9 @@ class NativeFunction:
 
     def name(self) -> str:
         return self._name
+
+    def n_in(self) -> int:
+        return len(self._shapes_in)
 
     def __call__(self, *args) -> list[np.ndarray]:
         if len(args) != len(self._shapes_in):

@@ -16,6 +16,10 @@ ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "conf"
 
 os.environ.setdefault("KNODE_BENCH_CACHE", str(ROOT / ".cache" / "knode_bench"))
+# Compiled code is keyed by content: every test shares one code cache, also those that give
+# themselves an empty model cache (else each of them compiles every library again).
+os.environ.setdefault("KNODE_BENCH_CODE_CACHE",
+                      str(Path(os.environ["KNODE_BENCH_CACHE"]) / "casadi"))
 
 
 def compose_cfg(config_name: str = "closed_loop", overrides: list[str] | None = None):

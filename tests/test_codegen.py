@@ -14,6 +14,7 @@ pytestmark = pytest.mark.unit
 
 def test_compile_once_then_reuse(tmp_path, monkeypatch):
     monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path))
+    monkeypatch.delenv("KNODE_BENCH_CODE_CACHE", raising=False)
     x = ca.SX.sym("x", 3)
     fn = ca.Function("cg_probe", [x], [ca.sin(x) * ca.sumsqr(x)])
     a = codegen.compiled(fn)

@@ -3,7 +3,7 @@
 # lemniscates, r 2-7 m, 0.5-1.75 m/s, 3 seeds of each learned model.
 #   python -m tasks.closed_loop -m +experiment=closed_loop_grid
 defaults:
-  - override /hydra/launcher: joblib
+  - override /hydra/launcher: joblib_batched   # short jobs: 4 per dispatch
 
 study: closed_loop_grid
 progress: false

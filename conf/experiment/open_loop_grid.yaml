@@ -4,7 +4,7 @@
 # the nominal model and with the job's learned model (DTW normalised by nominal's).
 #   python -m tasks.open_loop -m +experiment=open_loop_grid
 defaults:
-  - override /hydra/launcher: joblib
+  - override /hydra/launcher: joblib_batched   # short jobs: 4 per dispatch
 
 study: open_loop_grid
 progress: false

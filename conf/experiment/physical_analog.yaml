@@ -5,7 +5,7 @@
 # and the 0.5 m circle at 0.3 m/s. One trained model per framework (model_seed).
 #   python -m tasks.cascade -m +experiment=physical_analog
 defaults:
-  - override /hydra/launcher: joblib
+  - override /hydra/launcher: joblib_batched   # short jobs: 4 per dispatch
 
 study: physical_analog
 progress: false

@@ -16,6 +16,7 @@ from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from knode_bench.config import CONF_DIR
+from knode_bench.config.loader import memoise_compose
 from knode_bench.config.schema import register_configs
 from knode_bench.config.sweep import is_sweep, sweep_jobs
 from knode_bench.config.validation import ConfigError, validate
@@ -93,6 +94,7 @@ def preflight(config_name: str, argv: Sequence[str] | None = None) -> None:
         a.lstrip("+").startswith("hydra.searchpath") or not a.lstrip("+").startswith("hydra"))]
     try:
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+            memoise_compose()  # the covering jobs differ mostly in values (config/loader.py)
             for job in _cover(_jobs(config_name, overrides)):
                 try:
                     cfg = compose(config_name=config_name, overrides=list(job))

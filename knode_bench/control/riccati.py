@@ -11,9 +11,11 @@ answer is always the exact QP solution.
 
 from __future__ import annotations
 
+import hashlib
 from typing import Optional
 
 import casadi as ca
+import numpy as np
 
 from knode_bench.control.ocp import OCP
 from knode_bench.models.residual import ResidualKernel
@@ -206,3 +208,30 @@ def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool,
     name = (f"riccati_rti_{model}{'_held' if hold_residual_jacobian else ''}"
             f"{'_kernel' if kern is not None else ''}")
     return ca.Function(name, [w, p, *theta], [dw, viol])
+
+
+def riccati_key(ocp: OCP, hold_residual_jacobian: bool, kernel: bool,
+                literal_weights: bool = False) -> str:
+    """sha256 (hex) of everything :func:`riccati_step_function` reads from ``ocp``: sizes,
+    dt, Hessians, mixing, bounds, the cost and the CasADi physics/residual functions, or,
+    with the compiled kernel (``kernel``), the kernel's structure name in place of the
+    residual (its numbers are the runtime theta; with ``literal_weights``, their digest).
+    Two OCPs with one key give the same function, so a process builds it once."""
+    digest = hashlib.sha256()
+    kern = ocp.residual_kernel if kernel else None
+    head = (ocp.nx, ocp.nf, ocp.horizon, float(ocp.dt).hex(), bool(hold_residual_jacobian),
+            ocp.meta.get("model"), None if kern is None else kern.name)
+    digest.update(repr(head).encode())
+    for arr in (*ocp.hessians, ocp.mixing, ocp.lbw, ocp.ubw):
+        a = np.ascontiguousarray(arr, dtype=float)
+        digest.update(repr(a.shape).encode() + a.tobytes())
+    base, residual = ocp.split
+    fns = [ca.Function("cost", [ocp.w, ocp.p], [ocp.cost]), base]
+    if kern is None and residual is not None:
+        fns.append(residual)
+    for fn in fns:
+        digest.update(fn.serialize().encode())
+    if kern is not None and literal_weights:
+        digest.update(kern.core.parameters_digest().encode())
+    return digest.hexdigest()
+

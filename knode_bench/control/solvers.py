@@ -14,9 +14,17 @@ import casadi as ca
 import numpy as np
 
 from knode_bench.config.checks import Rule, boolean, declare, enforce, integer, one_of
-from knode_bench.codegen import compiled, external_library, native
+from knode_bench.codegen import BuildMemo, compiled, external_library, native
 from knode_bench.control.ocp import OCP
-from knode_bench.control.riccati import riccati_step_function
+from knode_bench.control.riccati import riccati_key, riccati_step_function
+
+# Riccati steps built in this process, by structure (riccati_key): ~0.3 s saved per job
+_BUILT = BuildMemo(16)
+
+
+def _takes_theta(fn) -> bool:
+    """Whether a built Riccati step reads the kernel's theta (w, p, theta)."""
+    return fn.n_in() == 3
 
 
 @dataclass(frozen=True)
@@ -113,8 +121,17 @@ class RTISolver:
 
     def _riccati_function(self, ocp: OCP) -> ca.Function:
         """The Riccati step; with a learned MLP (and jit), its network is the C kernel of
-        :mod:`knode_bench.models.mlp_kernel` compiled into the same library."""
+        :mod:`knode_bench.models.mlp_kernel` compiled into the same library. Built once per
+        process and structure (:func:`riccati_key`): a sweep worker's next job of the same
+        structure (any weights, with the kernel) reuses it."""
         kern = ocp.residual_kernel if (self.compiled_residual and self.jit) else None
+        key = riccati_key(ocp, self.hold_residual_jacobian, kern is not None,
+                          self.kernel_weights == "literal") + f"/jit={self.jit}"
+        fn = _BUILT.get(key, lambda: self._build_riccati(ocp, kern))
+        self._theta = (kern.parameters(),) if kern is not None and _takes_theta(fn) else ()
+        return fn
+
+    def _build_riccati(self, ocp: OCP, kern) -> ca.Function:
         if kern is None:  # compiled: called natively (no CasADi Python layer per step)
             fn = riccati_step_function(ocp, self.hold_residual_jacobian)
             return native(fn) if self.jit else fn
@@ -122,11 +139,10 @@ class RTISolver:
         lib = f"{kern.name}_{kern.core.parameters_digest()}" if literal else kern.name
         source = kern.c_source(lib, literal=literal)
         core = external_library(lib, source, (f"{lib}_val", f"{lib}_jac"))
-        fn = riccati_step_function(ocp, self.hold_residual_jacobian, core)
         if core is None:
             return _maybe_compiled(riccati_step_function(ocp, self.hold_residual_jacobian),
                                    self.jit)
-        self._theta = (kern.parameters(),)
+        fn = riccati_step_function(ocp, self.hold_residual_jacobian, core)
         return native(fn, (source,))
 
     def set_parameters(self, theta: np.ndarray) -> None:

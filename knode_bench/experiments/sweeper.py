@@ -31,9 +31,11 @@ from typing import Any, Iterable, List, Sequence
 from hydra._internal.config_loader_impl import get_overrides_dirname
 from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 from hydra.core.override_parser.overrides_parser import OverridesParser
-from omegaconf import OmegaConf
+from hydra.types import HydraContext, TaskFunction
+from omegaconf import DictConfig, OmegaConf
 
 from knode_bench.config import CONF_DIR
+from knode_bench.config.loader import memo_context
 from knode_bench.records.cache import spec_hash
 from knode_bench.records.markers import read_marker
 
@@ -86,7 +88,14 @@ def pending(jobs: Sequence[Sequence[str]], sweep_dir: Path, config_name: str,
 
 
 class SkippingSweeper(BasicSweeper):
-    """BasicSweeper that drops done jobs before validating and launching a batch."""
+    """BasicSweeper that drops done jobs before validating and launching a batch, and hands
+    its launcher a Hydra context whose loader composes each group choice once per worker
+    (:mod:`knode_bench.config.loader`; the same configs, a fraction of the time)."""
+
+    def setup(self, *, hydra_context: HydraContext, task_function: TaskFunction,
+              config: DictConfig) -> None:
+        super().setup(hydra_context=memo_context(hydra_context), task_function=task_function,
+                      config=config)
 
     def _filterable(self) -> bool:
         subdir = OmegaConf.to_container(self.config.hydra.sweep, resolve=False).get("subdir", "")

@@ -26,7 +26,6 @@ from typing import Optional
 
 import casadi as ca
 import numpy as np
-from scipy.integrate import RK45
 
 from knode_bench.codegen import build_library, can_compile, casadi_source
 
@@ -44,6 +43,8 @@ def driver_source(rhs: str, nx: int, nu: int, sizes: tuple[int, int, int, int]) 
 
     ``sizes``: the function's (sz_arg, sz_res, sz_iw, sz_w) work sizes.
     """
+    from scipy.integrate import RK45  # its tableau; imported only to write the source
+
     n_stages = RK45.n_stages
     order = RK45.P.shape[1]  # dense output: polynomial in x of degree `order`
     sz_arg, sz_res, sz_iw, sz_w = (max(1, s) for s in sizes)

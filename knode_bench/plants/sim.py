@@ -15,7 +15,6 @@ from typing import ClassVar, Optional
 
 import casadi as ca
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from knode_bench.config.checks import declare, enforce, one_of, positive
 from knode_bench.integrators import rk45
@@ -81,6 +80,8 @@ class SimulatedPlant:
 
         def rhs(_t: float, x: np.ndarray) -> np.ndarray:
             return plant_xdot(x, u, vehicle, drag, MATH)
+
+        from scipy.integrate import solve_ivp  # the reference path only (~1 s to import)
 
         sol = solve_ivp(rhs, (t0, t_eval[-1]), np.asarray(x0, dtype=float), method="RK45",
                         t_eval=t_eval, rtol=self.rtol, atol=self.atol)

@@ -15,7 +15,6 @@ from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
-from scipy.signal import butter, lfilter, lfilter_zi
 
 from knode_bench.config.checks import (declare, enforce, field_value, integer, non_negative,
                                        optional, positive)
@@ -78,7 +77,10 @@ class MotionCapture:
         enforce(self, "mocap")
         self.rate_hz, self.period = float(rate_hz), 1.0 / float(rate_hz)
         self.pos_noise_std, self.att_noise_std = float(pos_noise_std), float(att_noise_std)
-        self._ba = (butter(int(vel_filter_order), vel_cutoff_hz, fs=rate_hz)
+        from scipy import signal  # ~1 s to import: only where a mocap is built
+
+        self._lfilter, self._lfilter_zi = signal.lfilter, signal.lfilter_zi
+        self._ba = (signal.butter(int(vel_filter_order), vel_cutoff_hz, fs=rate_hz)
                     if vel_cutoff_hz is not None else None)
         self.reset(np.random.default_rng(0))
 
@@ -120,6 +122,6 @@ class MotionCapture:
             return raw
         b, a = self._ba
         if self._zi is None:  # start the filter at rest on the first difference
-            self._zi = np.outer(lfilter_zi(b, a), raw)
-        out, self._zi = lfilter(b, a, raw[None, :], axis=0, zi=self._zi)
+            self._zi = np.outer(self._lfilter_zi(b, a), raw)
+        out, self._zi = self._lfilter(b, a, raw[None, :], axis=0, zi=self._zi)
         return out[0]

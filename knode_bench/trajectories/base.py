@@ -17,8 +17,6 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
-from scipy.interpolate import CubicSpline
 
 from knode_bench.config.checks import declare, enforce, non_negative, number, positive
 
@@ -109,9 +107,14 @@ class ArcLengthPath(PathReference):
         # Simpson-accurate lengths through a fine trapezoid on a 16x denser grid
         fine = np.linspace(0.0, self.lap_phi, 16 * 4096 + 1)
         _, dcf, _ = self.curve(fine)
-        sf = cumulative_trapezoid(np.linalg.norm(dcf, axis=1), fine, initial=0.0)
+        speed = np.linalg.norm(dcf, axis=1)
+        # scipy's cumulative_trapezoid(speed, fine, initial=0), its arithmetic exactly
+        # (without importing scipy.integrate, ~1 s per process)
+        sf = np.concatenate([[0.0], np.cumsum(np.diff(fine) * (speed[1:] + speed[:-1]) / 2.0)])
         s = np.interp(phi, fine, sf)
         self.lap_length = float(s[-1])  # m
+        from scipy.interpolate import CubicSpline  # ~1 s to import: only for such curves
+
         self._spline = CubicSpline(s, phi)
         # the phase is a start point on the curve: start the arc length there
         self._s0 = float(np.interp(self.phase % self.lap_phi, phi, s))

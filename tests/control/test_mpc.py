@@ -132,3 +132,25 @@ def test_chain_rule_rk4_jacobians_equal_ad():
         F = rng.uniform(0.05, 0.1, 4)
         for a, b in zip(ad(x, F), ours(x, F)):
             np.testing.assert_allclose(np.array(b), np.array(a), rtol=1e-10, atol=1e-12)
+
+
+def test_riccati_memo_keys_cover_the_ocp():
+    """Two MPCs share a built Riccati step only when every number it is built from agrees."""
+    from knode_bench.control.ocp import CostWeights, build_ocp
+    from knode_bench.control.riccati import riccati_key
+
+    v = VehicleParams()
+
+    def ocp(model=None, horizon=20, dt=0.05, weights=CostWeights(), tilt=None):
+        return build_ocp(model or NominalModel(v), v, horizon, dt, weights, tilt)
+
+    base = ocp()
+    assert riccati_key(base, True, False) == riccati_key(ocp(NominalModel(VehicleParams())),
+                                                         True, False)
+    variants = [ocp(horizon=19), ocp(dt=0.04), ocp(tilt=30.0),
+                ocp(weights=CostWeights(terminal_scale=2.0)),
+                ocp(weights=CostWeights(thrust=11.0)),
+                ocp(NominalModel(VehicleParams(mass=0.035)))]
+    keys = {riccati_key(o, True, False) for o in variants}
+    assert len(keys) == len(variants) and riccati_key(base, True, False) not in keys
+    assert riccati_key(base, False, False) != riccati_key(base, True, False)

@@ -18,7 +18,7 @@ TIMING = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "realtime_factor", 
 GRID = ["+experiment=fig5_trajectories", "model=gp", "seed=0", "radius=4,5",
         "duration=1.0", "rrd=false", "model.data.duration=1.5"]
 LAUNCHERS = {
-    "joblib": ["hydra.launcher.n_jobs=2"],
+    "joblib": ["hydra/launcher=joblib_batched", "hydra.launcher.n_jobs=2"],  # as the grids
     "submitit_local": ["hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10"],
     "ray": ["hydra/launcher=ray", "+hydra.launcher.ray.init.num_cpus=2",
             "+hydra.launcher.ray.init.include_dashboard=false"],

@@ -191,3 +191,28 @@ def test_without_a_compiler_the_casadi_residual_is_used(rng, monkeypatch):
     flight = short_knode_flight(model, solver, duration=0.15)
     assert "kernel" not in solver._riccati.name()
     np.testing.assert_allclose(flight.u, ref.u, rtol=1e-8, atol=1e-12)
+
+
+def test_a_process_builds_each_riccati_structure_once(rng, monkeypatch):
+    """A sweep worker's next MPC of the same structure reuses the built step (any weights,
+    with the kernel) and flies exactly as a freshly built one; another architecture, horizon
+    or literal weights get their own."""
+    from knode_bench.control import solvers
+
+    a, b = knode(rng), knode(rng)
+    v = VehicleParams()
+    first, second = RTISolver(), RTISolver()
+    MPC(a, v, first)
+    MPC(b, v, second)
+    assert second._riccati is first._riccati  # one build
+    assert not np.array_equal(first._theta[0], second._theta[0])  # each its own weights
+    reused = short_knode_flight(b, RTISolver(), duration=0.15)
+    monkeypatch.setattr(solvers, "_BUILT", codegen.BuildMemo(16))  # an empty memo
+    fresh_solver = RTISolver()
+    fresh = short_knode_flight(b, fresh_solver, duration=0.15)
+    assert fresh_solver._riccati is not first._riccati
+    np.testing.assert_array_equal(reused.u, fresh.u)
+    others = [MPC(knode(rng, hidden=(8,)), v, RTISolver()),
+              MPC(a, v, RTISolver(), horizon=10),
+              MPC(a, v, RTISolver(kernel_weights="literal"))]
+    assert len({id(m.solver._riccati) for m in others} | {id(fresh_solver._riccati)}) == 4

@@ -1,0 +1,124 @@
+"""Hydra's config loader with the defaults tree composed once per process and sweep.
+
+A sweep's jobs differ in a few overrides. Most of them only set values (``seed=1``,
+``radius=4``); a few pick config groups (``model=gp``). Hydra composes every job from
+scratch: it builds the defaults tree, loads and merges every YAML, then applies the value
+overrides. That costs ~0.3-1 s a job here, more than a whole 20 s flight.
+
+``MemoConfigLoader`` composes only once per *base*: the config name plus every override
+that is not a plain value override (group choices, ``hydra.*`` overrides, deletions, sweeps).
+It keeps that composition in a small per-process memo. For each job it takes a deep copy,
+applies the value overrides with Hydra's own code (``ConfigLoaderImpl._apply_overrides_to_config``),
+and then rewrites the fields Hydra derives from the override list (``hydra.overrides.task``
+and ``hydra.overrides.hydra`` in their given order, and ``hydra.job.override_dirname``).
+The result equals Hydra's own composition (tested on study grids, ``hydra`` node included).
+
+Value overrides cannot change the defaults tree, because Hydra's defaults interpolate only
+other defaults. So the defaults tree depends only on the base.
+
+The memo is skipped, and Hydra composes as usual, when it cannot be shown safe:
+``hydra.searchpath`` overrides (they change the repository), keys with a package (``@``) or a
+group path (``/``), and keys that name a config group in the repository.
+
+The skipping sweeper installs this loader into the Hydra context it hands its launcher.
+So joblib, Ray and submitit workers all use it, each process with its own memo (launchers
+pickle the context with every job, so the memo is kept by the process, not the instance).
+"""
+
+from __future__ import annotations
+
+import copy
+from collections import OrderedDict
+from typing import List, Optional
+
+from hydra._internal.config_loader_impl import ConfigLoaderImpl, get_overrides_dirname
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.core.override_parser.types import Override, OverrideType, ValueType
+from hydra.types import HydraContext, RunMode
+from omegaconf import DictConfig, open_dict
+
+MEMO_SIZE = 8  # base compositions kept per process (a study has one base per group choice)
+# {search path: {base: composed config}}; a cache of Hydra's own output, per process
+_PROCESS_MEMO: "dict[tuple, OrderedDict[tuple, DictConfig]]" = {}
+
+
+class MemoConfigLoader(ConfigLoaderImpl):
+    """ConfigLoaderImpl that reuses the composition of a job's group choices (module doc)."""
+
+    def __init__(self, config_search_path) -> None:
+        super().__init__(config_search_path=config_search_path)
+
+    @property
+    def _memo(self) -> "OrderedDict[tuple, DictConfig]":
+        """This process's compositions for this loader's search path. Launchers pickle the
+        loader with every job, so the memo lives in the process, not in the instance."""
+        where = tuple((e.provider, e.path) for e in self.config_search_path.get_path())
+        return _PROCESS_MEMO.setdefault(where, OrderedDict())
+
+    def _is_value(self, override: Override) -> bool:
+        if override.is_hydra_override() or override.package is not None:
+            return False
+        if override.value_type != ValueType.ELEMENT or override.is_delete():
+            return False
+        if override.type not in (OverrideType.CHANGE, OverrideType.ADD):
+            return False
+        key = override.key_or_group
+        return "/" not in key and not self.repository.group_exists(key)
+
+    def _load_configuration_impl(self, config_name: Optional[str], overrides: List[str],
+                                 run_mode: RunMode, from_shell: bool = True,
+                                 validate_sweep_overrides: bool = True) -> DictConfig:
+        parsed = OverridesParser.create().parse_overrides(overrides=list(overrides))
+        if any(o.key_or_group.startswith("hydra.searchpath") for o in parsed):
+            return super()._load_configuration_impl(config_name, overrides, run_mode,
+                                                    from_shell, validate_sweep_overrides)
+        values = [o for o in parsed if self._is_value(o)]
+        rest = [o.input_line for o in parsed if not self._is_value(o)]
+        key = (config_name, tuple(rest), run_mode, from_shell, validate_sweep_overrides)
+        memo = self._memo
+        base = memo.get(key)
+        if base is None:
+            base = super()._load_configuration_impl(config_name, rest, run_mode, from_shell,
+                                                    validate_sweep_overrides)
+            memo[key] = base
+            while len(memo) > MEMO_SIZE:
+                memo.popitem(last=False)
+        else:
+            memo.move_to_end(key)
+        cfg = copy.deepcopy(base)
+        ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
+        app = [o for o in parsed if not o.is_hydra_override()]
+        with open_dict(cfg.hydra):
+            cfg.hydra.overrides.hydra = [o.input_line for o in parsed if o.is_hydra_override()]
+            cfg.hydra.overrides.task = [o.input_line for o in app]
+            od = cfg.hydra.job.config.override_dirname
+            cfg.hydra.job.override_dirname = get_overrides_dirname(
+                overrides=app, kv_sep=od.kv_sep, item_sep=od.item_sep,
+                exclude_keys=od.exclude_keys)
+        return cfg
+
+
+def memo_loader(loader):
+    """A MemoConfigLoader over ``loader``'s search path (``loader`` itself if it is one, or
+    if it is not Hydra's own loader)."""
+    if isinstance(loader, MemoConfigLoader) or not isinstance(loader, ConfigLoaderImpl):
+        return loader
+    return MemoConfigLoader(loader.config_search_path)
+
+
+def memo_context(context: HydraContext) -> HydraContext:
+    """The same Hydra context with a MemoConfigLoader over the same search path."""
+    loader = memo_loader(context.config_loader)
+    if loader is context.config_loader:
+        return context
+    return HydraContext(config_loader=loader, callbacks=context.callbacks)
+
+
+def memoise_compose() -> None:
+    """Let ``hydra.compose`` (inside ``initialize_config_dir``) reuse each group choice's
+    composition: installs a MemoConfigLoader into the global Hydra instance."""
+    from hydra.core.global_hydra import GlobalHydra
+
+    hydra = GlobalHydra.instance().hydra
+    if hydra is not None:
+        hydra.config_loader = memo_loader(hydra.config_loader)

@@ -1,0 +1,77 @@
+"""The memoising config loader composes exactly what Hydra's own loader composes."""
+
+from __future__ import annotations
+
+import itertools
+
+import pytest
+from hydra._internal.config_loader_impl import ConfigLoaderImpl
+from hydra._internal.utils import create_config_search_path
+from hydra.types import RunMode
+from omegaconf import OmegaConf
+
+from knode_bench.config import CONF_DIR
+from knode_bench.config.schema import register_configs
+from knode_bench.config.loader import MemoConfigLoader
+
+pytestmark = pytest.mark.integration
+
+
+def _loaders():
+    register_configs()
+    path = create_config_search_path(str(CONF_DIR))
+    memo = MemoConfigLoader(path)
+    memo._memo.clear()
+    return ConfigLoaderImpl(path), memo
+
+
+@pytest.mark.parametrize("config_name, experiment, grid", [
+    ("closed_loop", "closed_loop_grid", dict(seed=[0, 1], model=["nominal", "knode"],
+                                             traj=["circle", "lemniscate"], radius=[2, 5])),
+    ("open_loop", "open_loop_grid", dict(model=["gp", "knode_paper"], speed=[0.5, 1.75])),
+    ("train", "train_models", dict(seed=[0, 2], model=["knode", "gp"])),
+])
+def test_memo_composition_equals_hydra(config_name, experiment, grid, tmp_path):
+    plain, memo = _loaders()
+    head = [f"+experiment={experiment}", f"study_root={tmp_path}", "hydra.launcher.n_jobs=2"]
+    jobs = [[f"{k}={v}" for k, v in zip(grid, values)]
+            for values in itertools.product(*grid.values())]
+    for job in jobs + jobs[:1]:  # the last one is a memo hit of the first
+        want = plain.load_configuration(config_name, head + job, RunMode.RUN)
+        got = memo.load_configuration(config_name, head + job, RunMode.RUN)
+        assert OmegaConf.to_yaml(got) == OmegaConf.to_yaml(want), job
+    groups = [k for k in grid if k == "model" or k == "traj"]
+    assert len(memo._memo) == len(list(itertools.product(*(grid[g] for g in groups))))
+
+
+def test_memo_copies_are_independent(tmp_path):
+    _, memo = _loaders()
+    args = ["+experiment=closed_loop_grid", f"study_root={tmp_path}"]
+    a = memo.load_configuration("closed_loop", args + ["radius=2"], RunMode.RUN)
+    a.hydra.job.num = 7
+    b = memo.load_configuration("closed_loop", args + ["radius=3"], RunMode.RUN)
+    assert (a.radius, b.radius) == (2, 3)
+    assert OmegaConf.is_missing(b.hydra.job, "num")
+    assert b.hydra.overrides.task == args + ["radius=3"]
+
+
+def test_the_memo_is_the_processes_not_the_instances(tmp_path):
+    """Launchers pickle the loader with each job: a copy must find the compositions."""
+    _, memo = _loaders()
+    args = ["+experiment=closed_loop_grid", f"study_root={tmp_path}"]
+    memo.load_configuration("closed_loop", args + ["radius=2"], RunMode.RUN)
+    assert not any("memo" in k for k in vars(memo))  # nothing of it travels in a pickle
+    again = MemoConfigLoader(memo.config_search_path)  # what a worker unpickles
+    assert len(again._memo) == 1
+    again.load_configuration("closed_loop", args + ["radius=3"], RunMode.RUN)
+    assert len(memo._memo) == 1
+
+
+def test_memo_skipped_for_searchpath_and_group_keys(tmp_path):
+    _, memo = _loaders()
+    memo.load_configuration("closed_loop", [f"hydra.searchpath=[file://{tmp_path}]"],
+                            RunMode.RUN)
+    assert len(memo._memo) == 0  # composed by Hydra as usual
+    parsed = memo.load_configuration("closed_loop", ["model=gp"], RunMode.RUN)
+    assert parsed.model.name == "gp"
+    assert len(memo._memo) == 1 and ("model=gp",) in [k[1] for k in memo._memo]
