@@ -104,6 +104,17 @@ def can_compile() -> bool:
     return _compiler() is not None
 
 
+def c_array(name: str, values, what: str = "a value") -> str:
+    """``static const double name[n] = {...};`` with exact hexadecimal literals (every bit
+    of each double); ValueError naming ``what`` for a value that is not finite."""
+    flat = np.ravel(np.asarray(values, dtype=float))
+    bad = flat[~np.isfinite(flat)]
+    if bad.size:
+        raise ValueError(f"{what} is not finite ({bad[0]})")
+    body = ", ".join(float(v).hex() for v in flat)
+    return f"static const double {name}[{flat.size}] = {{{body}}};"
+
+
 def casadi_source(fn: ca.Function) -> str:
     """The C source CasADi generates for fn (exported under fn's name)."""
     with tempfile.TemporaryDirectory() as tmp:

@@ -7,12 +7,15 @@ runs an experiment. Studies are found by their tables; each study's metadata
 its baseline, rival and primary models; labels and colours come from the models' own
 display blocks (in ``jobs.parquet``). A study whose section has no dedicated drawing gets
 the generic summary section. Writes ``<out>/REPORT.md``, ``<out>/figures/*.png`` and
-``<out>/flights.rrd`` (the frameworks' Fig. 5 flights side by side).
+``<out>/flights.rrd`` (the frameworks' Fig. 5 flights side by side). When no table and no
+report source changed since the last build into ``<out>`` (``<out>/.inputs.sha256``), the
+report is kept as it is (``--force`` rebuilds).
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import sys
 import time
 from dataclasses import replace
@@ -327,16 +330,43 @@ def _figures(ol: Study, cl: Study, fig5: Study, fig_dir: Path, show: Display) ->
     return lines
 
 
+STAMP = ".inputs.sha256"  # in --out: what the last build was made from (not committed)
+
+
+def inputs_key(studies_dir: Path) -> str:
+    """sha256 of what a build reads: every parquet file under ``studies_dir`` (relative path,
+    size, modification time; tables are written by atomic rename, so a rewrite changes the
+    time) and the report's own sources."""
+    digest = hashlib.sha256()
+    for path in sorted(studies_dir.rglob("*.parquet")):
+        st = path.stat()
+        digest.update(f"{path.relative_to(studies_dir)}\0{st.st_size}\0{st.st_mtime_ns}\n"
+                      .encode())
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--studies", type=Path, default=Path("outputs/studies"))
     parser.add_argument("--out", type=Path, default=Path("reports/paper"))
+    parser.add_argument("--force", action="store_true",
+                        help="build even if no table changed since the last build")
     args = parser.parse_args(argv)
     if not args.studies.is_dir():
         print(f"error: --studies={args.studies} is not a directory; run the studies first "
               "(make reproduce-paper)", file=sys.stderr)
         return 2
+    key, stamp = inputs_key(args.studies), args.out / STAMP
+    report = args.out / "REPORT.md"
+    if (not args.force and report.exists() and stamp.exists()
+            and stamp.read_text().strip() == key):
+        print(f"report -> {report} (kept: no table under {args.studies} and no report source "
+              "changed since it was built; --force rebuilds)")
+        return 0
     report = build(args.studies, args.out)
+    stamp.write_text(key + "\n")
     print(f"report -> {report}")
     return 0
 

@@ -147,6 +147,23 @@ def _status(study: Study, model: str, cell: tuple) -> str:
     return "failed" if (sel["status"] == "failed").any() else "missing"
 
 
+def _cell_key(cell: Sequence) -> tuple:
+    """(traj, radius, speed) with radius and speed to 1e-9 (m, m/s): the grid's values."""
+    return (str(cell[0]), round(float(cell[1]), 9), round(float(cell[2]), 9))
+
+
+def _rows_by_cell(wide: pd.DataFrame) -> dict[tuple, np.ndarray]:
+    """Row positions of ``wide`` per grid cell (one pass, in their order)."""
+    groups: dict[tuple, list[int]] = {}
+    for i, cell in enumerate(wide[list(CELL)].itertuples(index=False) if len(wide) else ()):
+        groups.setdefault(_cell_key(cell), []).append(i)
+    return {key: np.asarray(idx, dtype=int) for key, idx in groups.items()}
+
+
+def _column(wide: pd.DataFrame, name: str) -> Optional[np.ndarray]:
+    return wide[name].to_numpy(float) if name in wide else None
+
+
 def cell_values(study: Study, model: str, cells: Sequence[tuple],
                 normaliser: Optional["pd.Series"] = None,
                 seed: Optional[int] = None) -> pd.DataFrame:
@@ -160,18 +177,22 @@ def cell_values(study: Study, model: str, cells: Sequence[tuple],
     wide = wide[(wide["model"] == model) & (wide["job_model"] == model)] if len(wide) else wide
     if seed is not None and len(wide):
         wide = wide[wide["seed"] == seed]
+    rows_of = _rows_by_cell(wide)
+    metric = _column(wide, "dtw_3d_vs_nominal" if normaliser is None else "dtw_3d")
+    diverged = _column(wide, "diverged")
+    none = np.zeros(0, dtype=int)
     rows = []
     for cell in cells:
-        sel = wide[(wide["traj"] == cell[0]) & np.isclose(wide["radius"], cell[1])
-                   & np.isclose(wide["speed"], cell[2])] if len(wide) else wide
-        if normaliser is None:
-            vals = sel["dtw_3d_vs_nominal"].to_numpy(float) if len(sel) else np.array([])
+        idx = rows_of.get(_cell_key(cell), none)
+        if not len(idx):
+            vals = np.array([])
+        elif metric is None:
+            raise KeyError("dtw_3d_vs_nominal" if normaliser is None else "dtw_3d")
         else:
-            base = normaliser.get(cell, np.nan)
-            vals = sel["dtw_3d"].to_numpy(float) / base if len(sel) else np.array([])
+            vals = metric[idx] / (1.0 if normaliser is None else normaliser.get(cell, np.nan))
         bad = ~np.isfinite(vals)
-        if "diverged" in sel and len(sel):
-            bad |= sel["diverged"].fillna(0).to_numpy(float) > 0
+        if diverged is not None and len(idx):
+            bad |= np.nan_to_num(diverged[idx], nan=0.0) > 0
         good = vals[~bad]
         status = "ok" if len(good) else ("diverged" if len(vals) else _status(study, model, cell))
         q = np.percentile(good, [25, 50, 75]) if len(good) else (np.nan,) * 3

@@ -121,12 +121,15 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
         if status == "ok" and _all_reused(root, study):
             status = "reused"
         if status == "reused" and study.name in earlier:  # keep the time of the run that worked
-            row = {**earlier[study.name], "checked": time.time()}
+            row = earlier[study.name]
         rows.append(row)
         print(f"[pipeline {k}/{len(studies)}] {study.name}: {status} in "
               f"{time.perf_counter() - t0:.0f} s", flush=True)
     table = pd.DataFrame(rows)
-    if len(table):
+    # a run that only reused results leaves the table (and so the report) untouched
+    changed = (list(earlier) != [r["study"] for r in rows]
+               or any(r is not earlier.get(r["study"]) for r in rows))
+    if len(table) and changed:
         write_parquet(table, timing)
     total = time.perf_counter() - start
     failed = table[table["status"] == "failed"]["study"].tolist() if len(table) else []

@@ -27,15 +27,10 @@ from typing import Optional
 import casadi as ca
 import numpy as np
 
-from knode_bench.codegen import build_library, can_compile, casadi_source
+from knode_bench.codegen import build_library, c_array, can_compile, casadi_source
 
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0  # scipy.integrate._ivp.rk (dimensionless)
 FAILED_TOO_SMALL_STEP = 1  # return code of kb_rk45: the step fell below 10 ulp of t
-
-
-def _array(name: str, values: np.ndarray) -> str:
-    body = ", ".join(float(v).hex() for v in np.ravel(values))
-    return f"static const double {name}[{np.size(values)}] = {{{body}}};"
 
 
 def driver_source(rhs: str, nx: int, nu: int, sizes: tuple[int, int, int, int]) -> str:
@@ -56,8 +51,8 @@ def driver_source(rhs: str, nx: int, nu: int, sizes: tuple[int, int, int, int]) 
         f"int {rhs}(const double** arg, double** res, kb_int* iw, double* w, int mem);",
         f"#define NX {nx}", f"#define NS {n_stages}", f"#define NA {RK45.A.shape[1]}",
         f"#define NP {order}",
-        _array("RK_A", RK45.A), _array("RK_B", RK45.B), _array("RK_E", RK45.E),
-        _array("RK_P", RK45.P),
+        c_array("RK_A", RK45.A), c_array("RK_B", RK45.B), c_array("RK_E", RK45.E),
+        c_array("RK_P", RK45.P),
         f"static const double SAFETY = {SAFETY.hex()}, MIN_FACTOR = {MIN_FACTOR.hex()},"
         f" MAX_FACTOR = {MAX_FACTOR.hex()};",
         "typedef struct { const double* u; long n_rhs; } kb_ctx;",

@@ -31,20 +31,11 @@ from typing import Sequence
 
 import numpy as np
 
+from knode_bench.codegen import c_array
+
 # C spelling of each supported hidden activation and of its derivative in terms of the
 # activation's output h (tanh' = 1 - h^2)
 ACTIVATION_C = {"tanh": ("tanh", "1.0 - {h} * {h}")}
-
-
-def _literal(v: float) -> str:
-    if not np.isfinite(v):
-        raise ValueError(f"a KNODE weight is not finite ({v}); the model file is corrupt")
-    return float(v).hex()
-
-
-def _array(name: str, values: np.ndarray) -> str:
-    body = ", ".join(_literal(v) for v in np.ravel(values))
-    return f"static const double {name}[{np.size(values)}] = {{{body}}};"
 
 
 @dataclass(frozen=True)
@@ -111,7 +102,8 @@ class MLPKernel:
         # transposed (column-major W): column j of W is contiguous, so each input's
         # contribution is an axpy over the outputs, which vectorises without reordering any sum
         if literal:
-            lines.append(_array(f"{name}_theta", self.parameters()))
+            lines.append(c_array(f"{name}_theta", self.parameters(),
+                                 "a KNODE weight (the model file is corrupt)"))
         offsets, at = [], 0 if literal else int(offset)
         for i, o in zip(dims[:-1], dims[1:]):
             offsets.append((at, at + i * o))

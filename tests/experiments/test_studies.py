@@ -179,6 +179,22 @@ def test_report_never_invents_a_cell(tmp_path):
     assert (tmp_path / "report" / "figures" / "fig4_closed_loop.png").stat().st_size > 0
 
 
+def test_report_is_kept_when_no_table_changed(tmp_path, capsys):
+    """A re-run with nothing to redo does not redraw the report; any rewritten table does."""
+    from reports.build import main
+
+    _fake_closed_loop(tmp_path)
+    args = ["--studies", str(tmp_path), "--out", str(tmp_path / "report")]
+    assert main(args) == 0
+    report = tmp_path / "report" / "REPORT.md"
+    first = report.stat().st_mtime_ns
+    assert main(args) == 0 and "(kept:" in capsys.readouterr().out
+    assert report.stat().st_mtime_ns == first
+    _fake_closed_loop(tmp_path)  # the same tables written again: rebuilt
+    assert main(args) == 0 and "(kept:" not in capsys.readouterr().out
+    assert report.stat().st_mtime_ns > first
+
+
 def _fake_physical(root: Path) -> None:
     """physical_analog: 4 seeds per framework in two scenarios; one GP-MPC run diverged."""
     jobs, metrics = [], []
@@ -276,3 +292,21 @@ def test_a_study_with_nothing_to_redo_is_not_launched(tmp_path):
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert pending_jobs(spec, tmp_path, quick=True) == (1, 0)
     assert pending_jobs(spec, tmp_path, quick=True, extra=["seed=1"]) == (1, 1)
+
+
+def test_a_pipeline_run_that_reuses_everything_leaves_its_timing_table(tmp_path, monkeypatch):
+    """The timing table keeps the time of the run that did the work; a re-run with nothing
+    to redo does not rewrite it (so the report built from it is kept too)."""
+    from knode_bench.experiments import pipeline
+
+    spec = pipeline.StudySpec("fig5_trajectories", "closed_loop", "paper", 40, "Fig. 5")
+    monkeypatch.setattr(pipeline, "discover", lambda: [spec])
+    monkeypatch.setattr(pipeline, "pending_jobs", lambda *a, **k: (9, 0))
+    earlier = pd.DataFrame([{"study": spec.name, "scope": "paper", "task": spec.task,
+                             "quick": False, "jobs": 9, "launched": 9, "status": "ok",
+                             "returncode": 0, "seconds": 21.0, "finished": 1.0}])
+    write_parquet(earlier, tmp_path / "pipeline.parquet")
+    before = (tmp_path / "pipeline.parquet").stat().st_mtime_ns
+    table = pipeline.run("paper", tmp_path)
+    assert table["seconds"].tolist() == [21.0]
+    assert (tmp_path / "pipeline.parquet").stat().st_mtime_ns == before
