@@ -152,7 +152,7 @@ def short_knode_flight(model, solver, duration=0.3):
 
 
 def test_knode_mpc_flies_the_same_with_and_without_the_kernel(rng):
-    model = knode(rng)
+    model = knode(rng, hidden=(16, 8))  # small: its CasADi form compiles in seconds
     fast = short_knode_flight(model, RTISolver(hold_residual_jacobian=True))
     ref = short_knode_flight(model, RTISolver(hold_residual_jacobian=True, compiled_residual=False))
     np.testing.assert_allclose(fast.u, ref.u, rtol=1e-8, atol=1e-12)
