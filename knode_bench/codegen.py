@@ -3,7 +3,8 @@
 CasADi's own JIT recompiles in every process (seconds per MPC build); here the generated C
 source is hashed (with the compiler flags and machine), compiled with gcc -O3 once into
 ``$KNODE_BENCH_CACHE/casadi`` (default ``~/.cache/knode_bench/casadi``; or
-``$KNODE_BENCH_CODE_CACHE``) and loaded with ``casadi.external``. The cache only holds build artefacts, never results.
+``$KNODE_BENCH_CODE_CACHE``) and loaded with ``casadi.external``. The cache only holds
+build artefacts, never results.
 
 Extra C sources (the KNODE MLP kernel of :mod:`knode_bench.models.mlp_kernel`) are
 compiled into the same library, first with vectorised libm (glibc's libmvec:
@@ -178,9 +179,6 @@ class BuildMemo:
         while len(self._items) > self.size:
             self._items.popitem(last=False)
         return value
-
-    def __len__(self) -> int:
-        return len(self._items)
 
 
 class NativeFunction:

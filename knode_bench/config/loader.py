@@ -45,9 +45,6 @@ _PROCESS_MEMO: "dict[tuple, OrderedDict[tuple, DictConfig]]" = {}
 class MemoConfigLoader(ConfigLoaderImpl):
     """ConfigLoaderImpl that reuses the composition of a job's group choices (module doc)."""
 
-    def __init__(self, config_search_path) -> None:
-        super().__init__(config_search_path=config_search_path)
-
     @property
     def _memo(self) -> "OrderedDict[tuple, DictConfig]":
         """This process's compositions for this loader's search path. Launchers pickle the
@@ -72,8 +69,9 @@ class MemoConfigLoader(ConfigLoaderImpl):
         if any(o.key_or_group.startswith("hydra.searchpath") for o in parsed):
             return super()._load_configuration_impl(config_name, overrides, run_mode,
                                                     from_shell, validate_sweep_overrides)
-        values = [o for o in parsed if self._is_value(o)]
-        rest = [o.input_line for o in parsed if not self._is_value(o)]
+        is_value = [self._is_value(o) for o in parsed]
+        values = [o for o, v in zip(parsed, is_value) if v]
+        rest = [o.input_line for o, v in zip(parsed, is_value) if not v]
         key = (config_name, tuple(rest), run_mode, from_shell, validate_sweep_overrides)
         memo = self._memo
         base = memo.get(key)
