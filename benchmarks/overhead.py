@@ -7,7 +7,7 @@ setup (building plant, reference, model, MPC), MPC (solves), plant (integration)
 (DTW, RMSE), records (parquet, provenance, marker) and the rest of the flight loop. The
 overhead is everything but the flight and the metrics; the target is <= 50 ms median.
 
-    python -m benchmarks.overhead [--jobs 5] [--duration 20]
+    python -m benchmarks.overhead [--jobs 5] [--duration 20] [model=knode ...]
 """
 
 from __future__ import annotations
@@ -99,18 +99,22 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--jobs", type=int, default=5)
     parser.add_argument("--duration", type=float, default=20.0)
+    parser.add_argument("overrides", nargs="*",
+                        help="more overrides of every job, e.g. model=knode (trains it once "
+                             "into the model cache when it is not there)")
     args = parser.parse_args()
     register_configs()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(args.jobs + 1):  # job 0 warms imports, numba and the compiled MPC
-            parts = one_job([f"duration={args.duration}", f"radius={3 + k % 3}"],
+            parts = one_job([f"duration={args.duration}", f"radius={3 + k % 3}", *args.overrides],
                             Path(tmp) / f"job{k}")
             if k:
                 rows.append(parts)
     keys = ("compose", "validate", "setup", "records", "overhead", "mpc", "plant", "loop",
             "metrics", "total")
-    print(f"per-job time, closed loop, nominal MPC, {args.duration:g} s flight, median over "
+    what = " ".join(args.overrides) or "model=nominal"
+    print(f"per-job time, closed loop, {what}, {args.duration:g} s flight, median over "
           f"{len(rows)} warm jobs in one process [ms]:")
     med = {k: 1e3 * float(np.median([r.get(k, 0.0) for r in rows])) for k in keys}
     for k in keys:

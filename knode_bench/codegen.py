@@ -209,6 +209,15 @@ class NativeFunction:
         self._w = np.zeros(sz_w)
         self._shapes_in = [fn.size_in(i) for i in range(fn.n_in())]
         self._shapes_out = [fn.size_out(i) for i in range(fn.n_out())]
+        # arguments are copied into, and results out of, buffers whose addresses are set
+        # once: asking numpy for an address costs ~4 us, more than many of these functions
+        self._ins = [np.empty((c, r)) for r, c in self._shapes_in]  # column-major data
+        self._outs = [np.empty((c, r)) for r, c in self._shapes_out]
+        for i, buf in enumerate(self._ins):
+            self._arg[i] = buf.ctypes.data
+        for i, buf in enumerate(self._outs):
+            self._res[i] = buf.ctypes.data
+        self._iw_ptr, self._w_ptr = self._iw.ctypes.data, self._w.ctypes.data
 
     def name(self) -> str:
         return self._name
@@ -219,21 +228,19 @@ class NativeFunction:
     def __call__(self, *args) -> list[np.ndarray]:
         if len(args) != len(self._shapes_in):
             raise TypeError(f"{self._name} takes {len(self._shapes_in)} inputs, got {len(args)}")
-        keep = []
-        for i, (a, shape) in enumerate(zip(args, self._shapes_in)):
+        for i, (a, buf) in enumerate(zip(args, self._ins)):
             a = np.asarray(a, dtype=float)
-            if a.size != shape[0] * shape[1]:
-                raise ValueError(f"{self._name}: input {i} must have {shape[0]}x{shape[1]} "
+            if a.size != buf.size:
+                r, c = self._shapes_in[i]
+                raise ValueError(f"{self._name}: input {i} must have {r}x{c} "
                                  f"entries, got shape {a.shape}")
-            a = np.ascontiguousarray(a.T if a.ndim == 2 else a)  # column-major data
-            keep.append(a)
-            self._arg[i] = a.ctypes.data
-        outs = [np.empty((c, r)) for r, c in self._shapes_out]  # transposed: column-major
-        for i, o in enumerate(outs):
-            self._res[i] = o.ctypes.data
-        if self._call(self._arg, self._res, self._iw.ctypes.data, self._w.ctypes.data, 0):
+            if a.ndim == 2:
+                buf[...] = a.T  # column-major data
+            else:
+                buf.reshape(-1)[...] = a.reshape(-1)
+        if self._call(self._arg, self._res, self._iw_ptr, self._w_ptr, 0):
             raise RuntimeError(f"{self._name} failed")
-        return [o.T for o in outs]
+        return [o.copy().T for o in self._outs]  # fresh arrays of the output shapes
 
 
 def _dense(fn: ca.Function) -> bool:

@@ -122,6 +122,9 @@ def declare(**rules: Rule) -> Callable:
     return attach
 
 
+MISSING_VALUE = "???"  # a mandatory value not set, in a resolved config (OmegaConf's mark)
+
+
 def rules_of(obj: Any) -> Mapping[str, Rule]:
     return getattr(obj, "__config_checks__", {})
 
@@ -140,6 +143,8 @@ def _get(node: Any, key: str) -> tuple[bool, Any]:
             if part not in value:
                 return False, None
             value = value[part]
+            if isinstance(value, str) and value == MISSING_VALUE:  # resolved: not set
+                raise ConfigError(f"{key} is not set")
         elif hasattr(value, part):
             value = getattr(value, part)
         else:

@@ -21,7 +21,8 @@ from hydra.utils import get_object
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from knode_bench.config import CONF_DIR
-from knode_bench.config.checks import ConfigError, check_node, rules_of
+from knode_bench.config.checks import MISSING_VALUE, ConfigError, check_node, rules_of
+from knode_bench.config.resolved import resolved
 
 __all__ = ["ConfigError", "validate", "plant_options"]
 
@@ -35,35 +36,31 @@ def _resolve(dotted: str, key: str) -> Any:
 
 
 def _walk(node: Any, path: str = "") -> Iterator[tuple[str, Any]]:
-    """(dotted key, value) of every node and leaf below ``node`` (interpolations resolved;
-    a mandatory value that is not set is reported as '???')."""
-    if isinstance(node, DictConfig):
-        items = [(f"{path}.{k}" if path else str(k), node, k) for k in node.keys()]
-    elif isinstance(node, ListConfig):
-        items = [(f"{path}[{i}]", node, i) for i in range(len(node))]
+    """(dotted key, value) of every node and leaf below ``node``, a resolved config (plain
+    dicts and lists; a mandatory value that is not set is '???')."""
+    if isinstance(node, dict):
+        items = [(f"{path}.{k}" if path else str(k), v) for k, v in node.items()]
+    elif isinstance(node, list):
+        items = [(f"{path}[{i}]", v) for i, v in enumerate(node)]
     else:
         return
-    for full, parent, key in items:
-        if OmegaConf.is_missing(parent, key):
-            yield full, "???"
-            continue
-        value = parent[key]
+    for full, value in items:
         yield full, value
         yield from _walk(value, full)
 
 
-def _finite(cfg: DictConfig) -> None:
-    for key, value in _walk(cfg):
+def _finite(tree: dict) -> None:
+    for key, value in _walk(tree):
         if isinstance(value, float) and not math.isfinite(value):
             raise ConfigError(f"{key}={value} is invalid; allowed: a finite number")
 
 
-def _components(cfg: DictConfig) -> Iterator[tuple[str, DictConfig, Any]]:
+def _components(tree: dict) -> Iterator[tuple[str, dict, Any]]:
     """(key, node, target) of every node with a _target_ or a data generator."""
-    nodes = [("", cfg)] + [(k, v) for k, v in _walk(cfg) if isinstance(v, DictConfig)]
+    nodes = [("", tree)] + [(k, v) for k, v in _walk(tree) if isinstance(v, dict)]
     for key, node in nodes:
         for field in ("_target_", "generator"):
-            if field in node and isinstance(node.get(field), str):
+            if isinstance(node.get(field), str) and node[field] != MISSING_VALUE:
                 where = f"{key}.{field}" if key else field
                 yield key, node, _resolve(node[field], where)
 
@@ -84,15 +81,14 @@ def plant_options(interfaces: Sequence[str]) -> list[str]:
     return out
 
 
-def _plant_option(cfg: DictConfig, node: DictConfig) -> str:
+def _plant_option(cfg: DictConfig, node: dict) -> str:
     return str(node.get("name") or OmegaConf.select(cfg, "plant.name") or node.get("_target_"))
 
 
-def _check_plant(cfg: DictConfig, plant: Optional[DictConfig], interfaces: Sequence[str],
-                 who: str) -> None:
-    if plant is None or not isinstance(plant, DictConfig) or "_target_" not in plant:
+def _check_plant(cfg: DictConfig, plant: Any, interfaces: Sequence[str], who: str) -> None:
+    if not isinstance(plant, dict) or not isinstance(plant.get("_target_"), str):
         return
-    iface = getattr(_resolve(plant._target_, "plant._target_"), "interface", "")
+    iface = getattr(_resolve(plant["_target_"], "plant._target_"), "interface", "")
     if iface not in interfaces:
         raise ConfigError(f"plant={_plant_option(cfg, plant)} is invalid for {who}; allowed: "
                           f"{', '.join(plant_options(interfaces)) or 'none'}")
@@ -109,14 +105,15 @@ def validate(cfg: DictConfig, task_rules: Any = None) -> None:
     schema = task_rules or TASK_SCHEMAS.get(str(cfg.get("task")))
     if schema is not None:
         check_node(cfg, schema.rules)
-    _finite(cfg)
+    tree = resolved(cfg)
+    _finite(tree)
     if schema is not None:
-        if schema.plant_interfaces and "plant" in cfg:  # before the plant's own values
-            _check_plant(cfg, cfg.plant, schema.plant_interfaces, f"tasks.{cfg.task}")
-    for key, node, target in _components(cfg):
+        if schema.plant_interfaces and "plant" in tree:  # before the plant's own values
+            _check_plant(cfg, tree["plant"], schema.plant_interfaces, f"tasks.{cfg.task}")
+    for key, node, target in _components(tree):
         needs = getattr(target, "plant_interfaces", None)
         if needs and "plant" in node:  # a data generator: the plant it collects data from
-            _check_plant(cfg, node.plant, needs, f"the training data ({key or 'data'})")
+            _check_plant(cfg, node["plant"], needs, f"the training data ({key or 'data'})")
         check_node(node, rules_of(target), key)
         cross = getattr(target, "__config_cross__", None)
         message = cross(node) if cross is not None else None

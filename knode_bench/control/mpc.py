@@ -79,10 +79,7 @@ class MPC:
         self._w, self._lam, self.failures = self.ocp.pack(xs, forces), None, 0
 
     def _shift(self, w: np.ndarray) -> np.ndarray:
-        xs, forces = self.ocp.unpack(w)
-        xs = np.vstack([xs[1:], xs[-1:]])
-        forces = np.vstack([forces[1:], forces[-1:]])
-        return self.ocp.pack(xs, forces)
+        return self.ocp.shifted(w)
 
     def step(self, x: np.ndarray, xref: np.ndarray,
              uref: Optional[np.ndarray] = None) -> MPCStep:
@@ -95,9 +92,8 @@ class MPC:
             raise ValueError(f"xref must have shape {(self.horizon + 1, self.ocp.nx)}, got {xref.shape}")
         if self._w is None:
             self.reset(x, xref)
-        xs, forces = self.ocp.unpack(self._w)
-        xs[0] = x
-        w0 = self.ocp.pack(xs, forces)
+        w0 = self._w.copy()  # the shifted plan, from the measured state
+        w0[: self.ocp.nx] = x
         p = self.ocp.params(x, xref, self.actuation.u_ref if uref is None else uref)
         built = getattr(self.solver, "build_seconds", 0.0)
         t0 = time.perf_counter()
@@ -111,8 +107,9 @@ class MPC:
             self.failures += 1
             w, fallback = w0, True
             self._lam = None
-        xs_plan, forces_plan = self.ocp.unpack(w)
-        u = self.actuation.matrix @ forces_plan[0]
+        nx, nf = self.ocp.nx, self.ocp.nf
+        u = self.actuation.matrix @ w[nx: nx + nf]  # the first stage's input
         self._w = self._shift(w)
+        xs_plan = self.ocp.states(w)
         return MPCStep(u=u, plan=xs_plan, success=out.success, status=out.status,
                        iterations=out.iterations, solve_time=elapsed, fallback=fallback)

@@ -14,6 +14,8 @@ in the decision variables, so every real-time-iteration QP honours them exactly.
 
 from __future__ import annotations
 
+import functools
+import weakref
 from dataclasses import dataclass, field
 from typing import Optional, Sequence
 
@@ -149,15 +151,43 @@ class OCP:
         xs = np.vstack([body[:, : self.nx], w[-self.nx:]])
         return xs, body[:, self.nx:]
 
+    @functools.cached_property
+    def _state_index(self) -> np.ndarray:
+        """(N+1, nx) positions of the states x_0..x_N in w."""
+        starts = np.arange(self.horizon + 1) * self.n_stage
+        return starts[:, None] + np.arange(self.nx)[None, :]
+
+    def states(self, w: np.ndarray) -> np.ndarray:
+        """The states (N+1, nx) of w: ``unpack(w)[0]`` in one indexing operation."""
+        return np.asarray(w, dtype=float)[self._state_index]
+
+    def shifted(self, w: np.ndarray) -> np.ndarray:
+        """w advanced by one stage (the warm start of the next step): states x_1..x_N, x_N
+        and inputs F_1..F_{N-1}, F_{N-1}; equals ``pack`` of the shifted ``unpack(w)``."""
+        w = np.asarray(w, dtype=float)
+        n, s, nx = self.horizon, self.n_stage, self.nx
+        out = np.empty_like(w)
+        out[: (n - 1) * s] = w[s: n * s]
+        out[(n - 1) * s: (n - 1) * s + nx] = w[n * s:]
+        out[(n - 1) * s + nx: n * s] = w[(n - 1) * s + nx: n * s]
+        out[n * s:] = w[n * s:]
+        return out
+
     def pack(self, xs: np.ndarray, forces: np.ndarray) -> np.ndarray:
         body = np.hstack([xs[:-1], forces]).ravel()
         return np.concatenate([body, xs[-1]])
 
     def params(self, x0: np.ndarray, xref: np.ndarray, u_ref: np.ndarray) -> np.ndarray:
         """p from x0 (nx,), xref (N+1, nx) and u_ref (nu,) for every stage or (N, nu)."""
-        u_ref = np.broadcast_to(np.asarray(u_ref, dtype=float),
-                                (self.horizon, self.mixing.shape[0]))
+        u_ref = np.asarray(u_ref, dtype=float)
+        if u_ref.shape != (self.horizon, self.mixing.shape[0]):
+            u_ref = np.broadcast_to(u_ref, (self.horizon, self.mixing.shape[0]))
         return np.concatenate([np.ravel(x0), np.ravel(xref), np.ravel(u_ref)])
+
+
+# OCPs built per model object (a process reuses a loaded model job after job, see
+# experiments.common.build_node): an OCP is never changed after it is built
+_BUILT: "weakref.WeakKeyDictionary[DynamicsModel, dict]" = weakref.WeakKeyDictionary()
 
 
 def build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: float,
@@ -166,12 +196,24 @@ def build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: fl
     """Build the NLP of Eq. 6 for ``model`` with an explicit-RK4 discretisation.
 
     ``weights`` has q() (nx, nx) and r() (nu, nu); ``actuation`` defaults to the motor forces.
+    Built once per model object and settings; the same arguments return the same OCP.
     """
+    act = actuation if actuation is not None else Actuation.motor_forces(vehicle)
+    key = (repr(vehicle), int(horizon), float(dt).hex(), repr(weights), repr(tilt_max_deg),
+           *(np.asarray(a, dtype=float).tobytes() + repr(np.shape(a)).encode()
+             for a in (act.matrix, act.lower, act.upper, act.u_ref)))
+    built = _BUILT.setdefault(model, {})
+    if key not in built:
+        built[key] = _build_ocp(model, vehicle, horizon, dt, weights, tilt_max_deg, act)
+    return built[key]
+
+
+def _build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: float,
+               weights, tilt_max_deg: Optional[float], act: Actuation) -> OCP:
     if horizon < 1:
         raise ValueError(f"mpc.horizon must be an integer >= 1, got {horizon}")
     if not dt > 0:
         raise ValueError(f"mpc.dt must be > 0 s, got {dt}")
-    act = actuation if actuation is not None else Actuation.motor_forces(vehicle)
     nx, n = model.layout.nx, horizon
     nu = act.matrix.shape[1]  # decision inputs per stage
     mixing = act.matrix

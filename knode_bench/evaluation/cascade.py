@@ -29,6 +29,12 @@ from knode_bench.sensors.mocap import MotionCapture
 from knode_bench.trajectories.base import Reference
 
 
+# the log's numeric columns, in order (flight-log schema, then the simulator's truth)
+NUMERIC = ("t", *logs.POSITION, *logs.ATTITUDE, *logs.VELOCITY, *logs.BODY_RATES,
+           *logs.COMMAND, *(f"true_{c}" for c in logs.POSITION + logs.VELOCITY),
+           *(f"ref_{c}" for c in logs.POSITION + logs.VELOCITY), "solve_time_ms")
+
+
 @dataclass
 class CascadeFlight:
     """One flight: per-frame log (flight-log schema + true_* columns) and dense truth.
@@ -81,14 +87,19 @@ def fly_cascade(plant: SetpointPlant, mocap: MotionCapture, mpc: MPC, reference:
         mocap.capture(0.0, plant.position, plant.quaternion)
     n = int(round(duration / mocap.period))
     horizon_t = mpc.dt * np.arange(mpc.horizon + 1)
-    rows, dense_t, dense_p = [], [np.array([0.0])], [start_pos[None]]
     # every frame's horizon at once (pointwise maths: the numbers of one call per frame)
     times = np.array([k * mocap.period for k in range(n)])[:, None] + horizon_t[None, :]
     xrefs, arefs = translational_reference(reference, times.ravel())
     xrefs = xrefs.reshape(n, mpc.horizon + 1, -1)
     arefs = arefs.reshape(n, mpc.horizon + 1, -1)
     mpc.reset(np.concatenate([start_pos, np.zeros(3)]), xrefs[0])
-    wall0, diverged = time.perf_counter(), False
+    # the log, a row per frame: numbers in one block (columns NUMERIC), the rest per column
+    block = np.empty((n, len(NUMERIC)))
+    iterations, status = np.zeros(n, dtype=np.int64), np.empty(n, dtype=object)
+    success, fallback = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    dense_t, dense_p = np.empty(n * sub + 1), np.empty((n * sub + 1, 3))
+    dense_t[0], dense_p[0], m = 0.0, start_pos, 1
+    rows, wall0, diverged = 0, time.perf_counter(), False
     for k in range(n):
         t = k * mocap.period
         true_pos, true_vel = plant.position, plant.velocity
@@ -96,25 +107,18 @@ def fly_cascade(plant: SetpointPlant, mocap: MotionCapture, mpc: MPC, reference:
         x_est = np.concatenate([frame.pos, frame.vel])
         xref, aref = xrefs[k], arefs[k]
         step = mpc.step(x_est, xref, aref[:-1])  # inputs regularised to the path's acceleration
-        rows.append({"t": t, **dict(zip(logs.POSITION, frame.pos)),
-                     **dict(zip(logs.ATTITUDE, frame.quat)),
-                     **dict(zip(logs.VELOCITY, frame.vel)),
-                     **dict(zip(logs.BODY_RATES, plant.body_rates)),
-                     **dict(zip(logs.COMMAND, step.u)),
-                     **{f"true_{c}": v for c, v in zip(logs.POSITION + logs.VELOCITY,
-                                                      np.concatenate([true_pos, true_vel]))},
-                     **{f"ref_{c}": v for c, v in zip(logs.POSITION + logs.VELOCITY, xref[0])},
-                     "solve_time_ms": 1e3 * step.solve_time, "iterations": step.iterations,
-                     "status": str(step.status), "success": bool(step.success),
-                     "fallback": bool(step.fallback)})
+        block[k] = np.concatenate([[t], frame.pos, frame.quat, frame.vel, plant.body_rates,
+                                   step.u, true_pos, true_vel, xref[0],
+                                   [1e3 * step.solve_time]])
+        iterations[k], status[k] = step.iterations, str(step.status)
+        success[k], fallback[k], rows = bool(step.success), bool(step.fallback), k + 1
         plan = step.plan
         try:
             for j in range(sub):
                 w = j / sub
                 node = (1.0 - w) * plan[0] + w * plan[1]
                 plant.step(SetPoint(pos=node[T_POS], vel=node[T_VEL], acc=step.u))
-                dense_t.append(np.array([plant.t]))
-                dense_p.append(plant.position[None])
+                dense_t[m], dense_p[m], m = plant.t, plant.position, m + 1
         except RuntimeError:
             diverged = True
             break
@@ -123,7 +127,11 @@ def fly_cascade(plant: SetpointPlant, mocap: MotionCapture, mpc: MPC, reference:
         if np.linalg.norm(plant.position - xref[1, T_POS]) > divergence_m:
             diverged = True
             break
-    t_dense = np.concatenate(dense_t)
-    return CascadeFlight(log=pd.DataFrame(rows), t_dense=t_dense, pos_dense=np.vstack(dense_p),
+    columns = {c: block[:rows, i] for i, c in enumerate(NUMERIC[:-1])}
+    log = pd.DataFrame({**columns, "solve_time_ms": block[:rows, -1],
+                        "iterations": iterations[:rows], "status": status[:rows],
+                        "success": success[:rows], "fallback": fallback[:rows]})
+    t_dense = dense_t[:m]
+    return CascadeFlight(log=log, t_dense=t_dense, pos_dense=dense_p[:m],
                          pos_ref_dense=reference.sample(t_dense).pos,
                          wall_time=time.perf_counter() - wall0, diverged=diverged)

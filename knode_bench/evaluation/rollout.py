@@ -23,10 +23,11 @@ from typing import Callable, Optional
 import casadi as ca
 import numpy as np
 
-from knode_bench.codegen import can_compile, external_library, native
+from knode_bench.codegen import BuildMemo, can_compile, external_library, native
 from knode_bench.integrators import rk4_step
 from knode_bench.models.base import DynamicsModel
 
+_BUILT = BuildMemo(16)  # compiled batch steps of this process, by content
 BatchStep = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (x (B, nx), u (B, nu)) -> x'
 
 
@@ -52,26 +53,38 @@ def stepper(model: DynamicsModel, dt: float, batch: int) -> Optional[BatchStep]:
         return None
     nx, nu = model.layout.nx, model.layout.nu
     kern = model.residual_kernel()
-    core = None if kern is None else external_library(
-        kern.name, kern.c_source(kern.name), (f"{kern.name}_val", f"{kern.name}_jac"))
-    if core is not None:
-        rate = _kernel_rate(model, kern, core)
-        x, u = ca.MX.sym("x", nx), ca.MX.sym("u", nu)
-        th = ca.MX.sym("theta", kern.n_parameters)
-        f = lambda a, b: rate(a, b, th)  # noqa: E731
-        one = ca.Function("ol_step", [x, u, th], [rk4_step(f, x, u, dt)])
-        X, U = ca.MX.sym("X", nx, batch), ca.MX.sym("U", nu, batch)
-        mapped = one.map(batch)(X, U, th)
-        name = f"ol_rk4_{kern.name}_b{batch}_{_tag(dt)}"
-        fn = native(ca.Function(name, [X, U, th], [mapped]), (kern.c_source(kern.name),))
+    if kern is not None:
+        def build_kernel_step():
+            core = external_library(kern.name, kern.c_source(kern.name),
+                                    (f"{kern.name}_val", f"{kern.name}_jac"))
+            if core is None:  # no working compiler after all
+                return None
+            rate = _kernel_rate(model, kern, core)
+            x, u = ca.MX.sym("x", nx), ca.MX.sym("u", nu)
+            th = ca.MX.sym("theta", kern.n_parameters)
+            f = lambda a, b: rate(a, b, th)  # noqa: E731
+            one = ca.Function("ol_step", [x, u, th], [rk4_step(f, x, u, dt)])
+            X, U = ca.MX.sym("X", nx, batch), ca.MX.sym("U", nu, batch)
+            mapped = one.map(batch)(X, U, th)
+            name = f"ol_rk4_{kern.name}_b{batch}_{_tag(dt)}"
+            return native(ca.Function(name, [X, U, th], [mapped]), (kern.c_source(kern.name),))
+        # the code depends on the structure (and the physics) only: any weights share it
+        base_fn = model.casadi_split()[0]
+        key = f"kernel|{kern.name}|{batch}|{float(dt).hex()}|{_tag(base_fn.serialize())}"
+        fn = _BUILT.get(key, build_kernel_step)
+        if fn is None:
+            return None
         theta = kern.parameters()
         return lambda xs, us: np.asarray(fn(xs.T, us.T, theta)[0]).T
     x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
     cont = model.casadi_function()
     one = ca.Function("ol_step", [x, u], [rk4_step(lambda a, b: cont(a, b), x, u, dt)])
-    X, U = ca.MX.sym("X", nx, batch), ca.MX.sym("U", nu, batch)  # a loop over the batch
     name = f"ol_rk4_{model.name}_b{batch}_{_tag(one.serialize())}"
-    fn = native(ca.Function(name, [X, U], [one.map(batch)(X, U)]))
+
+    def build_step():
+        X, U = ca.MX.sym("X", nx, batch), ca.MX.sym("U", nu, batch)  # a loop over the batch
+        return native(ca.Function(name, [X, U], [one.map(batch)(X, U)]))
+    fn = _BUILT.get(name, build_step)  # the name holds the content hash
     return lambda xs, us: np.asarray(fn(xs.T, us.T)[0]).T
 
 

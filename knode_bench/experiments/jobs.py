@@ -21,6 +21,7 @@ from typing import Any, Callable
 
 from omegaconf import DictConfig, OmegaConf
 
+from knode_bench.config.resolved import frozen_job
 from knode_bench.experiments.common import output_dir, prepare
 from knode_bench.records.markers import MARKER, SWEEP_INFO, read_marker, write_json_atomic
 from knode_bench.records.provenance import config_hash, git_commit
@@ -116,7 +117,13 @@ def _clear(job_dir: Path) -> None:
 
 def run_job(cfg: DictConfig, body: Callable[[DictConfig], dict],
             skip_done: bool = True) -> dict:
-    """Run body(cfg) under the skip/record protocol; returns body's dict plus 'status'."""
+    """Run body(cfg) under the skip/record protocol; returns body's dict plus 'status'.
+    The config is read-only meanwhile, and resolved once (``config.resolved``)."""
+    with frozen_job(cfg):
+        return _run_job(cfg, body, skip_done)
+
+
+def _run_job(cfg: DictConfig, body: Callable[[DictConfig], dict], skip_done: bool) -> dict:
     prepare(cfg)
     out = output_dir(cfg)
     key = job_hash(cfg)

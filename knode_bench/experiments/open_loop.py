@@ -1,21 +1,45 @@
-"""Open-loop task: record a nominal-MPC flight on the plant, predict it with the models."""
+"""Open-loop task: record a nominal-MPC flight on the plant, predict it with the models.
+
+The flight depends on the grid cell only, not on the model or seed: it is recorded once per
+cell and code version and read from the cache by the cell's other jobs."""
 
 from __future__ import annotations
 
 import logging
+from typing import Callable
 
 import pandas as pd
 from omegaconf import DictConfig
 
 from knode_bench.evaluation.open_loop import score_models
+from knode_bench.config.resolved import resolved
 from knode_bench.experiments.common import build, output_dir
+from knode_bench.experiments.sweeper import source_hash
 from knode_bench.models.physical import NominalModel
 from knode_bench.physics.layout import POS
+from knode_bench.records.cache import cached_arrays
 from knode_bench.records.provenance import config_hash, write_provenance
 from knode_bench.records.tables import metrics_frame, write_parquet
 from knode_bench.training.data import record_flight
 
 log = logging.getLogger(__name__)
+FLIGHT_KEYS = ("vehicle", "traj", "plant", "mpc")  # what the recorded flight depends on
+
+
+def recorded_flight(cfg: DictConfig, fly: Callable[[], tuple]) -> tuple:
+    """(t, x, u) of the job's nominal-MPC flight: ``fly()``, once per flight setup (vehicle,
+    trajectory, plant, MPC, duration) and code version; the other jobs of the same grid
+    cell (every model and seed) read it from the cache (``records.cache.cached_arrays``)."""
+    tree = resolved(cfg)
+    spec = {**{k: tree[k] for k in FLIGHT_KEYS}, "duration": float(cfg.duration),
+            "sources": source_hash()}
+
+    def make() -> dict:
+        t, x, u = fly()
+        return {"t": t, "x": x, "u": u}
+
+    arrays = cached_arrays("flights", spec, make)
+    return arrays["t"], arrays["x"], arrays["u"]
 
 
 def run_open_loop(cfg: DictConfig) -> dict:
@@ -26,8 +50,9 @@ def run_open_loop(cfg: DictConfig) -> dict:
     plant = build(cfg, "plant")
     model = build(cfg, "model")
     nominal = NominalModel(vehicle)
-    mpc = build(cfg, "mpc")(model=nominal, vehicle=vehicle)
-    t, x, u = record_flight(plant, mpc, reference, float(cfg.duration))
+    t, x, u = recorded_flight(cfg, lambda: record_flight(
+        plant, build(cfg, "mpc")(model=nominal, vehicle=vehicle), reference,
+        float(cfg.duration)))
     window = None if cfg.window is None else float(cfg.window)
     models = [nominal] if model.name == "nominal" else [nominal, model]
     results = score_models(models, t, x, u, window, float(cfg.dtw_dt), POS)

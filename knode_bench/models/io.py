@@ -130,4 +130,5 @@ def load_model(path: Path, vehicle: VehicleParams, expect_kind: str | None = Non
     model = model_class(meta, f"{stem}.json").from_arrays(vehicle, spec, arrays, meta, base)
     if meta.get("train_seconds") is not None:
         model.train_seconds = float(meta["train_seconds"])
+    model.source_files = (stem.with_suffix(".npz"), stem.with_suffix(".json"))  # read from
     return model

@@ -14,6 +14,7 @@ from knode_bench.physics.params import DragParams, VehicleParams
 
 class NominalModel(DynamicsModel):
     """Eq. 5: rigid-body dynamics with no aerodynamic drag (the paper's nominal MPC)."""
+    reusable = True  # immutable: one object may serve many jobs (experiments.common.build_node)
 
     name = "nominal"
 
@@ -26,6 +27,7 @@ class NominalModel(DynamicsModel):
 
 class OracleModel(DynamicsModel):
     """The true simulated dynamics (nominal + drag): an upper bound for any learned model."""
+    reusable = True  # immutable: one object may serve many jobs (experiments.common.build_node)
 
     name = "oracle"
 
@@ -42,6 +44,7 @@ class TranslationalModel(DynamicsModel):
     State [position m, velocity m/s], input the world-frame acceleration command (m/s^2,
     gravity excluded) that the geometric controller realises.
     """
+    reusable = True  # immutable: one object may serve many jobs (experiments.common.build_node)
 
     name = "nominal"
     layout = TRANSLATIONAL_LAYOUT

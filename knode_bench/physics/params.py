@@ -24,6 +24,7 @@ ROTOR_FORMS = ("linear", "constant")
 @dataclass(frozen=True)
 class VehicleParams:
     """Rigid-body and rotor parameters (defaults: Crazyflie 2.x, as in the paper)."""
+    reusable = True  # immutable: one object may serve many jobs (experiments.common.build_node)
 
     mass: float = 0.03  # kg
     Jxx: float = 1.43e-5  # kg*m^2
@@ -96,6 +97,7 @@ class DragParams:
       * "linear":   D_rotor^B = -k_rotor * [v_Bx, v_By, 0] / m  (Torrente et al. 2021)
       * "constant": D_rotor^B = [C_D_rotor, C_D_rotor, 0]       (as printed in the paper)
     """
+    reusable = True  # immutable: one object may serve many jobs (experiments.common.build_node)
 
     fuselage_cd: float = 0.0105  # kg/m, C_D (quadratic fuselage drag)
     rotor_form: str = "linear"  # "linear" | "constant"

@@ -18,14 +18,17 @@ RotorPy's objects (the reference the compiled step is tested against).
 from __future__ import annotations
 
 import copy
+import json
 from typing import ClassVar, Optional, Sequence
 
 import numpy as np
 
+from knode_bench.codegen import BuildMemo
 from knode_bench.config.checks import (boolean, declare, enforce, field_value, list_of,
                                        non_negative, one_of, positive)
 from knode_bench.plants.base import SetPoint
 
+_INNER = BuildMemo(4)  # compiled inner periods of this process (~60 ms to build each)
 ROTORPY_STATE_KEYS = ("x", "v", "q", "w", "wind", "rotor_speeds")
 ENGINES = ("compiled", "rotorpy")
 
@@ -137,16 +140,27 @@ class RotorPyPlant:
         """One inner-loop period: controller update, then RK4 of RotorPy's ODE over sample_dt."""
         if self.engine == "compiled":
             if self._inner is None:
-                from knode_bench.plants.rotorpy_compiled import inner_step
-
-                self._inner = inner_step(self.vehicle, self.controller, self.sample_dt)
+                self._inner = _INNER.get(self._inner_key(), self._build_inner)
             sp = np.concatenate([setpoint.pos, setpoint.vel, setpoint.acc, [setpoint.yaw]])
-            s = np.asarray(self._inner(self._s, sp)[0]).ravel()
+            s = self._inner(self._s, sp)[0].reshape(-1)
         else:
             s = self._rotorpy_step(setpoint)
-        if not np.all(np.isfinite(s)):
+        if not np.isfinite(s).all():
             raise RuntimeError(f"RotorPy state became non-finite at t={self.t:.3f}s")
         self._s, self.t = s, self.t + self.sample_dt
+
+    def _inner_key(self) -> str:
+        """What the compiled inner period is built from: the vehicle's parameters (with
+        overrides), the controller's gains (its other numbers are the file's), the period."""
+        return json.dumps({"params": self.params, "aero": self.aero,
+                           "kp_pos": self.controller.kp_pos, "kd_pos": self.controller.kd_pos,
+                           "dt": float(self.sample_dt).hex()}, sort_keys=True,
+                          default=lambda v: v.tolist() if hasattr(v, "tolist") else repr(v))
+
+    def _build_inner(self):
+        from knode_bench.plants.rotorpy_compiled import inner_step
+
+        return inner_step(self.vehicle, self.controller, self.sample_dt)
 
     def _rotorpy_step(self, setpoint: SetPoint) -> np.ndarray:
         cmd = self.motor_command(setpoint)

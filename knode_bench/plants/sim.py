@@ -54,6 +54,7 @@ class SimulatedPlant:
     """
 
     interface: ClassVar[str] = "sampled"
+    reusable = True  # stateless (advance is a pure function): one object may serve many jobs
 
     def __init__(self, vehicle: VehicleParams, drag: Optional[DragParams] = None,
                  sample_dt: float = 0.002, rtol: float = 1e-8, atol: float = 1e-10,

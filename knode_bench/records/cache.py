@@ -11,8 +11,9 @@ import hashlib
 import json
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable, Optional
 
+import numpy as np
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 
@@ -43,3 +44,37 @@ def spec_hash(spec: Any, salt: str = "") -> str:
     spec = strip_metadata(spec)
     blob = json.dumps(spec, sort_keys=True, default=str).encode() + salt.encode()
     return hashlib.sha256(blob).hexdigest()[:16]
+
+
+def cached_arrays(kind: str, spec: Any, make: Callable[[], dict[str, np.ndarray]]
+                  ) -> dict[str, np.ndarray]:
+    """The arrays ``make()`` returns for ``spec``, kept in ``<cache>/<kind>/<hash>.npz``.
+
+    ``spec`` (plain data) must name everything the arrays depend on, code included (e.g.
+    a source hash). The first caller makes and writes them (atomically, with the spec as
+    JSON beside them); concurrent callers wait on the entry's lock and load them."""
+    from knode_bench.records.locks import exclusive
+
+    path = cache_root() / kind / f"{spec_hash(spec, salt=kind)}.npz"
+
+    def load() -> Optional[dict[str, np.ndarray]]:
+        try:
+            with np.load(path, allow_pickle=False) as npz:
+                return {k: npz[k] for k in npz.files}
+        except OSError:
+            return None
+
+    found = load()
+    if found is not None:
+        return found
+    with exclusive(path):
+        found = load()
+        if found is not None:
+            return found
+        arrays = {k: np.asarray(v) for k, v in make().items()}
+        tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.npz")
+        np.savez(tmp, **arrays)
+        path.with_suffix(".json").write_text(json.dumps(strip_metadata(spec), indent=1,
+                                                        sort_keys=True, default=str))
+        os.replace(tmp, path)
+        return arrays

@@ -10,8 +10,11 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from omegaconf import DictConfig, OmegaConf
+import yaml
+from omegaconf import DictConfig
+from omegaconf._utils import OmegaConfDumper
 
+from knode_bench.config.resolved import resolved
 from knode_bench.records.cache import spec_hash
 
 
@@ -24,7 +27,7 @@ VOLATILE_KEYS = ("progress", "output_dir", "study_root")
 def config_hash(cfg: DictConfig) -> str:
     """sha256 (first 16 hex digits) of the resolved config as sorted JSON, without the
     VOLATILE_KEYS and presentation metadata (records.cache.METADATA_KEYS)."""
-    node = OmegaConf.to_container(cfg, resolve=True)
+    node = resolved(cfg)
     return spec_hash({k: v for k, v in node.items() if k not in VOLATILE_KEYS})
 
 
@@ -84,11 +87,25 @@ def machine() -> dict[str, str]:
     return {"arch": platform.machine(), "cpu": model, "simd": simd}
 
 
+class _ConfigDumper(getattr(yaml, "CDumper", yaml.Dumper)):  # type: ignore[misc]
+    """OmegaConf's YAML dumper (strings that read as numbers or booleans quoted) on
+    libyaml's emitter where installed: ~10x faster than PyYAML's pure-Python one."""
+
+
+_ConfigDumper.add_representer(str, OmegaConfDumper.str_representer)
+
+
+def config_yaml(cfg: DictConfig) -> str:
+    """``OmegaConf.to_yaml(cfg, resolve=True)``, from the job's resolved copy (tested equal)."""
+    return yaml.dump(resolved(cfg), default_flow_style=False, allow_unicode=True,
+                     sort_keys=False, Dumper=_ConfigDumper)
+
+
 def write_provenance(out_dir: Path, cfg: DictConfig, extra: dict[str, Any]) -> dict[str, Any]:
     """Write config.yaml (resolved) and provenance.json into out_dir; returns the record."""
     versions = package_versions()
     out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    (out_dir / "config.yaml").write_text(config_yaml(cfg))
     record = {
         "config_hash": config_hash(cfg),
         "git_commit": git_commit(),

@@ -27,7 +27,7 @@ from knode_bench.models.residual import ACTIVATIONS, ResidualModel
 from knode_bench.records.cache import cache_root, spec_hash
 from knode_bench.records.locks import exclusive
 from knode_bench.records.progress import Progress
-from knode_bench.training.data import cached_content_hash, load_or_generate
+from knode_bench.training.data import cached_content_hash, dataset_meta_path, load_or_generate
 
 log = logging.getLogger(__name__)
 MODEL_VERSION = "1"
@@ -103,7 +103,10 @@ def _cached_or_built(kind, cfg, build, force, key, path, vehicle, base) -> Resid
         built_on = read_meta(path).get("dataset_hash")
         current = cached_content_hash(cfg.data)
         if current is None or built_on == current:
-            return load_model(path, vehicle, expect_kind=kind, base=base)
+            model = load_model(path, vehicle, expect_kind=kind, base=base)
+            # a process may reuse it while neither its file nor the dataset's changes
+            model.source_files = (*model.source_files, dataset_meta_path(cfg.data))
+            return model
         log.info(f"model {cfg.name} ({key}) was trained on dataset content {built_on}, but the "
                  f"cached dataset is now {current}: rebuilding it")
     log.info(f"model {cfg.name} ({key}) is not built yet for this training setup: "
@@ -145,6 +148,9 @@ def knode_model(name: str, vehicle: DictConfig, checkpoint, seed: int, data_frac
 
 
 knode_model.__config_cross__ = residual_names  # type: ignore[attr-defined]
+# a loaded model is immutable: a process reuses it per node (experiments.common.build_node),
+# unless the node asks for a rebuild
+knode_model.reusable = lambda node: not node.get("force")  # type: ignore[attr-defined]
 
 
 @declare(checkpoint=CHECKPOINT, n_points=integer(1), restarts=integer(0), ard=boolean())
@@ -173,3 +179,4 @@ def gp_model(name: str, vehicle: DictConfig, checkpoint, seed: int, inputs, outp
 
 
 gp_model.__config_cross__ = residual_names  # type: ignore[attr-defined]
+gp_model.reusable = knode_model.reusable  # type: ignore[attr-defined]

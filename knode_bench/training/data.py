@@ -179,9 +179,14 @@ def load_dataset(directory: Path) -> Dataset:
     return Dataset(frame, got, meta["spec_hash"], lay)
 
 
+def dataset_meta_path(spec: DictConfig) -> Path:
+    """The metadata file (data.json) of spec's cached dataset (it may not exist yet)."""
+    return cache_root() / "datasets" / dataset_key(spec) / "data.json"
+
+
 def cached_content_hash(spec: DictConfig) -> str | None:
     """Content hash of the cached dataset of spec, or None when it is not cached."""
-    meta = cache_root() / "datasets" / dataset_key(spec) / "data.json"
+    meta = dataset_meta_path(spec)
     try:
         return json.loads(meta.read_text())["content_hash"]
     except (OSError, ValueError, KeyError):

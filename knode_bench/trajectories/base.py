@@ -62,6 +62,8 @@ class PathReference:
     curve at ``height`` (m) or (K, 3) for a 3-D curve (its own z), and the parameter phi as
     a function of arc length via ``phi_of_s(s) -> (phi, dphi/ds, d2phi/ds2)``.
     """
+    # immutable after __init__ (subclasses: keep it so): one object may serve many jobs
+    reusable = True  # (experiments.common.build_node)
 
     name = "path"
 

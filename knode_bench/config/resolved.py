@@ -1,0 +1,43 @@
+"""A job's config, read-only and resolved once while the job runs.
+
+Hashing a job (its id, its skip key), validating it and writing its ``config.yaml`` each
+need the whole config resolved to plain data: ~10-20 ms apiece with OmegaConf. Inside
+:func:`frozen_job` the config is read-only, so the resolved copy cannot go stale and is
+computed once; outside it :func:`resolved` resolves afresh every time.
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from typing import Any, Iterator
+
+from omegaconf import DictConfig, OmegaConf
+
+_FROZEN: dict[int, tuple[DictConfig, list]] = {}  # id(cfg) -> (cfg, [resolved or nothing])
+
+
+@contextmanager
+def frozen_job(cfg: DictConfig) -> Iterator[DictConfig]:
+    """While inside: ``cfg`` is read-only and :func:`resolved` resolves it once."""
+    if id(cfg) in _FROZEN:  # nested (a job body calling another): the outer scope holds it
+        yield cfg
+        return
+    flag = cfg._get_node_flag("readonly")
+    OmegaConf.set_readonly(cfg, True)
+    _FROZEN[id(cfg)] = (cfg, [])
+    try:
+        yield cfg
+    finally:
+        _FROZEN.pop(id(cfg), None)
+        OmegaConf.set_readonly(cfg, flag)
+
+
+def resolved(cfg: DictConfig) -> dict[str, Any]:
+    """``OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)`` (a value not set
+    stays '???'). Inside :func:`frozen_job` the same dict every time: do not change it."""
+    entry = _FROZEN.get(id(cfg))
+    if entry is None or entry[0] is not cfg:
+        return OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
+    if not entry[1]:
+        entry[1].append(OmegaConf.to_container(cfg, resolve=True, enum_to_str=True))
+    return entry[1][0]
