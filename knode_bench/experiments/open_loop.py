@@ -14,7 +14,6 @@ from omegaconf import DictConfig
 from knode_bench.evaluation.open_loop import score_models
 from knode_bench.config.resolved import resolved
 from knode_bench.experiments.common import build, output_dir
-from knode_bench.experiments.sweeper import source_hash
 from knode_bench.models.physical import NominalModel
 from knode_bench.physics.layout import POS
 from knode_bench.records.cache import cached_arrays
@@ -30,6 +29,10 @@ def recorded_flight(cfg: DictConfig, fly: Callable[[], tuple]) -> tuple:
     """(t, x, u) of the job's nominal-MPC flight: ``fly()``, once per flight setup (vehicle,
     trajectory, plant, MPC, duration) and code version; the other jobs of the same grid
     cell (every model and seed) read it from the cache (``records.cache.cached_arrays``)."""
+    # here, not at import: a task module must not import Hydra's core plugins before
+    # Hydra scans them (its scan re-executes them; the sweeper's base class would differ)
+    from knode_bench.experiments.sweeper import source_hash
+
     tree = resolved(cfg)
     spec = {**{k: tree[k] for k in FLIGHT_KEYS}, "duration": float(cfg.duration),
             "sources": source_hash()}

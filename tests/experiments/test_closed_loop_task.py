@@ -79,3 +79,21 @@ def test_multirun_sweep(tmp_path):
     assert len(tables) == 2
     df = pd.concat(pd.read_parquet(t) for t in tables)
     assert set(df.traj) == {"circle", "lemniscate"}
+
+
+@pytest.mark.unit
+def test_task_modules_leave_hydras_plugins_to_its_scan():
+    """Importing a task must not import Hydra's core plugins or ours: Hydra's plugin scan
+    executes those modules again, and a sweeper subclass made from the first copy of
+    BasicSweeper then fails to construct (``python -m tasks.open_loop -m`` broke so)."""
+    tasks = sorted(p.stem for p in (ROOT / "tasks").glob("*.py") if p.stem != "__init__")
+    code = ("import sys\n"
+            f"for t in {tasks!r}:\n"
+            "    __import__('tasks.' + t)\n"
+            "bad = sorted(m for m in sys.modules if m.startswith(('hydra._internal.core_plugins',"
+            " 'hydra_plugins', 'knode_bench.experiments.sweeper')))\n"
+            "print(','.join(bad))\n")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.strip() == "", f"imported at task import: {proc.stdout.strip()}"
