@@ -7,7 +7,7 @@ Per motion-capture frame (period T = 1 / mocap.rate_hz):
      acceleration command a (m/s^2) and its plan;
   3. on board, for T / plant.sample_dt inner periods, the geometric controller tracks the
      plan's position/velocity (interpolated between its first two nodes) with a as the
-     feed-forward acceleration, and the plant integrates.
+     feed-forward acceleration, and the plant integrates (``plants.base.step_periods``).
 Every frame is written as one flight-log row (``records/flight_log.py``) plus the
 simulator's truth.
 """
@@ -23,7 +23,7 @@ import pandas as pd
 
 from knode_bench.control.mpc import MPC
 from knode_bench.physics.layout import T_POS, T_VEL, TRANSLATIONAL_LAYOUT
-from knode_bench.plants.base import SetPoint, SetpointPlant
+from knode_bench.plants.base import SETPOINT_COLUMNS, SetpointPlant, step_periods
 from knode_bench.records import flight_log as logs
 from knode_bench.sensors.mocap import MotionCapture
 from knode_bench.trajectories.base import Reference
@@ -99,6 +99,9 @@ def fly_cascade(plant: SetpointPlant, mocap: MotionCapture, mpc: MPC, reference:
     success, fallback = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
     dense_t, dense_p = np.empty(n * sub + 1), np.empty((n * sub + 1, 3))
     dense_t[0], dense_p[0], m = 0.0, start_pos, 1
+    # the plan interpolated over each frame's inner periods (weights j / sub), yaw 0
+    weights = np.array([j / sub for j in range(sub)])
+    setpoints = np.zeros((sub, len(SETPOINT_COLUMNS)))
     rows, wall0, diverged = 0, time.perf_counter(), False
     for k in range(n):
         t = k * mocap.period
@@ -113,13 +116,12 @@ def fly_cascade(plant: SetpointPlant, mocap: MotionCapture, mpc: MPC, reference:
         iterations[k], status[k] = step.iterations, str(step.status)
         success[k], fallback[k], rows = bool(step.success), bool(step.fallback), k + 1
         plan = step.plan
-        try:
-            for j in range(sub):
-                w = j / sub
-                node = (1.0 - w) * plan[0] + w * plan[1]
-                plant.step(SetPoint(pos=node[T_POS], vel=node[T_VEL], acc=step.u))
-                dense_t[m], dense_p[m], m = plant.t, plant.position, m + 1
-        except RuntimeError:
+        nodes = (1.0 - weights)[:, None] * plan[0] + weights[:, None] * plan[1]
+        setpoints[:, 0:3], setpoints[:, 3:6] = nodes[:, T_POS], nodes[:, T_VEL]
+        setpoints[:, 6:9] = step.u
+        ts, ps, blew_up = step_periods(plant, setpoints)
+        dense_t[m: m + len(ts)], dense_p[m: m + len(ts)], m = ts, ps, m + len(ts)
+        if blew_up:
             diverged = True
             break
         if progress is not None:

@@ -78,7 +78,8 @@ class SetpointPlant(Protocol):
         """Hover at pos (m), at rest; t = 0."""
 
     def step(self, setpoint: SetPoint) -> None:
-        """One inner-loop period; raises RuntimeError when the state blows up."""
+        """One inner-loop period; raises RuntimeError when the state blows up.
+        (Optional: ``step_periods(setpoints)`` for several at once, see below.)"""
 
     @property
     def position(self) -> np.ndarray: ...  # (3,) m
@@ -93,6 +94,35 @@ class SetpointPlant(Protocol):
     def body_rates(self) -> np.ndarray: ...  # (3,) rad/s
 
     def describe(self) -> dict: ...
+
+
+SETPOINT_COLUMNS = ("x", "y", "z", "vx", "vy", "vz", "ax", "ay", "az", "yaw")  # rows of step_periods
+
+
+def step_periods(plant: SetpointPlant, setpoints: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Step ``plant`` one inner period per row of ``setpoints`` (k, 10): [pos m, vel m/s,
+    acc m/s^2, yaw rad] (SETPOINT_COLUMNS). Returns the times (j,) s and positions (j, 3) m
+    after each completed period, and whether the state blew up (then j < k; the plant stays
+    at its last finite state). A plant may offer its own ``step_periods`` (the same numbers
+    in one call); otherwise this calls ``plant.step`` per row."""
+    own = getattr(plant, "step_periods", None)
+    if own is not None:
+        return own(setpoints)
+    return step_each(plant, setpoints)
+
+
+def step_each(plant: SetpointPlant, setpoints: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+    """:func:`step_periods` by ``plant.step``, one row at a time."""
+    times, positions, blew_up = [], [], False
+    try:
+        for sp in np.asarray(setpoints, dtype=float):
+            plant.step(SetPoint(pos=sp[0:3], vel=sp[3:6], acc=sp[6:9], yaw=float(sp[9])))
+            times.append(plant.t)
+            positions.append(plant.position)
+    except RuntimeError:
+        blew_up = True
+    return np.array(times, dtype=float), np.array(positions, dtype=float).reshape(-1, 3), blew_up
 
 
 class FlightLogPlant(Protocol):

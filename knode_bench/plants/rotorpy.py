@@ -26,7 +26,7 @@ import numpy as np
 from knode_bench.codegen import BuildMemo
 from knode_bench.config.checks import (boolean, declare, enforce, field_value, list_of,
                                        non_negative, one_of, positive)
-from knode_bench.plants.base import SetPoint
+from knode_bench.plants.base import SetPoint, step_each
 
 _INNER = BuildMemo(4)  # compiled inner periods of this process (~60 ms to build each)
 ROTORPY_STATE_KEYS = ("x", "v", "q", "w", "wind", "rotor_speeds")
@@ -95,6 +95,7 @@ class RotorPyPlant:
         self.t = 0.0
         self._s = np.zeros(20)
         self._inner = None  # the compiled inner period, built on the first step
+        self._periods: dict = {}  # compiled runs of k inner periods, built on first use
 
     # --- state -----------------------------------------------------------------------
     def reset(self, pos: np.ndarray) -> None:
@@ -148,6 +149,33 @@ class RotorPyPlant:
         if not np.isfinite(s).all():
             raise RuntimeError(f"RotorPy state became non-finite at t={self.t:.3f}s")
         self._s, self.t = s, self.t + self.sample_dt
+
+    def step_periods(self, setpoints: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+        """Several inner periods (``plants.base.step_periods``): with the compiled engine one
+        native call for all of them, the numbers of :meth:`step` row by row (tested)."""
+        sps = np.asarray(setpoints, dtype=float)
+        if self.engine != "compiled" or len(sps) == 0:
+            return step_each(self, sps)
+        k = len(sps)
+        fn = self._periods.get(k)
+        if fn is None:
+            fn = self._periods[k] = _INNER.get(f"{self._inner_key()}|x{k}",
+                                               lambda: self._build_periods(k))
+        states = fn(self._s, sps.T)[0]  # (20, k)
+        finite = np.isfinite(states).all(axis=0)
+        done = k if finite.all() else int(np.argmin(finite))
+        times = np.empty(done)
+        for j in range(done):
+            self.t = self.t + self.sample_dt
+            times[j] = self.t
+        if done:
+            self._s = np.ascontiguousarray(states[:, done - 1])
+        return times, states[0:3, :done].T.copy(), done < k
+
+    def _build_periods(self, k: int):
+        from knode_bench.plants.rotorpy_compiled import inner_periods
+
+        return inner_periods(self.vehicle, self.controller, self.sample_dt, k)
 
     def _inner_key(self) -> str:
         """What the compiled inner period is built from: the vehicle's parameters (with

@@ -118,6 +118,11 @@ def inner_step(vehicle, controller, h: float):
     """(s (20,), setpoint (10,)) -> [s after one inner period h (s)]: command, RK4,
     renormalise. Compiled once per content (vehicle, controller, h) into the code cache and
     called natively (:func:`knode_bench.codegen.native`)."""
+    return native(inner_function(vehicle, controller, h))
+
+
+def inner_function(vehicle, controller, h: float) -> ca.Function:
+    """The symbolic form of :func:`inner_step`."""
     s, sp = ca.SX.sym("s", STATE), ca.SX.sym("sp", SETPOINT)
     cmd = motor_command(controller, vehicle, s, sp)
     f = lambda y: state_derivative(vehicle, y, cmd)  # noqa: E731
@@ -130,4 +135,18 @@ def inner_step(vehicle, controller, h: float):
     nxt = ca.vertcat(nxt[0:6], q, nxt[10:20])
     probe = ca.Function("probe", [s, sp], [nxt])
     tag = hashlib.sha256(str(probe).encode() + repr(probe.serialize()).encode()).hexdigest()[:10]
-    return native(ca.Function(f"rotorpy_inner_{tag}", [s, sp], [nxt]))
+    return ca.Function(f"rotorpy_inner_{tag}", [s, sp], [nxt])
+
+
+def inner_periods(vehicle, controller, h: float, periods: int):
+    """(s (20,), setpoints (10, periods)) -> [states (20, periods)]: ``periods`` inner
+    periods in a row, each :func:`inner_function` (called, not inlined: the same code and
+    numbers as stepping one period at a time, tested) with its own set-point column. One
+    native call per mocap frame instead of one per period."""
+    fn = inner_function(vehicle, controller, h)
+    s, sps = ca.MX.sym("s", STATE), ca.MX.sym("sp", SETPOINT, periods)
+    states, x = [], s
+    for j in range(periods):
+        x = fn(x, sps[:, j])
+        states.append(x)
+    return native(ca.Function(f"{fn.name()}_x{periods}", [s, sps], [ca.horzcat(*states)]))

@@ -79,9 +79,11 @@ class MotionCapture:
         self.pos_noise_std, self.att_noise_std = float(pos_noise_std), float(att_noise_std)
         from scipy import signal  # ~1 s to import: only where a mocap is built
 
-        self._lfilter, self._lfilter_zi = signal.lfilter, signal.lfilter_zi
+        self._lfilter_zi = signal.lfilter_zi
         self._ba = (signal.butter(int(vel_filter_order), vel_cutoff_hz, fs=rate_hz)
                     if vel_cutoff_hz is not None else None)
+        if self._ba is not None and not self._ba[1][0] == 1.0:  # filter_step's form
+            self._ba = (self._ba[0] / self._ba[1][0], self._ba[1] / self._ba[1][0])
         self.reset(np.random.default_rng(0))
 
     @staticmethod
@@ -123,5 +125,19 @@ class MotionCapture:
         b, a = self._ba
         if self._zi is None:  # start the filter at rest on the first difference
             self._zi = np.outer(self._lfilter_zi(b, a), raw)
-        out, self._zi = self._lfilter(b, a, raw[None, :], axis=0, zi=self._zi)
-        return out[0]
+        y, self._zi = filter_step(b, a, raw, self._zi)
+        return y
+
+
+def filter_step(b: np.ndarray, a: np.ndarray, x: np.ndarray, zi: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """One sample of ``scipy.signal.lfilter(b, a, x[None], axis=0, zi=zi)`` for every column
+    of x (n,) at once: (y (n,), next zi (len(b) - 1, n)). scipy's transposed direct form II
+    with its operations in its order (tested bit-equal), without its per-call overhead
+    (~60 us a frame). b and a have equal lengths >= 2, a[0] = 1 (Butterworth)."""
+    y = zi[0] + b[0] * x
+    z = np.empty_like(zi)
+    for n in range(len(b) - 2):
+        z[n] = zi[n + 1] + x * b[n + 1] - y * a[n + 1]
+    z[-1] = x * b[-1] - y * a[-1]
+    return y, z

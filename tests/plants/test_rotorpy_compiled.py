@@ -54,3 +54,34 @@ def test_compiled_flight_equals_rotorpys():
         paths[engine] = np.array(pos)
     assert np.abs(paths["compiled"] - paths["rotorpy"]).max() <= 1e-9
     assert np.linalg.norm(paths["compiled"][-1] - paths["compiled"][0]) > 0.5  # it flew
+
+
+@pytest.mark.parametrize("engine", ["compiled", "rotorpy"])
+def test_step_periods_are_steps_one_by_one(engine, rng):
+    """A frame's inner periods in one call give the numbers of one step at a time, and a
+    blow-up stops at the last finite state as a step's RuntimeError does."""
+    from knode_bench.plants.base import step_each, step_periods
+
+    a, b = RotorPyPlant(engine=engine), RotorPyPlant(engine=engine)
+    for p in (a, b):
+        p.reset(np.array([0.0, 0.0, 1.0]))
+    for _ in range(3):
+        sps = np.zeros((5, 10))
+        sps[:, 0:3] = np.array([0.0, 0.0, 1.0]) + 0.05 * rng.normal(size=3)
+        sps[:, 6:9] = 0.5 * rng.normal(size=3)
+        ta, pa, bad_a = step_periods(a, sps)
+        tb, pb, bad_b = step_each(b, sps)
+        np.testing.assert_array_equal(ta, tb)
+        np.testing.assert_array_equal(pa, pb)
+        assert not bad_a and not bad_b and a.t == b.t
+        np.testing.assert_array_equal(a._s, b._s)
+    if engine == "rotorpy":
+        return
+    for p in (a, b):
+        p._s[10:13] = 1e200  # body rates: the first period overflows
+    before, t0 = a._s.copy(), a.t
+    ta, pa, bad_a = step_periods(a, sps)
+    tb, pb, bad_b = step_each(b, sps)
+    assert bad_a and bad_b and len(ta) == len(tb) == 0 and a.t == b.t == t0
+    np.testing.assert_array_equal(a._s, before)
+    np.testing.assert_array_equal(b._s, before)
