@@ -65,14 +65,21 @@ def predict_recorded(model: DynamicsModel, t: np.ndarray, x: np.ndarray, u: np.n
 
 
 def score_models(models, t: np.ndarray, x: np.ndarray, u: np.ndarray, window: Optional[float],
-                 dtw_dt: float, pos: slice = slice(0, 3)) -> dict[str, dict[str, float]]:
+                 dtw_dt: float, pos: slice = slice(0, 3),
+                 known: Optional[dict[str, dict[str, float]]] = None
+                 ) -> dict[str, dict[str, float]]:
     """Tracking metrics of each model's prediction of the recorded flight, by model name.
 
     ``models`` must hold one named "nominal": every model's DTW and RMSE are also given
     divided by nominal's (``*_vs_nominal``). ``pos``: the position slice of the state.
+    ``known``: metrics of some models already scored on this flight (same window and
+    dtw_dt), by name; those models are not predicted again.
     """
     results = {}
     for m in models:
+        if known and m.name in known:
+            results[m.name] = dict(known[m.name])
+            continue
         pred = predict_recorded(m, t, x, u, window)
         results[m.name] = tracking_metrics(pred.t, pred.x_pred[:, pos], pred.x_true[:, pos],
                                            dtw_dt)

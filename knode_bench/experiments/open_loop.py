@@ -1,13 +1,15 @@
 """Open-loop task: record a nominal-MPC flight on the plant, predict it with the models.
 
-The flight depends on the grid cell only, not on the model or seed: it is recorded once per
-cell and code version and read from the cache by the cell's other jobs."""
+The flight and nominal's prediction of it depend on the grid cell only, not on the model or
+seed: each is made once per cell and code version and read from the cache by the cell's
+other jobs."""
 
 from __future__ import annotations
 
 import logging
 from typing import Callable
 
+import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
@@ -25,24 +27,40 @@ log = logging.getLogger(__name__)
 FLIGHT_KEYS = ("vehicle", "traj", "plant", "mpc")  # what the recorded flight depends on
 
 
-def recorded_flight(cfg: DictConfig, fly: Callable[[], tuple]) -> tuple:
-    """(t, x, u) of the job's nominal-MPC flight: ``fly()``, once per flight setup (vehicle,
-    trajectory, plant, MPC, duration) and code version; the other jobs of the same grid
-    cell (every model and seed) read it from the cache (``records.cache.cached_arrays``)."""
+def flight_spec(cfg: DictConfig) -> dict:
+    """What the job's recorded flight depends on: its setup nodes, duration and the code."""
     # here, not at import: a task module must not import Hydra's core plugins before
     # Hydra scans them (its scan re-executes them; the sweeper's base class would differ)
     from knode_bench.experiments.sweeper import source_hash
 
     tree = resolved(cfg)
-    spec = {**{k: tree[k] for k in FLIGHT_KEYS}, "duration": float(cfg.duration),
+    return {**{k: tree[k] for k in FLIGHT_KEYS}, "duration": float(cfg.duration),
             "sources": source_hash()}
 
+
+def recorded_flight(cfg: DictConfig, fly: Callable[[], tuple]) -> tuple:
+    """(t, x, u) of the job's nominal-MPC flight: ``fly()``, once per flight setup (vehicle,
+    trajectory, plant, MPC, duration) and code version; the other jobs of the same grid
+    cell (every model and seed) read it from the cache (``records.cache.cached_arrays``)."""
     def make() -> dict:
         t, x, u = fly()
         return {"t": t, "x": x, "u": u}
 
-    arrays = cached_arrays("flights", spec, make)
+    arrays = cached_arrays("flights", flight_spec(cfg), make)
     return arrays["t"], arrays["x"], arrays["u"]
+
+
+def nominal_metrics(cfg: DictConfig, score: Callable[[], dict]) -> dict[str, float]:
+    """The nominal model's metrics on the job's recorded flight: ``score()``, once per
+    flight, window and dtw_dt (like the flight, shared by the cell's jobs)."""
+    spec = {**flight_spec(cfg), "window": cfg.window, "dtw_dt": float(cfg.dtw_dt)}
+
+    def make() -> dict:
+        metrics = score()
+        return {"names": np.array(list(metrics)), "values": np.array(list(metrics.values()))}
+
+    arrays = cached_arrays("open_loop_nominal", spec, make)
+    return {str(k): float(v) for k, v in zip(arrays["names"], arrays["values"])}
 
 
 def run_open_loop(cfg: DictConfig) -> dict:
@@ -58,7 +76,9 @@ def run_open_loop(cfg: DictConfig) -> dict:
         float(cfg.duration)))
     window = None if cfg.window is None else float(cfg.window)
     models = [nominal] if model.name == "nominal" else [nominal, model]
-    results = score_models(models, t, x, u, window, float(cfg.dtw_dt), POS)
+    known = {"nominal": nominal_metrics(cfg, lambda: score_models(
+        [nominal], t, x, u, window, float(cfg.dtw_dt), POS)["nominal"])}
+    results = score_models(models, t, x, u, window, float(cfg.dtw_dt), POS, known)
     frames = []
     chash = config_hash(cfg)
     for name, metrics in results.items():

@@ -131,8 +131,8 @@ def test_cached_arrays_are_made_once(tmp_path, monkeypatch):
 
 @pytest.mark.integration
 def test_open_loop_jobs_of_one_cell_share_one_recorded_flight(tmp_path, monkeypatch):
-    """The second model of a grid cell reads the first one's flight: the same numbers for
-    nominal as when it flies itself (a fresh cache)."""
+    """The second model of a grid cell reads the first one's flight and nominal's score of
+    it: the same numbers for nominal as when it flies and scores itself (a fresh cache)."""
     monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "cache"))
     over = ["duration=2.0", "radius=3", "speed=1.0"]
     a = run_open_loop(compose_cfg("open_loop", [f"output_dir={tmp_path / 'a'}", "model=gp",
@@ -141,6 +141,7 @@ def test_open_loop_jobs_of_one_cell_share_one_recorded_flight(tmp_path, monkeypa
     b = run_open_loop(compose_cfg("open_loop", [f"output_dir={tmp_path / 'b'}", "model=nominal",
                                                 *over]))
     assert len(list((tmp_path / "cache" / "flights").glob("*.npz"))) == 1
+    assert len(list((tmp_path / "cache" / "open_loop_nominal").glob("*.npz"))) == 1
     assert a["metrics"]["nominal"] == b["metrics"]["nominal"]
     monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "fresh"))
     c = run_open_loop(compose_cfg("open_loop", [f"output_dir={tmp_path / 'c'}", "model=nominal",
