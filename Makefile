@@ -13,8 +13,10 @@ help:  ## list the targets
 $(STAMP): pyproject.toml
 	test -x $(PYTHON) || $(PY) -m venv $(VENV)
 	$(PYTHON) -m pip install -q --upgrade pip
-	$(PYTHON) -m pip install -q $(TORCH)   # CPU build from disk first: keeps pip off CUDA wheels
-	$(PYTHON) -m pip install -q -e '.[dev]'
+	# --no-compile: Python compiles what it imports on first use instead of pip compiling
+	# every module of every package (torch alone: 64 s -> 21 s to install here)
+	$(PYTHON) -m pip install -q --no-compile $(TORCH)   # CPU build from disk first: keeps pip off CUDA wheels
+	$(PYTHON) -m pip install -q --no-compile -e '.[dev]'
 	touch $(STAMP)
 
 venv: $(STAMP)  ## create/refresh the virtual environment (.venv)

@@ -18,6 +18,7 @@ returns None and the caller keeps numpy.
 from __future__ import annotations
 
 import hashlib
+import weakref
 from typing import Callable, Optional
 
 import casadi as ca
@@ -28,6 +29,8 @@ from knode_bench.integrators import rk4_step
 from knode_bench.models.base import DynamicsModel
 
 _BUILT = BuildMemo(16)  # compiled batch steps of this process, by content
+# ... and by model object (models are immutable; a process reuses loaded ones)
+_BY_MODEL: "weakref.WeakKeyDictionary[DynamicsModel, dict]" = weakref.WeakKeyDictionary()
 BatchStep = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (x (B, nx), u (B, nu)) -> x'
 
 
@@ -76,15 +79,18 @@ def stepper(model: DynamicsModel, dt: float, batch: int) -> Optional[BatchStep]:
             return None
         theta = kern.parameters()
         return lambda xs, us: np.asarray(fn(xs.T, us.T, theta)[0]).T
-    x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
-    cont = model.casadi_function()
-    one = ca.Function("ol_step", [x, u], [rk4_step(lambda a, b: cont(a, b), x, u, dt)])
-    name = f"ol_rk4_{model.name}_b{batch}_{_tag(one.serialize())}"
+    own = _BY_MODEL.setdefault(model, {})  # a reused model object: no rebuild, no hashing
+    fn = own.get((float(dt).hex(), batch))
+    if fn is None:
+        x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
+        cont = model.casadi_function()
+        one = ca.Function("ol_step", [x, u], [rk4_step(lambda a, b: cont(a, b), x, u, dt)])
+        name = f"ol_rk4_{model.name}_b{batch}_{_tag(one.serialize())}"
 
-    def build_step():
-        X, U = ca.MX.sym("X", nx, batch), ca.MX.sym("U", nu, batch)  # a loop over the batch
-        return native(ca.Function(name, [X, U], [one.map(batch)(X, U)]))
-    fn = _BUILT.get(name, build_step)  # the name holds the content hash
+        def build_step():
+            X, U = ca.MX.sym("X", nx, batch), ca.MX.sym("U", nu, batch)  # a loop over the batch
+            return native(ca.Function(name, [X, U], [one.map(batch)(X, U)]))
+        fn = own[(float(dt).hex(), batch)] = _BUILT.get(name, build_step)  # name: content hash
     return lambda xs, us: np.asarray(fn(xs.T, us.T)[0]).T
 
 
