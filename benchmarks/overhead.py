@@ -6,6 +6,9 @@ body and job protocol, and splits each job's wall time into: compose (Hydra), va
 setup (building plant, reference, model, MPC), MPC (solves), plant (integration), metrics
 (DTW, RMSE), records (parquet, provenance, marker) and the rest of the flight loop. The
 overhead is everything but the flight and the metrics; the target is <= 50 ms median.
+Not included: what a launcher adds per job around the task function (Hydra's run_job copies
+and .hydra files, loky dispatch): ~0.3 s a job in the grids' sweeps here, measured as sweep
+wall time against the jobs' own seconds (docs/design.md, "Per-process memos").
 
     python -m benchmarks.overhead [--jobs 5] [--duration 20] [model=knode ...]
 """
