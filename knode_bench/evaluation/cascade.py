@@ -129,9 +129,8 @@ def fly_cascade(plant: SetpointPlant, mocap: MotionCapture, mpc: MPC, reference:
         if np.linalg.norm(plant.position - xref[1, T_POS]) > divergence_m:
             diverged = True
             break
-    columns = {c: block[:rows, i] for i, c in enumerate(NUMERIC[:-1])}
-    log = pd.DataFrame({**columns, "solve_time_ms": block[:rows, -1],
-                        "iterations": iterations[:rows], "status": status[:rows],
+    columns = {c: block[:rows, i] for i, c in enumerate(NUMERIC)}
+    log = pd.DataFrame({**columns, "iterations": iterations[:rows], "status": status[:rows],
                         "success": success[:rows], "fallback": fallback[:rows]})
     t_dense = dense_t[:m]
     return CascadeFlight(log=log, t_dense=t_dense, pos_dense=dense_p[:m],

@@ -54,6 +54,22 @@ def stepper(model: DynamicsModel, dt: float, batch: int) -> Optional[BatchStep]:
     or None without a C compiler."""
     if not can_compile():
         return None
+    own = _BY_MODEL.setdefault(model, {})  # a reused model object: no rebuild, no hashing
+    key = (float(dt).hex(), batch)
+    if key not in own:
+        own[key] = _compiled_step(model, dt, batch)
+    fn, kern = own[key], model.residual_kernel()
+    if fn is None:
+        return None
+    if kern is not None:
+        theta = kern.parameters()
+        return lambda xs, us: np.asarray(fn(xs.T, us.T, theta)[0]).T
+    return lambda xs, us: np.asarray(fn(xs.T, us.T)[0]).T
+
+
+def _compiled_step(model: DynamicsModel, dt: float, batch: int):
+    """The native batch step of :func:`stepper` (with a C kernel: theta is its third
+    input), from the process memo by content; None if the kernel does not compile."""
     nx, nu = model.layout.nx, model.layout.nu
     kern = model.residual_kernel()
     if kern is not None:
@@ -74,24 +90,16 @@ def stepper(model: DynamicsModel, dt: float, batch: int) -> Optional[BatchStep]:
         # the code depends on the structure (and the physics) only: any weights share it
         base_fn = model.casadi_split()[0]
         key = f"kernel|{kern.name}|{batch}|{float(dt).hex()}|{_tag(base_fn.serialize())}"
-        fn = _BUILT.get(key, build_kernel_step)
-        if fn is None:
-            return None
-        theta = kern.parameters()
-        return lambda xs, us: np.asarray(fn(xs.T, us.T, theta)[0]).T
-    own = _BY_MODEL.setdefault(model, {})  # a reused model object: no rebuild, no hashing
-    fn = own.get((float(dt).hex(), batch))
-    if fn is None:
-        x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
-        cont = model.casadi_function()
-        one = ca.Function("ol_step", [x, u], [rk4_step(lambda a, b: cont(a, b), x, u, dt)])
-        name = f"ol_rk4_{model.name}_b{batch}_{_tag(one.serialize())}"
+        return _BUILT.get(key, build_kernel_step)
+    x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
+    cont = model.casadi_function()
+    one = ca.Function("ol_step", [x, u], [rk4_step(lambda a, b: cont(a, b), x, u, dt)])
+    name = f"ol_rk4_{model.name}_b{batch}_{_tag(one.serialize())}"
 
-        def build_step():
-            X, U = ca.MX.sym("X", nx, batch), ca.MX.sym("U", nu, batch)  # a loop over the batch
-            return native(ca.Function(name, [X, U], [one.map(batch)(X, U)]))
-        fn = own[(float(dt).hex(), batch)] = _BUILT.get(name, build_step)  # name: content hash
-    return lambda xs, us: np.asarray(fn(xs.T, us.T)[0]).T
+    def build_step():
+        X, U = ca.MX.sym("X", nx, batch), ca.MX.sym("U", nu, batch)  # a loop over the batch
+        return native(ca.Function(name, [X, U], [one.map(batch)(X, U)]))
+    return _BUILT.get(name, build_step)  # the name holds the content hash
 
 
 def _tag(content) -> str:
