@@ -31,9 +31,13 @@ hydra:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
     _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
+    # First key varies slowest. Model and seed vary fastest, so that the two workers' first
+    # batches need different compiled controllers (one library per GP, one per network
+    # architecture; ~10-30 s of gcc each with an empty code cache) and build them side by side
+    # instead of one waiting on the other's compile lock. Results do not depend on the order.
     params:
-      seed: 0,1,2
-      model: nominal,gp,knode,knode_paper
       traj: circle,lemniscate
       radius: 2,3,4,5,6,7
       speed: 0.5,0.75,1.0,1.25,1.5,1.75
+      model: nominal,gp,knode,knode_paper
+      seed: 0,1,2

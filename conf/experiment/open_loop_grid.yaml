@@ -31,9 +31,9 @@ hydra:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
     _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
-    params:           # first key varies slowest
-      seed: 0,1,2
-      model: gp,knode,knode_paper
+    params:           # first key varies slowest; model and seed fastest (see closed_loop_grid)
       traj: circle,lemniscate
       radius: 2,3,4,5,6,7
       speed: 0.5,0.75,1.0,1.25,1.5,1.75
+      model: gp,knode,knode_paper
+      seed: 0,1,2

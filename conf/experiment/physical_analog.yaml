@@ -35,7 +35,7 @@ hydra:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
     _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
-    params:
+    params:           # first key varies slowest; model fastest (see closed_loop_grid)
       scenario: training_circle,small_circle,large_circle,slow_circle
-      model: cf_nominal,cf_gp,cf_knode
       seed: range(15)
+      model: cf_nominal,cf_gp,cf_knode

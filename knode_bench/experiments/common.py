@@ -15,7 +15,7 @@ from omegaconf import DictConfig, OmegaConf
 from knode_bench.config.validation import validate
 from knode_bench.records.cache import METADATA_KEYS, cache_root
 
-REUSE_SIZE = 16  # built components a process keeps (least recently used dropped first)
+REUSE_SIZE = 32  # built components a process keeps (least recently used dropped first)
 _REUSED: "OrderedDict[str, tuple[Any, tuple]]" = OrderedDict()
 
 
