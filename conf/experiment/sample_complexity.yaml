@@ -35,7 +35,7 @@ hydra:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
     _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
-    params:           # first key varies slowest; the longest trainings first (2 workers)
+    params:
       radius: 3,4
-      model.data_fraction: 1.0,0.5,0.25,0.125,0.0625
       seed: 0,1,2
+      model.data_fraction: 0.0625,0.125,0.25,0.5,1.0

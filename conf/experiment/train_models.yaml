@@ -26,6 +26,6 @@ hydra:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
     _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
-    params:           # first key varies slowest: the two first jobs build different datasets
+    params:
       seed: 0,1,2
-      model: knode,knode_paper,gp
+      model: knode,gp,knode_paper
