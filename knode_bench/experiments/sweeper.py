@@ -8,10 +8,12 @@ launched, every job whose directory holds an ``ok`` marker (``job.json``) with t
 (Hydra's ``validate_batch_is_legal``: ~0.1 s a job, minutes for a grid), since the
 preflight has composed and checked jobs covering every value of the grid and each job
 checks itself. The source key is cheap to compute without composing the job: the job's overrides, the task's config name and the
-content hash of everything the job's config is composed from (the YAML files of ``conf/``
-and of ``hydra.searchpath``, and the package's Python sources, which declare the schema
-defaults). When it matches, the job's resolved config, and so its config hash, is the one the
-marker was written for; when anything differs the job is launched and ``run_job`` makes the
+content hash of everything the job's config is composed from (:func:`config_sources_hash`:
+the parsed YAML files of ``conf/`` and of ``hydra.searchpath``, comments aside, and the
+structured schemas in Hydra's ConfigStore, which the package's Python code declares, with
+their value types). So an edit to a comment, a docstring or a function body leaves the key
+as it was, and a no-op re-run after it stays a no-op. When the key matches, the job's
+resolved config, and so its config hash, is the one the marker was written for; when anything differs the job is launched and ``run_job`` makes the
 authoritative check on the full config hash (and skips it if that still matches). Jobs left
 out keep their markers, so the sweep summary lists them as reused.
 
@@ -24,6 +26,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import json
 import logging
 from pathlib import Path
 from typing import Any, Iterable, List, Sequence
@@ -32,7 +35,8 @@ from hydra._internal.config_loader_impl import get_overrides_dirname
 from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.types import HydraContext, TaskFunction
-from omegaconf import DictConfig, OmegaConf
+import yaml
+from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from knode_bench.config import CONF_DIR
 from knode_bench.config.loader import memo_context
@@ -50,7 +54,8 @@ def _files(root: Path, patterns: Iterable[str]) -> list[Path]:
 
 @functools.lru_cache(maxsize=16)
 def source_hash(searchpath: tuple[str, ...] = ()) -> str:
-    """sha256 (16 hex) of conf/ and the searchpath's YAMLs and the package's sources."""
+    """sha256 (16 hex) of conf/ and the searchpath's YAMLs and the package's sources, byte
+    for byte: the code version of a cached artefact that code computes (recorded flights)."""
     digest = hashlib.sha256()
     roots = [(CONF_DIR, ("*.yaml",)), (PACKAGE_DIR, ("*.py",))]
     roots += [(Path(p.removeprefix("file://")), ("*.yaml",)) for p in searchpath
@@ -61,10 +66,71 @@ def source_hash(searchpath: tuple[str, ...] = ()) -> str:
     return digest.hexdigest()[:16]
 
 
+def _yaml_content(path: Path) -> str:
+    """A YAML file's meaning for Hydra: its data (comments dropped) and its ``# @package``
+    header, which Hydra reads from a comment."""
+    text = path.read_text()
+    header = [line.strip() for line in text.splitlines() if line.startswith("# @package")]
+    data = yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+    return json.dumps({"header": header, "data": data}, sort_keys=True, default=repr)
+
+
+def _node_types(node: Any) -> Any:
+    """The value types of a structured config node (its dataclass and each field's node
+    kind: an int default read as a float is another config)."""
+    if isinstance(node, DictConfig):
+        kind = OmegaConf.get_type(node)
+        return [getattr(kind, "__qualname__", repr(kind)),
+                {str(k): _node_types(node._get_node(k)) for k in node.keys()}]
+    if isinstance(node, ListConfig):
+        return [_node_types(node._get_node(i)) for i in range(len(node))]
+    return type(node).__name__
+
+
+def _store_entries(tree: dict, prefix: str = "") -> Iterable[tuple[str, Any]]:
+    for name in sorted(tree):
+        item = tree[name]
+        if isinstance(item, dict):
+            yield from _store_entries(item, f"{prefix}{name}/")
+        else:
+            yield f"{prefix}{name}", item
+
+
+@functools.lru_cache(maxsize=16)
+def config_sources_hash(searchpath: tuple[str, ...] = ()) -> str:
+    """sha256 (16 hex) of what a job's config is composed from: the data of conf/ and the
+    searchpath's YAML files, the package's schemas in Hydra's ConfigStore (values and
+    types; registered from its dataclasses and signatures; Hydra's own entries only shape
+    the hydra node) and the Hydra and OmegaConf versions. Comments, docstrings and function
+    bodies are not in it. The same in every process: the pipeline's check before launch,
+    the sweeper's, and the job that writes its marker."""
+    import hydra
+    import omegaconf
+    from hydra.core.config_store import ConfigStore
+
+    from knode_bench.config.schema import register_configs
+
+    register_configs()
+    digest = hashlib.sha256(f"hydra {hydra.__version__} omegaconf {omegaconf.__version__}".encode())
+    roots = [CONF_DIR] + [Path(p.removeprefix("file://")) for p in searchpath
+                          if p.startswith("file://")]
+    for root in roots:
+        for path in _files(root, ("*.yaml",)):
+            digest.update(str(path.relative_to(root)).encode() + b"\0"
+                          + _yaml_content(path).encode() + b"\0")
+    for name, entry in _store_entries(ConfigStore.instance().repo):
+        if getattr(entry, "provider", None) is not None:
+            continue  # Hydra's and its plugins' own configs: the hydra node, in no config hash
+        node = getattr(entry, "node", entry)
+        described = (OmegaConf.to_yaml(node), _node_types(node), getattr(entry, "package", None))
+        digest.update(name.encode() + b"\0" + json.dumps(described, default=repr).encode())
+    return digest.hexdigest()[:16]
+
+
 def source_key(config_name: str, overrides: Sequence[str], searchpath: Sequence[str] = ()) -> str:
     """The job's source key (see the module docstring)."""
     return spec_hash({"config": config_name, "overrides": sorted(overrides),
-                      "sources": source_hash(tuple(searchpath))})
+                      "sources": config_sources_hash(tuple(searchpath))})
 
 
 def job_dirname(overrides: Sequence[str], exclude_keys: Sequence[str], item_sep: str = ",",

@@ -264,7 +264,7 @@ def test_reproduce_quick(tmp_path):
 
 
 def test_source_key_follows_the_sources_not_the_override_order(tmp_path):
-    from knode_bench.experiments.sweeper import source_hash, source_key
+    from knode_bench.experiments.sweeper import config_sources_hash, source_key
 
     extra = tmp_path / "conf"
     (extra / "traj").mkdir(parents=True)
@@ -275,8 +275,58 @@ def test_source_key_follows_the_sources_not_the_override_order(tmp_path):
     assert key != source_key("open_loop", ["seed=0", "model=gp"], search)
     assert key != source_key("closed_loop", ["seed=1", "model=gp"], search)
     (extra / "traj" / "x.yaml").write_text("_target_: a.C\n")
-    source_hash.cache_clear()
+    config_sources_hash.cache_clear()
     assert key != source_key("closed_loop", ["seed=0", "model=gp"], search)
+
+
+def test_source_key_ignores_comments_but_not_values_schemas_or_package_headers(tmp_path):
+    """A comment or docstring edit keeps a no-op re-run a no-op; what changes a job's
+    composed config (a value, a schema default or type, a ``# @package`` header) does not."""
+    from dataclasses import dataclass
+
+    from hydra.core.config_store import ConfigStore
+
+    from knode_bench.experiments.sweeper import config_sources_hash, source_key
+
+    extra = tmp_path / "conf"
+    (extra / "traj").mkdir(parents=True)
+    yaml_file = extra / "traj" / "x.yaml"
+    search = [f"file://{extra}"]
+
+    def key_now() -> str:
+        config_sources_hash.cache_clear()
+        return source_key("closed_loop", ["seed=0"], search)
+
+    yaml_file.write_text("_target_: a.B\nradius: 2.0\n")
+    key = key_now()
+    yaml_file.write_text("# a comment\n_target_: a.B   # why\nradius: 2.0\n")
+    assert key_now() == key
+    yaml_file.write_text("_target_: a.B\nradius: 3.0\n")
+    assert key_now() != key
+    yaml_file.write_text("# @package _global_\n_target_: a.B\nradius: 2.0\n")
+    assert key_now() != key
+    yaml_file.write_text("_target_: a.B\nradius: 2.0\n")
+    assert key_now() == key
+
+    @dataclass
+    class IntConf:
+        n: int = 1
+
+    @dataclass
+    class FloatConf:
+        n: float = 1
+
+    store = ConfigStore.instance()
+    try:
+        store.store(group="sweeper_key_test", name="s", node=IntConf)
+        with_schema = key_now()
+        assert with_schema != key
+        store.store(group="sweeper_key_test", name="s", node=FloatConf)
+        assert key_now() != with_schema  # same value, another type
+    finally:
+        store.repo.pop("sweeper_key_test", None)
+        config_sources_hash.cache_clear()
+    assert key_now() == key
 
 
 def test_a_study_with_nothing_to_redo_is_not_launched(tmp_path):
