@@ -7,14 +7,15 @@ launched, every job whose directory holds an ``ok`` marker (``job.json``) with t
 *source key* is dropped; and the batch is not composed once more in the launching process
 (Hydra's ``validate_batch_is_legal``: ~0.1 s a job, minutes for a grid), since the
 preflight has composed and checked jobs covering every value of the grid and each job
-checks itself. The source key is cheap to compute without composing the job: the job's overrides, the task's config name and the
-content hash of everything the job's config is composed from (:func:`config_sources_hash`:
-the parsed YAML files of ``conf/`` and of ``hydra.searchpath``, comments aside, and the
-structured schemas in Hydra's ConfigStore, which the package's Python code declares, with
-their value types). So an edit to a comment, a docstring or a function body leaves the key
-as it was, and a no-op re-run after it stays a no-op. When the key matches, the job's
-resolved config, and so its config hash, is the one the marker was written for; when anything differs the job is launched and ``run_job`` makes the
-authoritative check on the full config hash (and skips it if that still matches). Jobs left
+checks itself. The source key is cheap to compute without composing the job: the job's
+overrides, the task's config name and the content hash of everything the job's config is
+composed from (:func:`config_sources_hash`: the parsed YAML files of ``conf/`` and of
+``hydra.searchpath``, comments aside, and the structured schemas in Hydra's ConfigStore,
+which the package's Python code declares, with their value types). So an edit to a comment,
+a docstring or a function body leaves the key as it was, and a no-op re-run after it stays a
+no-op. When the key matches, the job's resolved config, and so its config hash, is the one
+the marker was written for; when anything differs the job is launched and ``run_job`` makes
+the authoritative check on the full config hash (and skips it if that still matches). Jobs left
 out keep their markers, so the sweep summary lists them as reused.
 
 Only sweeps whose job directories are named by their overrides (``subdir:
@@ -35,8 +36,8 @@ from hydra._internal.config_loader_impl import get_overrides_dirname
 from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.types import HydraContext, TaskFunction
-import yaml
 from omegaconf import DictConfig, ListConfig, OmegaConf
+import yaml
 
 from knode_bench.config import CONF_DIR
 from knode_bench.config.loader import memo_context
