@@ -78,9 +78,6 @@ class MPC:
         forces = np.repeat(self._hover_forces[None], self.horizon, axis=0)
         self._w, self._lam, self.failures = self.ocp.pack(xs, forces), None, 0
 
-    def _shift(self, w: np.ndarray) -> np.ndarray:
-        return self.ocp.shifted(w)
-
     def step(self, x: np.ndarray, xref: np.ndarray,
              uref: Optional[np.ndarray] = None) -> MPCStep:
         """Solve at state x (nx,) for the reference xref (N+1, nx) and return the input.
@@ -109,7 +106,7 @@ class MPC:
             self._lam = None
         nx, nf = self.ocp.nx, self.ocp.nf
         u = self.actuation.matrix @ w[nx: nx + nf]  # the first stage's input
-        self._w = self._shift(w)
+        self._w = self.ocp.shifted(w)  # the warm start of the next step
         xs_plan = self.ocp.states(w)
         return MPCStep(u=u, plan=xs_plan, success=out.success, status=out.status,
                        iterations=out.iterations, solve_time=elapsed, fallback=fallback)

@@ -53,15 +53,19 @@ def _files(root: Path, patterns: Iterable[str]) -> list[Path]:
                   if "__pycache__" not in p.parts)
 
 
+def _config_roots(searchpath: Sequence[str]) -> list[Path]:
+    """conf/ and the searchpath's file:// directories (where a job's YAML files come from)."""
+    return [CONF_DIR] + [Path(p.removeprefix("file://")) for p in searchpath
+                         if p.startswith("file://")]
+
+
 @functools.lru_cache(maxsize=16)
 def source_hash(searchpath: tuple[str, ...] = ()) -> str:
     """sha256 (16 hex) of conf/ and the searchpath's YAMLs and the package's sources, byte
     for byte: the code version of a cached artefact that code computes (recorded flights)."""
     digest = hashlib.sha256()
-    roots = [(CONF_DIR, ("*.yaml",)), (PACKAGE_DIR, ("*.py",))]
-    roots += [(Path(p.removeprefix("file://")), ("*.yaml",)) for p in searchpath
-              if p.startswith("file://")]
-    for root, patterns in roots:
+    roots = [(root, ("*.yaml",)) for root in _config_roots(searchpath)]
+    for root, patterns in [*roots, (PACKAGE_DIR, ("*.py",))]:
         for path in _files(root, patterns):
             digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()[:16]
@@ -113,9 +117,7 @@ def config_sources_hash(searchpath: tuple[str, ...] = ()) -> str:
 
     register_configs()
     digest = hashlib.sha256(f"hydra {hydra.__version__} omegaconf {omegaconf.__version__}".encode())
-    roots = [CONF_DIR] + [Path(p.removeprefix("file://")) for p in searchpath
-                          if p.startswith("file://")]
-    for root in roots:
+    for root in _config_roots(searchpath):
         for path in _files(root, ("*.yaml",)):
             digest.update(str(path.relative_to(root)).encode() + b"\0"
                           + _yaml_content(path).encode() + b"\0")
