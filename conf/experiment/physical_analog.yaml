@@ -23,7 +23,7 @@ meta:                 # study metadata: the pipeline and the report read it (in 
   primary: "cf_knode"
   training: "training_circle"   # the scenario the models were trained on
   description: "MPC over RotorPy's SE(3) controller, 15 mocap-noise seeds per scenario."
-  quick: ["+cascade_data_duration=20", "+cascade_val_duration=5", "seed=0", "duration=8", "scenario=training_circle,large_circle"]   # make reproduce-quick
+  quick: ["seed=0", "duration=8", "scenario=training_circle,large_circle"]   # make reproduce-quick
 
 hydra:
   sweep:

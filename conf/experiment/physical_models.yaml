@@ -15,7 +15,7 @@ meta:                 # study metadata: the pipeline and the report read it (in 
   order: 60
   task: "train"
   description: "KNODE and GP of the physical-experiment analog, trained on RotorPy flight logs."
-  quick: ["+cascade_data_duration=20", "+cascade_val_duration=5"]   # make reproduce-quick
+  quick: []   # make reproduce-quick: both models (KNODE on the epochs of conf/quick.yaml)
 
 hydra:
   sweep:

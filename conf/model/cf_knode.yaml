@@ -19,7 +19,7 @@ architecture:
   hidden: [32]
   activation: tanh
 training:
-  epochs: 100
+  epochs: ${oc.select:train_epochs,100}  # +train_epochs=N: N epochs (quick runs)
   batch_size: 500
 display:             # the report's label and colour (no effect on any result)
   label: "KNODE"

@@ -13,7 +13,7 @@ architecture:
   hidden: [64, 16]
   activation: tanh
 training:
-  epochs: 200       # 8000 samples: ~25 s here (make bench compares with a 10x longer run)
+  epochs: ${oc.select:train_epochs,200}  # 8000 samples (make bench compares a 10x longer run); +train_epochs=N: N epochs (quick runs)
   batch_size: 500
 display:             # the report's label and colour (no effect on any result)
   label: "KNODE, paper recipe"

@@ -15,10 +15,12 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar, List, Mapping, Optional, Sequence
 
 from hydra.core.config_store import ConfigStore
+from hydra.utils import get_object
 from omegaconf import MISSING, DictConfig, OmegaConf
 
 from knode_bench.config.checks import Rule, flight_duration, integer, optional, positive
-from knode_bench.config.structured import builds
+from knode_bench.config.structured import (budgeted, builds, make_importable,
+                                           signature_defaults)
 
 
 
@@ -37,7 +39,10 @@ NominalModelConf = builds(P + "models.NominalModel", vehicle=(Any, "${vehicle}")
                           display=(Any, None))
 OracleModelConf = builds(P + "models.OracleModel", vehicle=(Any, "${vehicle}"),
                          drag=(Any, "${drag}"), display=(Any, None))
-KNODETrainingConf = builds(P + "training.knode.KNODETraining")
+# +train_epochs=N (a top-level key; conf/quick.yaml sets it) replaces every learned model's
+# epochs, e.g. for quick runs; absent, the runtime default (or the model YAML's own number)
+KNODETrainingConf = builds(P + "training.knode.KNODETraining", epochs=(int, budgeted(
+    "train_epochs", signature_defaults(get_object(P + "training.knode.KNODETraining"))["epochs"])))
 RotorPyPlantConf = builds(P + "plants.rotorpy.RotorPyPlant")
 RecordedPlantConf = builds(P + "plants.recorded.RecordedPlant")
 MocapConf = builds(P + "sensors.mocap.MotionCapture")
@@ -272,6 +277,8 @@ class GenerateDataConf(TaskConf):
     task: str = "generate_data"
     data: Any = MISSING
 
+
+make_importable(globals(), __name__)  # the generated schemas pickle by reference
 
 TASK_SCHEMAS: Mapping[str, type] = {
     "closed_loop": ClosedLoopConf, "open_loop": OpenLoopConf, "train": TrainConf,

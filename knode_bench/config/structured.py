@@ -68,6 +68,13 @@ def _hints(target: Any) -> dict[str, Any]:
         return {}
 
 
+def budgeted(key: str, default: Any) -> str:
+    """The interpolation ``${oc.select:key,default}``: the top-level ``key`` where a run sets
+    it (``+key=value``), else ``default``; resolved, it is the plain value, so a config hash
+    does not change while ``key`` is unset."""
+    return f"${{oc.select:{key},{default}}}"
+
+
 def builds(target: str, exclude: Sequence[str] = (), **given: tuple[Any, Any]) -> type:
     """Dataclass schema of ``target``'s signature; ``given``: name -> (type, default) for
     parameters with another config default (an interpolation) and for extra keys."""
@@ -85,3 +92,22 @@ def builds(target: str, exclude: Sequence[str] = (), **given: tuple[Any, Any]) -
         if name not in params:
             fields.append((name, typ, _field(default)))
     return dataclasses.make_dataclass(f"{obj.__name__}Conf", fields)
+
+
+def make_importable(namespace: dict[str, Any], module: str) -> None:
+    """Make the schemas :func:`builds` generated in ``module`` (``namespace``: its globals)
+    importable under their own names, so that pickle and cloudpickle send them by reference.
+
+    A generated class lives in no module; cloudpickle then sends it by value, and when a
+    sweep's results come back to the launching process it re-applies the sender's copy to
+    the original class: its dataclass fields then hold another ``dataclasses.MISSING``, and
+    registering the schemas again in that process (the pipeline's next study) fails.
+    """
+    for value in list(namespace.values()):
+        if isinstance(value, type) and dataclasses.is_dataclass(value) \
+                and value.__module__ == "types":
+            owner = namespace.setdefault(value.__qualname__, value)
+            if owner is not value:
+                raise ValueError(f"two generated schemas are named {value.__qualname__} in "
+                                 f"{module}")
+            value.__module__ = module

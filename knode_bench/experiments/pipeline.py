@@ -1,10 +1,14 @@
 """The study pipeline behind ``make reproduce-paper / reproduce-all / reproduce-quick``.
 
 Finds every study from its own ``conf/experiment/<study>.yaml`` metadata (``meta``: scope,
-order, task, quick overrides) and runs each as its Hydra multirun, in order, with progress
-and a closing summary; a study whose every job is done for the same sources (the skipping
-sweeper's check) is not launched at all; writes ``<root>/pipeline.parquet`` (study, scope, status, seconds)
-for the report's timing table. A study is added by its YAML alone.
+order, task, quick overrides) and runs each as its Hydra multirun, in order, all in this
+process (so the sweep workers and what they have loaded carry over from one study to the
+next; ``--isolated``: a process per study), with progress and a closing summary. A study
+whose every job is done for the same sources (the skipping sweeper's check) is not
+launched at all. Writes ``<root>/pipeline.parquet`` (study, scope, status, seconds) for the
+report's timing table. A study is added by its YAML alone. ``--quick`` runs each study's
+tiny grid under the overrides of ``conf/quick.yaml`` (a small training budget) and then
+the study's own ``meta.quick``.
 
     python -m knode_bench.experiments.pipeline --scope paper --root outputs/studies
     python -m knode_bench.experiments.pipeline --scope all --quick --root outputs/quick
@@ -13,19 +17,21 @@ for the report's timing table. A study is added by its YAML alone.
 from __future__ import annotations
 
 import argparse
+import runpy
 import subprocess
 import sys
 import time
+import traceback
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional, Sequence
 
 import pandas as pd
+from hydra.core.plugins import Plugins
 from omegaconf import OmegaConf
 
 from knode_bench.config import CONF_DIR
 from knode_bench.config.sweep import sweep_jobs
-from knode_bench.experiments.sweeper import pending
 from knode_bench.records.tables import write_parquet
 
 SCOPES = ("paper", "beyond")
@@ -60,12 +66,19 @@ def discover(conf_dir: Path = CONF_DIR) -> list[StudySpec]:
     return sorted(out, key=lambda s: (s.order, s.name))
 
 
+def quick_overrides(conf_dir: Path = CONF_DIR) -> tuple[str, ...]:
+    """The overrides every study's quick grid shares (``conf/quick.yaml``: ``overrides``)."""
+    path = conf_dir / "quick.yaml"
+    items = OmegaConf.load(path).get("overrides") if path.exists() else None
+    return tuple(str(item) for item in items or ())
+
+
 def command(study: StudySpec, root: Path, quick: bool, python: str = sys.executable,
             extra: Sequence[str] = ()) -> list[str]:
     """The multirun command line of one study."""
     args = [python, "-m", f"tasks.{study.task}", "-m", f"+experiment={study.name}",
             f"study_root={root}"]
-    return args + (list(study.quick) if quick else []) + list(extra)
+    return args + ([*quick_overrides(), *study.quick] if quick else []) + list(extra)
 
 
 def pending_jobs(study: StudySpec, root: Path, quick: bool,
@@ -73,6 +86,8 @@ def pending_jobs(study: StudySpec, root: Path, quick: bool,
     """(jobs, jobs without an ok result for their source key) of a study, without launching
     anything: the skipping sweeper's check, made here so that a study with nothing to redo
     costs no process start (with ``hydra.searchpath`` every job counts as pending)."""
+    from knode_bench.experiments.sweeper import pending  # after Hydra's plugin scan (run)
+
     node = OmegaConf.load(CONF_DIR / "experiment" / f"{study.name}.yaml")
     params = OmegaConf.to_container(node.hydra.sweeper.params)
     args = command(study, root, quick, extra=extra)[4:]
@@ -81,6 +96,31 @@ def pending_jobs(study: StudySpec, root: Path, quick: bool,
         return len(jobs), len(jobs)  # configs from elsewhere: let the sweep decide
     exclude = list(node.hydra.job.config.override_dirname.exclude_keys)
     return len(jobs), len(pending(jobs, root / str(node.study), study.task, exclude))
+
+
+def run_in_process(cmd: Sequence[str]) -> int:
+    """Run a study's command line (``python -m tasks.<task> ARGS``) in this process, with the
+    task module as ``__main__`` (as ``python -m`` runs it); returns its exit status.
+
+    One process for every study keeps the sweep workers (loky reuses its executor) and
+    what they have imported, compiled and loaded, instead of starting Python, importing
+    the package and spawning workers again per study (~5-10 s a study here; the results
+    are the same, tested). A failure in the study is its exit status, as in a process of
+    its own; ``--isolated`` runs each study in its own process instead.
+    """
+    module, args = cmd[2], list(cmd[3:])
+    saved = sys.argv[:]
+    sys.argv = [module, *args]
+    try:
+        runpy.run_module(module, run_name="__main__", alter_sys=True)
+        return 0
+    except SystemExit as exc:  # Hydra's and the preflight's way to report a failure
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    except Exception:  # noqa: BLE001 - one study's failure is recorded, the others run
+        traceback.print_exc()
+        return 1
+    finally:
+        sys.argv = saved
 
 
 def _all_reused(root: Path, study: StudySpec) -> bool:
@@ -93,8 +133,12 @@ def _all_reused(root: Path, study: StudySpec) -> bool:
 
 
 def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str]] = None,
-        extra: Sequence[str] = ()) -> pd.DataFrame:
-    """Run the studies of ``scope`` ('paper' or 'all'); returns the timing table."""
+        extra: Sequence[str] = (), isolated: bool = False) -> pd.DataFrame:
+    """Run the studies of ``scope`` ('paper' or 'all'); returns the timing table.
+    ``isolated``: each study in a Python process of its own (else all in this one)."""
+    # Hydra's plugin scan executes its core plugin modules again; scanned before the sweeper
+    # module is imported, the sweeper's base class is the one Hydra then uses in this process
+    Plugins.instance()
     studies = [s for s in discover() if (scope == "all" or s.scope == scope)
                and (not only or s.name in only)]
     root.mkdir(parents=True, exist_ok=True)
@@ -113,7 +157,8 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
                   "sources: reused, not launched", flush=True)
             status, code = "reused", 0
         else:
-            code = subprocess.run(command(study, root, quick, extra=extra)).returncode
+            cmd = command(study, root, quick, extra=extra)
+            code = subprocess.run(cmd).returncode if isolated else run_in_process(cmd)
             status = "ok" if code == 0 else "failed"
         row = {"study": study.name, "scope": study.scope, "task": study.task, "quick": quick,
                "jobs": total, "launched": todo, "status": status, "returncode": code,
@@ -142,9 +187,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scope", default="paper", help="paper | beyond | all")
     parser.add_argument("--root", type=Path, default=Path("outputs/studies"))
-    parser.add_argument("--quick", action="store_true", help="each study's tiny grid (meta.quick)")
+    parser.add_argument("--quick", action="store_true", help="each study's tiny grid (conf/quick.yaml, then meta.quick)")
     parser.add_argument("--only", nargs="*", help="run only these studies")
     parser.add_argument("--list", action="store_true", help="print the studies and exit")
+    parser.add_argument("--isolated", action="store_true",
+                        help="each study in a Python process of its own (slower; same results)")
     args, extra = parser.parse_known_args(argv)
     if args.scope not in (*SCOPES, "all"):
         print(f"error: --scope={args.scope} is invalid; allowed: {', '.join(SCOPES)}, all",
@@ -155,7 +202,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             if args.scope in ("all", s.scope):
                 print(f"{s.order:4d}  {s.name:20s} {s.scope:7s} tasks.{s.task:18s} {s.title}")
         return 0
-    table = run(args.scope, args.root, args.quick, args.only, extra)
+    table = run(args.scope, args.root, args.quick, args.only, extra, args.isolated)
     return 0 if len(table) and (table["status"] != "failed").all() else 1
 
 

@@ -108,3 +108,24 @@ assert not heavy, heavy
                           text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "heavy: []" in proc.stdout
+
+
+def test_generated_schemas_pickle_by_reference():
+    """Schemas made by builds() are importable by name, so sweep results coming back from a
+    worker do not overwrite them in the launching process (cloudpickle re-applies a class it
+    sent by value), and the pipeline can register them again for its next study."""
+    import pickle
+
+    import cloudpickle
+
+    from knode_bench.config import schema
+
+    generated = [v for v in vars(schema).values() if isinstance(v, type)
+                 and dataclasses.is_dataclass(v) and v.__module__ == schema.__name__]
+    assert schema.MPCConf in generated and schema.VehicleConf in generated
+    for cls in generated:
+        assert pickle.loads(pickle.dumps(cls)) is cls
+        assert pickle.loads(cloudpickle.dumps(cls)) is cls
+    first = dataclasses.fields(schema.MPCConf)[0]
+    assert first.default_factory is dataclasses.MISSING
+    schema.register_configs()  # again: idempotent

@@ -51,3 +51,42 @@ def test_identical_tables_on_every_launcher(launcher, reference, tmp_path):
     pytest.importorskip({"submitit_local": "hydra_plugins.hydra_submitit_launcher",
                          "ray": "hydra_plugins.hydra_ray_launcher"}[launcher])
     pd.testing.assert_frame_equal(sweep(tmp_path, launcher), reference)
+
+
+@pytest.mark.unit
+def test_batched_launcher_gives_every_worker_several_batches():
+    """The batch size is a ceiling: a small sweep is not split 4 + 2 over two workers."""
+    from knode_bench.experiments.launcher import BatchedJoblibLauncher, balanced_batch_size
+
+    assert balanced_batch_size(432, 2, 4) == 4  # a paper grid: the configured batch
+    assert balanced_batch_size(16, 2, 4) == 2
+    assert balanced_batch_size(6, 2, 4) == 1 and balanced_batch_size(0, 2, 4) == 1
+    launched = []
+
+    class Probe(BatchedJoblibLauncher):
+        def launch(self, job_overrides, initial_job_idx):
+            with pytest.MonkeyPatch.context() as mp:  # record what joblib would be given
+                mp.setattr("hydra_plugins.hydra_joblib_launcher._core.launch",
+                           lambda launcher, job_overrides, initial_job_idx:
+                           launched.append(dict(launcher.joblib)) or [])
+                return super().launch(job_overrides, initial_job_idx)
+
+    probe = Probe(n_jobs=2, batch_size=4)
+    for n in (6, 432, 6):
+        probe.launch([["seed=0"]] * n, 0)
+    assert [c["batch_size"] for c in launched] == [1, 4, 1]
+    assert Probe(n_jobs=2, batch_size="auto").launch([["seed=0"]] * 6, 0) == [] \
+        and launched[-1]["batch_size"] == "auto"
+
+
+@pytest.mark.unit
+def test_the_grids_launcher_is_the_batched_one():
+    from hydra import compose, initialize_config_dir
+
+    from knode_bench.config.schema import register_configs
+    from tests.conftest import CONF
+
+    register_configs()
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose("closed_loop", ["+experiment=closed_loop_grid"], return_hydra_config=True)
+    assert cfg.hydra.launcher._target_ == "hydra_plugins.knode_bench_launcher.BatchedJoblibLauncher"

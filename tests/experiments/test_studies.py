@@ -331,14 +331,13 @@ def test_source_key_ignores_comments_but_not_values_schemas_or_package_headers(t
 
 def test_a_study_with_nothing_to_redo_is_not_launched(tmp_path):
     """The pipeline's check before launch agrees with the sweeper's markers."""
-    from knode_bench.experiments.pipeline import StudySpec, pending_jobs
+    from knode_bench.experiments.pipeline import StudySpec, command, pending_jobs
 
     grid = ("seed=0", "model=nominal", "duration=1.0", "rrd=false", "hydra/launcher=basic")
     spec = StudySpec("fig5_trajectories", "closed_loop", "paper", 40, "Fig. 5", grid)
     assert pending_jobs(spec, tmp_path, quick=True) == (1, 1)
-    proc = subprocess.run([sys.executable, "-m", "tasks.closed_loop", "-m",
-                           "+experiment=fig5_trajectories", f"study_root={tmp_path}", *grid],
-                          cwd=ROOT, capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(command(spec, tmp_path, quick=True), cwd=ROOT, capture_output=True,
+                          text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert pending_jobs(spec, tmp_path, quick=True) == (1, 0)
     assert pending_jobs(spec, tmp_path, quick=True, extra=["seed=1"]) == (1, 1)
@@ -360,3 +359,73 @@ def test_a_pipeline_run_that_reuses_everything_leaves_its_timing_table(tmp_path,
     table = pipeline.run("paper", tmp_path)
     assert table["seconds"].tolist() == [21.0]
     assert (tmp_path / "pipeline.parquet").stat().st_mtime_ns == before
+
+
+def test_quick_grids_share_the_overrides_of_conf_quick_yaml(tmp_path):
+    """--quick puts conf/quick.yaml's overrides (a small training budget) before each
+    study's own quick grid; without --quick the command has neither."""
+    from knode_bench.experiments.pipeline import StudySpec, command, quick_overrides
+
+    shared = quick_overrides()
+    assert "+train_epochs=20" in shared
+    spec = StudySpec("fig5_trajectories", "closed_loop", "paper", 40, "Fig. 5", ("seed=0",))
+    quick = command(spec, tmp_path, quick=True)
+    assert quick[-len(shared) - 1:] == [*shared, "seed=0"]
+    assert not set(shared) & set(command(spec, tmp_path, quick=False))
+
+
+def test_train_epochs_replaces_every_knode_models_epochs_and_leaves_paper_hashes_alone():
+    """+train_epochs=N (quick runs) sets the epochs of every KNODE model, whatever its own
+    number; unset, each model keeps its own (and so its training-setup hash)."""
+    from knode_bench.training.build import model_key
+
+    from tests.conftest import compose_cfg
+
+    for model, own in (("knode", 100), ("knode_paper", 200), ("knode_xu", 200)):
+        paper = compose_cfg("train", [f"model={model}"])
+        quick = compose_cfg("train", [f"model={model}", "+train_epochs=7"])
+        assert paper.model.training.epochs == own and quick.model.training.epochs == 7
+        assert model_key("KNODEModel", paper.model) != model_key("KNODEModel", quick.model)
+        literal = compose_cfg("train", [f"model={model}", f"model.training.epochs={own}"])
+        assert model_key("KNODEModel", paper.model) == model_key("KNODEModel", literal.model)
+
+
+@pytest.mark.slow  # ~90 s: two datasets and seven small models, twice
+def test_studies_in_one_process_give_the_tables_of_a_process_each(tmp_path):
+    """The pipeline runs every study in its own process and sweep workers by default; with
+    ``--isolated`` each study gets a fresh process. Two studies, the second training its
+    models in the workers the first left behind: the same metrics."""
+    tiny = ["seed=0", "duration=1.0", "rrd=false", "+train_epochs=2", "radius=3",
+            "hydra.launcher.n_jobs=2"]
+    tables = {}
+    for mode in ("in_process", "isolated"):
+        root = tmp_path / mode
+        env = {**os.environ, "KNODE_BENCH_CACHE": str(root / "cache")}
+        args = ["--isolated"] if mode == "isolated" else []
+        proc = subprocess.run([sys.executable, "-m", "knode_bench.experiments.pipeline", *tiny,
+                               *args, "--root", str(root), "--only", "fig5_trajectories",
+                               "sample_complexity"],
+                              cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+        assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+        runs = pd.read_parquet(root / "pipeline.parquet")
+        assert (runs["status"] == "ok").all() and len(runs) == 2
+        for study in ("fig5_trajectories", "sample_complexity"):
+            m = pd.read_parquet(root / study / "metrics.parquet")
+            tables[mode, study] = m[~m["metric"].isin(TIMING)] \
+                .sort_values(["job", "metric"]).reset_index(drop=True)
+    for study in ("fig5_trajectories", "sample_complexity"):
+        assert len(tables["in_process", study]) > 0
+        pd.testing.assert_frame_equal(tables["in_process", study], tables["isolated", study],
+                                      check_exact=True)
+
+
+def test_a_study_run_in_process_reports_bad_input_as_its_exit_status(capsys):
+    """In the pipeline's process a study's bad input is its exit status 2 (the one-line
+    error), not the end of the pipeline."""
+    from knode_bench.experiments.pipeline import run_in_process
+
+    argv = sys.argv[:]
+    assert run_in_process([sys.executable, "-m", "tasks.closed_loop", "radius=-1"]) == 2
+    assert sys.argv == argv
+    assert capsys.readouterr().err.strip() == \
+        "error: radius=-1.0 is invalid; allowed: a number > 0 (m)"

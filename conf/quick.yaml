@@ -1,0 +1,6 @@
+# make reproduce-quick (pipeline --quick): overrides added to every study's command line,
+# before its own tiny grid (meta.quick in conf/experiment/<study>.yaml). Read by
+# knode_bench.experiments.pipeline; not a Hydra config. The quick run trains its own small
+# models (their own training-setup hashes; the paper studies' models are not touched).
+overrides:
+  - +train_epochs=20            # every KNODE model: 20 epochs (100-200 in the paper studies)
