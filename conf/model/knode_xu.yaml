@@ -12,7 +12,8 @@ architecture:
   hidden: [64, 16]
   activation: tanh
 training:
-  epochs: ${oc.select:train_epochs,200}  # 8000 samples (make bench compares a 10x longer run); +train_epochs=N: N epochs (quick runs)
+  # 8000 samples (make bench compares a 10x longer run); +train_epochs=N: N epochs (quick runs)
+  epochs: ${oc.select:train_epochs,200}
   batch_size: 500
 display:             # the report's label and colour (no effect on any result)
   label: "KNODE, [x, u] to velocity"

@@ -39,8 +39,8 @@ NominalModelConf = builds(P + "models.NominalModel", vehicle=(Any, "${vehicle}")
                           display=(Any, None))
 OracleModelConf = builds(P + "models.OracleModel", vehicle=(Any, "${vehicle}"),
                          drag=(Any, "${drag}"), display=(Any, None))
-# +train_epochs=N (a top-level key; conf/quick.yaml sets it) replaces every learned model's
-# epochs, e.g. for quick runs; absent, the runtime default (or the model YAML's own number)
+# +train_epochs=N (a top-level key; conf/quick.yaml sets it) replaces every KNODE model's
+# epochs, e.g. for quick runs; unset, the runtime default (or the model YAML's own number)
 KNODETrainingConf = builds(P + "training.knode.KNODETraining", epochs=(int, budgeted(
     "train_epochs", signature_defaults(get_object(P + "training.knode.KNODETraining"))["epochs"])))
 RotorPyPlantConf = builds(P + "plants.rotorpy.RotorPyPlant")

@@ -4,7 +4,7 @@ Every joblib dispatch pickles the Hydra context, the sweep config and Hydra's si
 state (~0.1 s to write, ~0.15 s to read), so grids of short jobs ship several jobs per
 dispatch (``batch_size`` in ``conf/hydra/launcher/joblib_batched.yaml``). A fixed batch
 size starves a worker on a small sweep: 6 jobs in batches of 4 give one worker 4 jobs and
-the other 2 (the quick physical analog took 90 s with one worker idle for 60 of them).
+the other 2 (the quick physical analog's one worker sat idle for most of that sweep).
 ``BatchedJoblibLauncher`` (``hydra_plugins.knode_bench_launcher``) lowers the batch for a
 sweep too small to give every worker several batches; results do not depend on it.
 """

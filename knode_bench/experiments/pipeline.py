@@ -187,7 +187,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scope", default="paper", help="paper | beyond | all")
     parser.add_argument("--root", type=Path, default=Path("outputs/studies"))
-    parser.add_argument("--quick", action="store_true", help="each study's tiny grid (conf/quick.yaml, then meta.quick)")
+    parser.add_argument("--quick", action="store_true",
+                        help="each study's tiny grid (conf/quick.yaml, then meta.quick)")
     parser.add_argument("--only", nargs="*", help="run only these studies")
     parser.add_argument("--list", action="store_true", help="print the studies and exit")
     parser.add_argument("--isolated", action="store_true",
