@@ -23,7 +23,8 @@ meta:                 # study metadata: the pipeline and the report read it (in 
   primary: "cf_knode"
   training: "training_circle"   # the scenario the models were trained on
   description: "MPC over RotorPy's SE(3) controller, 15 mocap-noise seeds per scenario."
-  quick: ["seed=0", "duration=8", "scenario=training_circle,large_circle"]   # make reproduce-quick
+  # make reproduce-quick; its MPCs uncompiled (CasADi VM): 6 short flights cost less than 3 builds
+  quick: ["mpc.solver.jit=false", "seed=0", "duration=8", "scenario=training_circle,large_circle"]
 
 hydra:
   sweep:
