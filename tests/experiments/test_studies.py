@@ -392,8 +392,8 @@ def test_train_epochs_replaces_every_knode_models_epochs_and_leaves_paper_hashes
 
 @pytest.mark.slow  # ~90 s: two datasets and seven small models, twice
 def test_studies_in_one_process_give_the_tables_of_a_process_each(tmp_path):
-    """The pipeline runs every study in its own process and sweep workers by default; with
-    ``--isolated`` each study gets a fresh process. Two studies, the second training its
+    """By default the pipeline runs every study in its own (the pipeline's) process and sweep
+    workers; with ``--isolated`` each study gets a fresh process. Two studies, the second training its
     models in the workers the first left behind: the same metrics."""
     tiny = ["seed=0", "duration=1.0", "rrd=false", "+train_epochs=2", "radius=3",
             "hydra.launcher.n_jobs=2"]
