@@ -4,6 +4,7 @@ VENV    := .venv
 PYTHON  := $(VENV)/bin/python
 STAMP   := $(VENV)/.installed
 TORCH   := torch==2.13.0
+WARM    := import sys; sys.dont_write_bytecode = False; import
 
 .PHONY: help venv test test-all bench acceptance closed-loop reproduce-quick reproduce-paper reproduce-all studies clean
 
@@ -17,6 +18,14 @@ $(STAMP): pyproject.toml
 	# every module of every package (torch alone: 64 s -> 21 s to install here)
 	$(PYTHON) -m pip install -q --no-compile $(TORCH)   # CPU build from disk first: keeps pip off CUDA wheels
 	$(PYTHON) -m pip install -q --no-compile -e '.[dev]'
+	# ...but where PYTHONDONTWRITEBYTECODE is set (as on these machines) nothing would ever write
+	# the bytecode, and every process, sweep workers and test subprocesses alike, would compile
+	# torch and the rest from source (~25 s of imports instead of ~9 s): write it once, for
+	# the modules the suite imports (two processes side by side)
+	$(PYTHON) -c "$(WARM) torch, sklearn.gaussian_process" & first=$$!; \
+	$(PYTHON) -c "$(WARM) casadi, scipy.integrate, scipy.optimize, scipy.signal, pandas, \
+	  pyarrow.parquet, numba, rerun, hydra, hydra_plugins.hydra_joblib_launcher, omegaconf, \
+	  joblib, matplotlib.pyplot, tslearn.metrics, rotorpy"; wait $$first
 	touch $(STAMP)
 
 venv: $(STAMP)  ## create/refresh the virtual environment (.venv)
