@@ -25,7 +25,7 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -c "$(WARM) torch, sklearn.gaussian_process" & first=$$!; \
 	$(PYTHON) -c "$(WARM) casadi, scipy.integrate, scipy.optimize, scipy.signal, pandas, \
 	  pyarrow.parquet, numba, rerun, hydra, hydra_plugins.hydra_joblib_launcher, omegaconf, \
-	  joblib, matplotlib.pyplot, tslearn.metrics, rotorpy"; wait $$first
+	  joblib, matplotlib.pyplot, tslearn.metrics, rotorpy" && wait $$first
 	touch $(STAMP)
 
 venv: $(STAMP)  ## create/refresh the virtual environment (.venv)

@@ -41,8 +41,9 @@ OracleModelConf = builds(P + "models.OracleModel", vehicle=(Any, "${vehicle}"),
                          drag=(Any, "${drag}"), display=(Any, None))
 # +train_epochs=N (a top-level key; conf/quick.yaml sets it) replaces every KNODE model's
 # epochs, e.g. for quick runs; unset, the runtime default (or the model YAML's own number)
-KNODETrainingConf = builds(P + "training.knode.KNODETraining", epochs=(int, budgeted(
-    "train_epochs", signature_defaults(get_object(P + "training.knode.KNODETraining"))["epochs"])))
+_KNODE_TRAINING = P + "training.knode.KNODETraining"
+KNODETrainingConf = builds(_KNODE_TRAINING, epochs=(int, budgeted(
+    "train_epochs", signature_defaults(get_object(_KNODE_TRAINING))["epochs"])))
 RotorPyPlantConf = builds(P + "plants.rotorpy.RotorPyPlant")
 RecordedPlantConf = builds(P + "plants.recorded.RecordedPlant")
 MocapConf = builds(P + "sensors.mocap.MotionCapture")
