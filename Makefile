@@ -21,8 +21,9 @@ $(STAMP): pyproject.toml
 	# ...but where PYTHONDONTWRITEBYTECODE is set (as on these machines) nothing would ever write
 	# the bytecode, and every process, sweep workers and test subprocesses alike, would compile
 	# torch and the rest from source (~25 s of imports instead of ~9 s): write it once, for
-	# the modules the suite imports (two processes side by side)
-	$(PYTHON) -c "$(WARM) torch, sklearn.gaussian_process" & first=$$!; \
+	# the modules the suite imports (two processes side by side; torch._dynamo: every first
+	# optimizer of a process loads it, 9 s from source, 2.5 s from bytecode)
+	$(PYTHON) -c "$(WARM) torch, torch._dynamo, sklearn.gaussian_process" & first=$$!; \
 	$(PYTHON) -c "$(WARM) casadi, scipy.integrate, scipy.optimize, scipy.signal, pandas, \
 	  pyarrow.parquet, numba, rerun, hydra, hydra_plugins.hydra_joblib_launcher, omegaconf, \
 	  joblib, matplotlib.pyplot, tslearn.metrics, rotorpy" && wait $$first

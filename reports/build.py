@@ -18,98 +18,23 @@ import argparse
 import hashlib
 import sys
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from reports import figures, physical
-from reports.tables import (PAPER_TABLE1, Display, Headline, Study, cell_values, discover,
-                            display, grid_cells, improvement, nominal_dtw, solve_times, table1)
+from reports.headline import baseline as _baseline, headlines, learned_cells
+from reports.tables import (PAPER_TABLE1, Display, Study, baseline_cells, discover, display,
+                            solve_times, table1, table1_variants)
 from reports.summary import run_summary, summary_section
-from reports.text import DIFFERENCES, facts, fmt, headline_rows, table1_rows
+from reports.text import (DIFFERENCES, differences, facts, fmt, headline_section,
+                          table1_protocol_rows, table1_rows)
 
 # The sections of the paper's reproduction, in the report's order; a study names its own.
 PAPER_SECTIONS = ("training", "open_loop_grid", "closed_loop_grid", "trajectories_3d",
                   "sample_complexity", physical.SECTION)
 BUDGET_MS = 50.0  # ms per MPC step at 20 Hz: the real-time budget
-
-
-def _baseline(study: Study) -> str:
-    return str(study.meta.get("baseline") or "nominal")
-
-
-def _learned(study: Study) -> list[str]:
-    """The study's models other than its baseline, in the sweep's order."""
-    return [m for m in study.models() if m != _baseline(study)]
-
-
-def _learned_cells(study: Study, normaliser=None, seed=None) -> dict[str, pd.DataFrame]:
-    cells = grid_cells(study)
-    return {m: cell_values(study, m, cells, normaliser, seed) for m in _learned(study)}
-
-
-def _methods(study: Study, present) -> list[str]:
-    """The models whose improvements the headline table shows: every learned model but the
-    rival, the study's primary model first."""
-    rival, primary = study.meta.get("rival"), study.meta.get("primary")
-    ms = [m for m in _learned(study) if m != rival and m in present]
-    return sorted(ms, key=lambda m: m != primary)
-
-
-def _improvements(ol: dict | None, cl: dict | None, ol_study: Study, cl_study: Study,
-                  show: Display) -> list[Headline]:
-    """The paper's headlines for the primary model, then for every other learned model."""
-    out: list[Headline] = []
-    rival = ol_study.meta.get("rival", "gp")
-    if ol is not None and rival in ol and _methods(ol_study, ol):
-        lem = {m: df[df["traj"] == "lemniscate"] for m, df in ol.items()}
-        base = show.label(_baseline(ol_study))
-        out.append(improvement(ol[rival], None, "open_gp_vs_nominal",
-                               f"open loop, {show.label(rival)} vs {base}", rival))
-        for m in _methods(ol_study, ol):
-            name, gp = show.label(m), show.label(rival)
-            out += [improvement(ol[m], None, "open_knode_vs_nominal",
-                                f"open loop, {name} vs {base}", m),
-                    improvement(ol[m], ol[rival], "open_knode_vs_gp",
-                                f"open loop, {name} vs {gp} (all cells)", m),
-                    improvement(lem[m], lem[rival], "open_knode_vs_gp_lemniscate",
-                                f"open loop, {name} vs {gp} (lemniscates)", m)]
-    rival = cl_study.meta.get("rival", "gp")
-    if cl is not None and rival in cl and _methods(cl_study, cl):
-        base = show.mpc_label(_baseline(cl_study))
-        for m in _methods(cl_study, cl):
-            name, gp = show.mpc_label(m), show.mpc_label(rival)
-            out += [improvement(cl[m], None, "closed_knode_vs_nominal",
-                                f"closed loop, {name} vs {base}", m),
-                    improvement(cl[m], cl[rival], "closed_knode_vs_gp",
-                                f"closed loop, {name} vs {gp}", m)]
-    return out
-
-
-def _seeds(study: Study) -> list[int]:
-    """The study's seeds when it has several (per-seed values are shown then), else []."""
-    seeds = sorted({int(s) for s in study.jobs["seed"].dropna()}) if study.ran else []
-    return seeds if len(seeds) > 1 else []
-
-
-def headlines(open_loop: Study, closed: Study, show: Display) -> list[Headline]:
-    """The paper's headline improvements over all seeds, with each seed's own value."""
-    nominal = nominal_dtw(closed, _baseline(closed)) if closed.ran else None
-    ol = _learned_cells(open_loop) if open_loop.ran else None
-    cl = _learned_cells(closed, nominal) if closed.ran else None
-    heads = _improvements(ol, cl, open_loop, closed, show)
-    per_seed: dict[str, list[float]] = {h.note: [] for h in heads}
-    for seed in _seeds(open_loop):
-        for h in _improvements(_learned_cells(open_loop, None, seed), None, open_loop, closed,
-                               show):
-            per_seed[h.note].append(h.measured)
-    for seed in _seeds(closed):
-        for h in _improvements(None, _learned_cells(closed, nominal, seed), open_loop, closed,
-                               show):
-            per_seed[h.note].append(h.measured)
-    return [replace(h, per_seed=tuple(per_seed[h.note])) for h in heads]
 
 
 def failures(studies: dict[str, Study]) -> pd.DataFrame:
@@ -205,32 +130,11 @@ def build(studies_dir: Path, out: Path) -> Path:
     commits = sorted({c for st in studies.values() if st.ran and "git_commit" in st.jobs
                       for c in st.jobs["git_commit"].dropna()})
     lines += run_summary(studies, commits, studies_dir, PAPER_SECTIONS)
-    lines += ["## Paper vs measured", "",
-              "Improvement = 100 (1 - median A / median B) %, medians over grid cells, each cell "
-              "the median over seeds of DTW / nominal's DTW in that cell. IQR: the same "
-              "improvement for the 25th-75th percentile cells.", ""]
-    lines += headline_rows(heads)
-    t1 = table1(sample, cl, _baseline(cl)) if sample.ran else None
-    if t1 is not None:
-        lines += ["", f"### {sample.meta.get('title') or 'Table I'}", ""]
-        lines += table1_rows(t1)
-        figures.sample_complexity_plot(t1, PAPER_TABLE1, fig_dir / "table1_sample_complexity.png")
-        lines += ["", "![Table I](figures/table1_sample_complexity.png)", "",
-                  f"Where Table I differs: {DIFFERENCES['table1']}"]
-    lines += ["", "## Where we differ, and why", ""]
-    primary = cl.meta.get("primary") or ol.meta.get("primary")
-    known = facts(cl, _baseline(cl))
-    for h in heads:
-        if h.model not in (primary, ol.meta.get("rival")):
-            continue
-        if not np.isfinite(h.measured) or abs(h.measured - h.paper) > 10 or (
-                h.key.endswith("vs_nominal") and h.key.startswith("open") and h.measured < 80):
-            lines.append(f"- **{h.note}**: paper {h.paper:.1f} %, measured {fmt(h.measured)} %. "
-                         f"{DIFFERENCES.get(h.key, '').format(**known)}")
-    for model in dict.fromkeys(h.model for h in heads if h.model != primary):
-        note = _model_note(studies, model)
-        if note:
-            lines += [f"- **{show.label(model)}** (`model={model}`): {note}"]
+    lines += headline_section(heads, show)
+    lines += _table1(studies, sample, cl, fig_dir, show)
+    known = facts(cl, _baseline(cl), _section(studies, "training"))
+    lines += differences(heads, show, known, lambda m: _model_note(studies, m),
+                         str(cl.meta.get("primary") or ol.meta.get("primary")))
     lines += ["", f"- **Training time (Table I)**: {DIFFERENCES['train_s'].format(**known)}", ""]
     lines += _breakdown(ol, cl, show)
     lines += _figures(ol, cl, _section(studies, "trajectories_3d"), fig_dir, show)
@@ -254,6 +158,33 @@ def build(studies_dir: Path, out: Path) -> Path:
     return report
 
 
+def _table1(studies: dict[str, Study], sample: Study, cl: Study, fig_dir: Path,
+            show: Display) -> list[str]:
+    """Table I from the first sample-complexity study (its first variant), then every
+    variant of every sample-complexity study side by side."""
+    if not sample.ran:
+        return []
+    variants = table1_variants(sample)
+    t1 = table1(sample, cl, _baseline(cl), variant=variants[0] if variants else None)
+    lines = ["", f"### {sample.meta.get('title') or 'Table I'}", ""]
+    lines += table1_rows(t1)
+    figures.sample_complexity_plot(t1, PAPER_TABLE1, fig_dir / "table1_sample_complexity.png")
+    lines += ["", "![Table I](figures/table1_sample_complexity.png)", "",
+              "How Table I is drawn: " + DIFFERENCES["table1"].format(**facts(cl, _baseline(cl))),
+              ""]
+    runs = {}  # (model, draw, budget) -> the first study that ran it
+    for st in studies.values():
+        if st.section == sample.section and st.ran:
+            for v in table1_variants(st):
+                runs.setdefault(v, st)
+    tables = [(st.name, v, table1(st, cl, _baseline(cl), variant=v)) for v, st in runs.items()]
+    if len(tables) > 1:
+        lines += ["Table I under every protocol run (DTW / nominal MPC's [%], median over "
+                  "seeds; the same nominal MPC flights):", ""]
+        lines += table1_protocol_rows(tables, show.mpc_label)
+    return lines
+
+
 def _model_note(studies: dict[str, Study], model: str) -> str:
     """A model's own explanation (its display block's note), as the job markers carry it."""
     for st in studies.values():
@@ -271,7 +202,7 @@ def _breakdown(ol: Study, cl: Study, show: Display) -> list[str]:
                                       ("closed loop", cl, True, show.mpc_label)):
         if not study.ran:
             continue
-        cells = _learned_cells(study, nominal_dtw(study, _baseline(study)) if norm else None)
+        cells = learned_cells(study, norm)
         df = pd.concat(cells.values(), ignore_index=True)
         df = df[df["status"] == "ok"]
         by = df.pivot_table(index="model", columns="speed", values="value", aggfunc="median")
@@ -291,14 +222,18 @@ def _breakdown(ol: Study, cl: Study, show: Display) -> list[str]:
 def _figures(ol: Study, cl: Study, fig5: Study, fig_dir: Path, show: Display) -> list[str]:
     lines = ["## Figures", ""]
     if ol.ran:
-        cells = _learned_cells(ol)
+        cells = learned_cells(ol, False)
         figures.heatmaps(cells, "Open-loop prediction: DTW / nominal (Fig. 3)",
-                         fig_dir / "fig3_open_loop.png", {m: show.label(m) for m in cells})
+                         fig_dir / "fig3_open_loop.png", {m: show.label(m) for m in cells},
+                         baseline_cells(ol, _baseline(ol)),
+                         f"{show.label(_baseline(ol))}'s RMSE")
         lines += ["![Fig. 3](figures/fig3_open_loop.png)", ""]
     if cl.ran:
-        cells = _learned_cells(cl, nominal_dtw(cl, _baseline(cl)))
+        cells = learned_cells(cl, True)
         figures.heatmaps(cells, "Closed-loop tracking: DTW / nominal MPC's (Fig. 4)",
-                         fig_dir / "fig4_closed_loop.png", {m: show.mpc_label(m) for m in cells})
+                         fig_dir / "fig4_closed_loop.png", {m: show.mpc_label(m) for m in cells},
+                         baseline_cells(cl, _baseline(cl)),
+                         f"{show.mpc_label(_baseline(cl))}'s RMSE")
         lines += ["![Fig. 4](figures/fig4_closed_loop.png)", ""]
         times = solve_times(cl)
         if len(times):

@@ -18,45 +18,72 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 
+def _grid(df: pd.DataFrame) -> tuple[list, list, np.ndarray]:
+    radii, speeds = sorted(df["radius"].unique()), sorted(df["speed"].unique())
+    grid = np.full((len(radii), len(speeds)), np.nan)
+    for row in df.itertuples():
+        grid[radii.index(row.radius), speeds.index(row.speed)] = row.value
+    return radii, speeds, grid
+
+
+def _cells(ax, df: pd.DataFrame, radii: list, speeds: list, text: str, dark) -> None:
+    """Write each cell's value (``text`` format); hatch and name the cells without a run."""
+    for row in df.itertuples():
+        r, s = radii.index(row.radius), speeds.index(row.speed)
+        if row.status == "ok":
+            ax.text(s, r, format(row.value, text), ha="center", va="center", fontsize=7,
+                    color="w" if dark(row.value) else "k")
+        else:
+            ax.add_patch(plt.Rectangle((s - 0.5, r - 0.5), 1, 1, fill=False, hatch="xx",
+                                       edgecolor="r"))
+            ax.text(s, r, row.status, ha="center", va="center", fontsize=6, color="r")
+    ax.set_xticks(range(len(speeds)), [f"{v:g}" for v in speeds])
+    ax.set_yticks(range(len(radii)), [f"{v:g}" for v in radii])
+    ax.set_xlabel("speed [m/s]")
+    ax.set_ylabel("radius [m]")
+
+
 def heatmaps(values: Mapping[str, pd.DataFrame], title: str, path: Path,
-             labels: Mapping[str, str]) -> Path:
+             labels: Mapping[str, str], reference: pd.DataFrame | None = None,
+             reference_title: str = "") -> Path:
     """Radius x speed heat maps of normalised DTW, one panel per (trajectory, model).
 
-    Cells without a successful run are hatched and labelled with their status; nothing is
-    interpolated.
+    ``reference``: the baseline's absolute error per cell (traj, radius, speed, value [cm],
+    status), drawn as the first column on its own scale, so that a ratio can be read
+    against the error it divides. Cells without a successful run are hatched and labelled
+    with their status; nothing is interpolated.
     """
     trajs = sorted({t for df in values.values() for t in df["traj"]})
     models = list(values)
-    fig, axes = plt.subplots(len(trajs), len(models), figsize=(4.6 * len(models),
-                                                                3.9 * len(trajs)),
+    extra = int(reference is not None)
+    fig, axes = plt.subplots(len(trajs), len(models) + extra,
+                             figsize=(4.6 * (len(models) + extra), 3.9 * len(trajs)),
                              squeeze=False, constrained_layout=True)
     norm = LogNorm(vmin=0.01, vmax=2.0)
+    ref_im = None
     for i, traj in enumerate(trajs):
+        if reference is not None:
+            ax = axes[i, 0]
+            df = reference[reference["traj"] == traj]
+            radii, speeds, grid = _grid(df)
+            finite = reference["value"].to_numpy(float)
+            finite = finite[np.isfinite(finite)]
+            top = float(finite.max()) if len(finite) else 1.0
+            ref_im = ax.imshow(grid, origin="lower", cmap="magma", aspect="auto", vmin=0.0,
+                               vmax=top)
+            _cells(ax, df, radii, speeds, ".1f", lambda v: v < 0.5 * top)
+            ax.set_title(f"{reference_title}, {traj}")
         for j, model in enumerate(models):
-            ax = axes[i, j]
+            ax = axes[i, j + extra]
             df = values[model][values[model]["traj"] == traj]
-            radii = sorted(df["radius"].unique())
-            speeds = sorted(df["speed"].unique())
-            grid = np.full((len(radii), len(speeds)), np.nan)
-            for row in df.itertuples():
-                grid[radii.index(row.radius), speeds.index(row.speed)] = row.value
+            radii, speeds, grid = _grid(df)
             im = ax.imshow(np.clip(grid, 0.01, 2.0), origin="lower", cmap="viridis", norm=norm,
                            aspect="auto")
-            for row in df.itertuples():
-                r, s = radii.index(row.radius), speeds.index(row.speed)
-                if row.status == "ok":
-                    ax.text(s, r, f"{row.value:.2f}", ha="center", va="center", fontsize=7,
-                            color="w" if row.value < 0.3 else "k")
-                else:
-                    ax.add_patch(plt.Rectangle((s - 0.5, r - 0.5), 1, 1, fill=False,
-                                               hatch="xx", edgecolor="r"))
-                    ax.text(s, r, row.status, ha="center", va="center", fontsize=6, color="r")
-            ax.set_xticks(range(len(speeds)), [f"{v:g}" for v in speeds])
-            ax.set_yticks(range(len(radii)), [f"{v:g}" for v in radii])
-            ax.set_xlabel("speed [m/s]")
-            ax.set_ylabel("radius [m]")
+            _cells(ax, df, radii, speeds, ".2f", lambda v: v < 0.3)
             ax.set_title(f"{labels.get(model, model)}, {traj}")
-    fig.colorbar(im, ax=axes, shrink=0.8, label="DTW / nominal's DTW")
+    if ref_im is not None:
+        fig.colorbar(ref_im, ax=axes[:, 0], shrink=0.8, label=f"{reference_title} [cm]")
+    fig.colorbar(im, ax=axes[:, extra:], shrink=0.8, label="DTW / nominal's DTW")
     fig.suptitle(title)
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -22,6 +22,8 @@ from typing import Optional, Sequence
 import numpy as np
 import pandas as pd
 
+from reports import stats
+
 CELL = ("traj", "radius", "speed")
 FRACTIONS = (0.0625, 0.125, 0.25, 0.5, 1.0)
 
@@ -102,6 +104,11 @@ class Display:
     labels: dict
     mpc_labels: dict
     colours: dict
+    recipes: dict = field(default_factory=dict)  # "paper" (the paper's method) or "variant"
+    differs: dict = field(default_factory=dict)  # a variant: how it differs from the paper
+
+    def is_paper(self, model: str) -> bool:
+        return self.recipes.get(model) == "paper"
 
     def label(self, model: str) -> str:
         return self.labels.get(model) or model
@@ -114,16 +121,18 @@ class Display:
 
 
 def display(studies: Sequence[Study]) -> Display:
-    labels, mpc, colours = {}, {}, {}
+    tables: dict[str, dict] = {k: {} for k in ("label", "mpc_label", "colour", "recipe",
+                                              "differs")}
     for st in studies:
         if not st.ran or "label" not in st.jobs:
             continue
-        for row in st.jobs.dropna(subset=["model"]).itertuples():
-            for table, value in ((labels, row.label), (mpc, row.mpc_label),
-                                 (colours, row.colour)):
+        for row in st.jobs.dropna(subset=["model"]).to_dict("records"):
+            for key, table in tables.items():
+                value = row.get(key)
                 if isinstance(value, str) and value:
-                    table.setdefault(row.model, value)
-    return Display(labels, mpc, colours)
+                    table.setdefault(row["model"], value)
+    return Display(tables["label"], tables["mpc_label"], tables["colour"], tables["recipe"],
+                   tables["differs"])
 
 
 def _wide(metrics: pd.DataFrame, names: Sequence[str]) -> pd.DataFrame:
@@ -166,19 +175,22 @@ def _column(wide: pd.DataFrame, name: str) -> Optional[np.ndarray]:
 
 def cell_values(study: Study, model: str, cells: Sequence[tuple],
                 normaliser: Optional["pd.Series"] = None,
-                seed: Optional[int] = None) -> pd.DataFrame:
-    """Normalised DTW of model per cell: value (median over seeds), q25, q75, n, status.
+                seed: Optional[int] = None, metric_name: str = "dtw_3d") -> pd.DataFrame:
+    """Normalised error of model per cell: value (median over seeds), q25, q75, n, status,
+    and values (the tuple of the seeds' normalised errors, for the bootstrap).
 
-    Open loop (normaliser None): the per-job ``dtw_3d_vs_nominal``. Closed loop: DTW over
-    ``normaliser[cell]`` (nominal's DTW in that cell). A diverged flight or a non-finite
+    ``metric_name``: ``dtw_3d`` (the paper's) or ``rmse`` (time-aligned). Open loop
+    (normaliser None): the per-job ``<metric>_vs_nominal``. Closed loop: the metric over
+    ``normaliser[cell]`` (nominal's in that cell). A diverged flight or a non-finite
     metric makes its seed count as failed, never as a number. ``seed``: that seed only.
     """
-    wide = _wide(study.metrics, ["dtw_3d", "dtw_3d_vs_nominal", "diverged"])
+    ratio = f"{metric_name}_vs_nominal"
+    wide = _wide(study.metrics, [metric_name, ratio, "diverged"])
     wide = wide[(wide["model"] == model) & (wide["job_model"] == model)] if len(wide) else wide
     if seed is not None and len(wide):
         wide = wide[wide["seed"] == seed]
     rows_of = _rows_by_cell(wide)
-    metric = _column(wide, "dtw_3d_vs_nominal" if normaliser is None else "dtw_3d")
+    metric = _column(wide, ratio if normaliser is None else metric_name)
     diverged = _column(wide, "diverged")
     none = np.zeros(0, dtype=int)
     rows = []
@@ -187,7 +199,7 @@ def cell_values(study: Study, model: str, cells: Sequence[tuple],
         if not len(idx):
             vals = np.array([])
         elif metric is None:
-            raise KeyError("dtw_3d_vs_nominal" if normaliser is None else "dtw_3d")
+            raise KeyError(ratio if normaliser is None else metric_name)
         else:
             vals = metric[idx] / (1.0 if normaliser is None else normaliser.get(cell, np.nan))
         bad = ~np.isfinite(vals)
@@ -198,18 +210,31 @@ def cell_values(study: Study, model: str, cells: Sequence[tuple],
         q = np.percentile(good, [25, 50, 75]) if len(good) else (np.nan,) * 3
         rows.append({"traj": cell[0], "radius": cell[1], "speed": cell[2], "model": model,
                      "value": q[1], "q25": q[0], "q75": q[2], "n": len(good),
-                     "n_bad": int(bad.sum()), "status": status})
+                     "n_bad": int(bad.sum()), "status": status, "values": tuple(good)})
     return pd.DataFrame(rows)
 
 
-def nominal_dtw(study: Study, baseline: str = "nominal") -> pd.Series:
-    """The baseline's (nominal MPC's) DTW per cell (median over its runs; it is
-    deterministic)."""
-    wide = _wide(study.metrics, ["dtw_3d", "diverged"])
+def nominal_dtw(study: Study, baseline: str = "nominal", metric: str = "dtw_3d") -> pd.Series:
+    """The baseline's (nominal MPC's) DTW (or ``metric``) per cell (median over its runs; it
+    is deterministic)."""
+    wide = _wide(study.metrics, [metric, "diverged"])
     wide = wide[wide["model"] == baseline] if len(wide) else wide
-    if wide.empty:
+    if wide.empty or metric not in wide:
         return pd.Series(dtype=float)
-    return wide.groupby(list(CELL))["dtw_3d"].median()
+    return wide.groupby(list(CELL))[metric].median()
+
+
+def baseline_cells(study: Study, baseline: str = "nominal", metric: str = "rmse",
+                   scale: float = 100.0) -> pd.DataFrame:
+    """The baseline's own (absolute) error per grid cell: traj, radius, speed, value (the
+    median over its runs of ``metric`` times ``scale``; default RMSE in cm), status."""
+    per = nominal_dtw(study, baseline, metric)
+    rows = []
+    for cell in grid_cells(study):
+        v = float(per.get(cell, np.nan)) * scale
+        rows.append({"traj": cell[0], "radius": cell[1], "speed": cell[2], "value": v,
+                     "status": "ok" if np.isfinite(v) else "missing"})
+    return pd.DataFrame(rows, columns=["traj", "radius", "speed", "value", "status"])
 
 
 def grid_cells(study: Study) -> list[tuple]:
@@ -241,15 +266,35 @@ class Headline:
     note: str
     per_seed: tuple = ()  # the same improvement computed from each seed alone, %
     model: str = ""  # the model whose improvement this is
+    dtw: stats.Estimate = stats.NONE  # the improvement in DTW, with its bootstrap interval
+    rmse: stats.Estimate = stats.NONE  # the same improvement in time-aligned RMSE
 
     @property
     def complete(self) -> bool:
         return self.cells == self.expected
 
 
+def _samples(values: pd.DataFrame, cells: Sequence) -> list[tuple]:
+    """Each cell's per-seed values (empty where the cell has no ok run), in ``cells`` order."""
+    by = {_cell_key(c): v for *c, v in values[[*CELL, "values"]].itertuples(index=False)}
+    return [by.get(_cell_key(c), ()) for c in cells]
+
+
+def _estimate(a: Optional[pd.DataFrame], b: Optional[pd.DataFrame]) -> stats.Estimate:
+    """The bootstrap estimate of A's improvement over B (None: over nominal), over the cells
+    of A (paired by cell)."""
+    if a is None or "values" not in a:
+        return stats.NONE
+    cells = list(a[list(CELL)].itertuples(index=False))
+    return stats.improvement(_samples(a, cells), None if b is None else _samples(b, cells))
+
+
 def improvement(a: pd.DataFrame, b: Optional[pd.DataFrame], key: str, note: str,
-                model: str = "") -> Headline:
-    """100 (1 - median(a) / median(b)) over the cells both have; b None: over nominal."""
+                model: str = "", a_rmse: Optional[pd.DataFrame] = None,
+                b_rmse: Optional[pd.DataFrame] = None, interval: bool = True) -> Headline:
+    """100 (1 - median(a) / median(b)) over the cells both have; b None: over nominal. With
+    the bootstrap interval of the DTW improvement and, given the RMSE cell values
+    (``a_rmse``, ``b_rmse``), the RMSE improvement (``interval=False``: no bootstrap)."""
     ok_a = a[a["status"] == "ok"].set_index(list(CELL))["value"]
     if b is None:
         common = ok_a
@@ -264,15 +309,42 @@ def improvement(a: pd.DataFrame, b: Optional[pd.DataFrame], key: str, note: str,
     q = np.percentile(ratio_cells, [25, 75]) if len(ratio_cells) else (np.nan, np.nan)
     paper = PAPER[key][0] if key in PAPER else np.nan
     return Headline(key, paper, 100 * (1 - med), 100 * (1 - q[1]), 100 * (1 - q[0]),
-                    len(common), len(a), note, model=model)
+                    len(common), len(a), note, model=model,
+                    dtw=_estimate(a, b) if interval else stats.NONE,
+                    rmse=(_estimate(a_rmse, b_rmse) if a_rmse is not None
+                          and (b is None) == (b_rmse is None) else stats.NONE))
+
+
+VARIANT = ("job_model", "subsample", "budget")  # a Table I variant: model, draw, budget
+
+
+def table1_variants(sample: Study) -> list[tuple[str, str, str]]:
+    """The (model, subsample, budget) variants a sample-complexity study ran, in the sweep's
+    order (tables of older runs have no subsample/budget: those read as '')."""
+    m = sample.metrics
+    if m.empty:
+        return []
+    keys = m.assign(**{k: m[k].fillna("") if k in m else "" for k in VARIANT[1:]})
+    order = sample.jobs.set_index("job")["order"] if "order" in sample.jobs else None
+    if order is not None:
+        keys = keys.assign(_order=keys["job"].map(order)).sort_values("_order", kind="stable")
+    return list(dict.fromkeys(tuple(str(v) for v in row)
+                              for row in keys[list(VARIANT)].itertuples(index=False)))
 
 
 def table1(sample: Study, closed: Study, baseline: str = "nominal",
-           radii: Sequence[float] = (3.0, 4.0), speed: float = 1.0) -> pd.DataFrame:
+           radii: Sequence[float] = (3.0, 4.0), speed: float = 1.0,
+           variant: Optional[tuple[str, str, str]] = None) -> pd.DataFrame:
     """Table I: per fraction, normalised DTW [%] (median, IQR over seeds) per radius and
-    the training time [s]; NaN + status where no run is behind a cell."""
+    the training time [s]; NaN + status where no run is behind a cell. ``variant``: only
+    that (model, subsample, budget)'s runs (table1_variants)."""
     base = nominal_dtw(closed, baseline)
-    wide = _wide(sample.metrics, ["dtw_3d", "diverged", "train_seconds"])
+    m = sample.metrics
+    if variant is not None and len(m):
+        for key, value in zip(VARIANT, variant):
+            column = m[key].fillna("") if key in m else pd.Series("", index=m.index)
+            m = m[column == value]
+    wide = _wide(m, ["dtw_3d", "diverged", "train_seconds"])
     rows = []
     for frac in FRACTIONS:
         row: dict = {"fraction": frac}

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from reports.stats import Estimate
 from reports.tables import FRACTIONS, PAPER_TABLE1, Headline, Study
 
 # Facts about this suite's setup that bear on a number that differs from the paper's. A
@@ -13,13 +14,17 @@ DIFFERENCES = {
     "open_gp_vs_nominal": (
         "The GP follows the paper's specification: ConstantKernel x RBF (one length scale, "
         "scikit-learn's RBF(); `model.ard=true` for one per input) on all 16 of [x, u] "
-        "(positions included), fitted to 80 points of the paper's two 8 s circles at 1 m/s. Each 8 s circle sweeps only 67-134 deg of headings, so along most of a "
-        "20 s test flight, and at other radii and speeds, the inputs are far from all 80 "
-        "points in the RBF metric and the GP's correction fades towards its prior mean, "
-        "i.e. the nominal model (the by-speed table below). The paper's GP generalised "
-        "better; its fitted length scales are not reported. Errors here are DTW over 1 s "
-        "windows re-initialised from the true state (docs/findings.md, 'Open-loop protocol'); the "
-        "paper does not give its window."),
+        "(positions included), fitted to 80 points of the paper's two 8 s circles at 1 m/s. "
+        "Each 8 s circle sweeps only 67-134 deg of headings, so along most of a 20 s test "
+        "flight, and at other radii and speeds, the inputs are far from all 80 points in the "
+        "RBF metric (fitted length scale {gp_length_scale} in inputs normalised to unit std). "
+        "There the kernel terms vanish and, with `normalize_y=True`, the correction tends to "
+        "the GP's prior mean, the mean training residual ({gp_prior_mean} m/s^2; the labels' "
+        "std is {gp_label_std} m/s^2): a constant correction fitted on two arcs, applied "
+        "everywhere, not the nominal model (the by-speed table below). The paper's GP "
+        "generalised better; its fitted length scales are not reported. Errors here are DTW "
+        "over 1 s windows re-initialised from the true state (docs/findings.md, 'Open-loop "
+        "protocol'); the paper does not give its window."),
     "open_knode_vs_nominal": (
         "`model=knode` is a velocity-only residual trained on the paper's circles plus two "
         "full laps (`data=extended`, docs/findings.md, 'What generalises'); the paper's own recipe "
@@ -44,12 +49,18 @@ DIFFERENCES = {
         "by-speed table), which makes KNODE-MPC's margin over GP-MPC larger than the "
         "paper's."),
     "table1": (
-        "`model.data_fraction=f` trains on the first fraction f of every training flight "
-        "(the paper does not say how its fractions were drawn). Each flight starts with a "
-        "2 s smooth ramp from hover, so fractions up to 1/4 of the 8 s flights hold little "
-        "but the ramp at low speed, and the model they give corrects the cruise poorly or "
-        "wrongly (>= 100 % is no better than nominal MPC); the full data set, with its two "
-        "heading-covering laps, gives far lower errors than the paper's."),
+        "`model.data_fraction=f` trains on a fraction f of every training flight; the paper "
+        "does not say how its fractions were drawn or trained. `model.subsample` draws it: "
+        "`strided` (every 1/f-th one-step pair over the whole flight, so the one-step time "
+        "step stays the recorded 2 ms), `random` (seeded, also pairs) or `prefix` (the first "
+        "fraction of each flight: for f <= 1/4 of the 8 s flights that is mostly the 2 s "
+        "take-off ramp from hover). `model.budget` trains it for the full data's epochs "
+        "(`epochs`: fewer gradient steps on less data) or its gradient steps (`steps`: data "
+        "size alone changes). The table above is the paper's recipe with strided pairs and "
+        "fixed epochs, the closest reading of the paper: its training time grows with f "
+        "({paper_train_s}), as a fixed number of epochs does and equal gradient steps "
+        "would not. The other protocols are in the table below when `make reproduce-all` "
+        "ran them."),
     "train_s": (
         "the paper reports {paper_train_s} (its hardware and epoch count are not given); here "
         "KNODE trains a fixed 100 epochs (minibatches of 1000) on one core of a 2-core CPU "
@@ -62,21 +73,42 @@ def fmt(v: float, digits: int = 1) -> str:
     return "n/a" if v is None or not np.isfinite(v) else f"{v:.{digits}f}"
 
 
+def _verdict(key: str, measured: float, paper: float) -> str:
+    if not np.isfinite(measured):
+        return "no value"
+    if key.endswith("vs_nominal") and key.startswith("open"):  # the paper: "over 80 %"
+        return "meets > 80 %" if measured > paper else "below 80 %"
+    return "within 10 points" if abs(measured - paper) <= 10 else (
+        "higher" if measured > paper else "lower")
+
+
+def _estimate(e: Estimate) -> str:
+    return f"{fmt(e.value)} % [{fmt(e.lo)}, {fmt(e.hi)}]" if e.finite else "n/a"
+
+
+HEADLINE_HEAD = ["| quantity | paper | DTW: measured [95 % CI] | P(better) | "
+                 "RMSE: measured [95 % CI] | DTW, each seed alone | cells | verdict |",
+                 "|---|---|---|---|---|---|---|---|"]
+
+
 def headline_rows(heads: list[Headline]) -> list[str]:
-    rows = ["| quantity | paper | measured: median [IQR] | each seed alone | cells | |",
-            "|---|---|---|---|---|---|"]
+    """One row per headline: the paper's number, the DTW improvement with its interval and
+    probability of improvement, the RMSE improvement beside it, the verdict (on DTW, the
+    paper's metric; where RMSE gives another verdict, the row says so)."""
+    rows = list(HEADLINE_HEAD)
     for h in heads:
         cells = f"{h.cells}/{h.expected}" + ("" if h.complete else " (incomplete)")
-        if h.key.endswith("vs_nominal") and h.key.startswith("open"):
-            # the paper's claim is "over 80 %"
-            verdict = "meets > 80 %" if h.measured > 80 else "below 80 %"
-            paper = "> 80"
-        else:
-            verdict = "within 10 points" if abs(h.measured - h.paper) <= 10 else (
-                "higher" if h.measured > h.paper else "lower")
-            paper = f"{h.paper:.1f}"
+        paper = "> 80" if h.key.endswith("vs_nominal") and h.key.startswith("open") \
+            else f"{h.paper:.1f}"
+        verdict = _verdict(h.key, h.measured, h.paper)
+        by_rmse = _verdict(h.key, h.rmse.value, h.paper)
+        if h.rmse.finite and by_rmse != verdict:
+            verdict += f"; **RMSE disagrees: {by_rmse}**"
         seeds = ", ".join(fmt(v) for v in h.per_seed) or "one seed"
-        rows.append(f"| {h.note} | {paper} % | {fmt(h.measured)} % [{fmt(h.q25)}, {fmt(h.q75)}] "
+        p_better = fmt(h.dtw.p_better, 2) if h.dtw.finite else "n/a"
+        dtw = (f"{fmt(h.measured)} % [{fmt(h.dtw.lo)}, {fmt(h.dtw.hi)}]" if h.dtw.finite
+               else f"{fmt(h.measured)} %")
+        rows.append(f"| {h.note} | {paper} % | {dtw} | {p_better} | {_estimate(h.rmse)} "
                     f"| {seeds} | {cells} | {verdict} |")
     return rows
 
@@ -103,7 +135,15 @@ def table1_rows(t1: pd.DataFrame) -> list[str]:
     return rows
 
 
-def facts(closed: Study, baseline: str = "nominal") -> dict[str, str]:
+def _train_fact(train: Study | None, metric: str, digits: int = 3) -> str:
+    """The median over seeds of a train_models metric, or 'not measured'."""
+    m = train.metrics if train is not None and train.ran else pd.DataFrame()
+    sel = m[m["metric"] == metric]["value"] if len(m) else pd.Series(dtype=float)
+    return f"{sel.median():.{digits}g}" if len(sel) else "not measured"
+
+
+def facts(closed: Study, baseline: str = "nominal",
+          train: Study | None = None) -> dict[str, str]:
     """The numbers the explanations quote, computed from the tables."""
     rmse = closed.metrics
     sel = (rmse[(rmse["metric"] == "rmse") & (rmse["model"] == baseline)
@@ -111,4 +151,80 @@ def facts(closed: Study, baseline: str = "nominal") -> dict[str, str]:
     span = (f"{100 * sel['value'].min():.1f}-{100 * sel['value'].max():.1f} cm" if len(sel)
             else "not measured")
     paper = PAPER_TABLE1["train_s"]
-    return {"nominal_rmse_1ms": span, "paper_train_s": f"{min(paper):.0f}-{max(paper):.0f} s"}
+    return {"nominal_rmse_1ms": span, "paper_train_s": f"{min(paper):.0f}-{max(paper):.0f} s",
+            **{k: _train_fact(train, k) for k in ("gp_length_scale", "gp_prior_mean",
+                                                  "gp_label_std")}}
+
+
+INTRO = ("Improvement = 100 (1 - median A / median B) %, medians over grid cells, each cell "
+         "the median over seeds of A's error / nominal's in that cell; DTW is the paper's "
+         "metric, RMSE the time-aligned error (DTW warps along-track lag away). 95 % CI: "
+         "two-stage bootstrap, cells drawn with replacement and, inside each, the seeds "
+         "(reports/stats.py). P(better): the probability that a run of A has a lower DTW than "
+         "one of B (or than nominal) in a random cell. The verdict is on DTW, as the paper's.")
+
+
+def headline_section(heads: list[Headline], show) -> list[str]:
+    """'Paper vs measured': the paper's method (``recipe: paper``) first, then our
+    variants, each variant named with how it differs from the paper's recipe."""
+    paper = [h for h in heads if show.is_paper(h.model)]
+    variants = [h for h in heads if not show.is_paper(h.model)]
+    lines = ["## Paper vs measured", "", INTRO, "",
+             "### The paper's method: its KNODE recipe and its GP", ""]
+    lines += headline_rows(paper) if paper else ["No model of the grids is marked as the "
+                                                 "paper's recipe (display.recipe: paper)."]
+    if variants:
+        lines += ["", "### Our variants, beside the paper's method", ""]
+        lines += headline_rows(variants)
+        lines += [""] + [f"- **{show.label(m)}** (`model={m}`) differs from the paper's recipe:"
+                         f" {show.differs.get(m) or 'not stated (display.differs)'}."
+                         for m in dict.fromkeys(h.model for h in variants)]
+    return lines
+
+
+def differences(heads: list[Headline], show, known: dict, note, primary: str) -> list[str]:
+    """'Where we differ, and why': for the GP's open-loop row and the primary variant's rows
+    that miss the paper's number, the setup facts that bear on it (numbers from ``known``,
+    computed from the tables; the texts describe ``primary``); then the paper recipe's own
+    note (``note(model)``)."""
+    lines = ["", "## Where we differ, and why", ""]
+    for h in heads:
+        off = not np.isfinite(h.measured) or _verdict(h.key, h.measured, h.paper) not in (
+            "meets > 80 %", "within 10 points")
+        gp_row = h.key == "open_gp_vs_nominal"
+        if off and (gp_row or h.model == primary) and h.key in DIFFERENCES:
+            lines.append(f"- **{h.note}**: paper {h.paper:.1f} %, measured {fmt(h.measured)} %. "
+                         f"{DIFFERENCES[h.key].format(**known)}")
+    for model in dict.fromkeys(h.model for h in heads if show.is_paper(h.model)):
+        text = note(model)
+        if text:
+            lines.append(f"- **{show.label(model)}** (`model={model}`): {text}")
+    return lines
+
+
+DRAWS = {"strided": "every 1/f-th pair", "random": "random pairs (seeded)",
+         "prefix": "first fraction of each flight", "": "first fraction of each flight"}
+BUDGETS = {"epochs": "same epochs", "steps": "same gradient steps", "": "same epochs"}
+
+
+def table1_protocol_rows(tables: list[tuple[str, tuple[str, str, str], pd.DataFrame]],
+                         label) -> list[str]:
+    """Table I under every protocol the sample-complexity studies ran: one row per (study,
+    model, draw, budget) and radius, DTW / nominal MPC's [%] (median over seeds), the paper's
+    first; ``label(model)``: the model's report label."""
+    head = ("| model | draw of the fraction f | budget | radius | "
+            + " | ".join(f"1/{int(round(1 / f))}" if f < 1 else "1" for f in FRACTIONS)
+            + " | training time [s], 1/16 to 1 | study |")
+    rows = [head, "|---" * (len(FRACTIONS) + 6) + "|"]
+    for key in ("r3", "r4"):
+        rows.append(f"| paper | not stated | not stated | {key[1]} m | "
+                    + " | ".join(f"{v:.1f}" for v in PAPER_TABLE1[key]) + " | "
+                    + f"{PAPER_TABLE1['train_s'][0]:.0f} to {PAPER_TABLE1['train_s'][-1]:.0f} | |")
+    for study, (model, draw, budget), t1 in tables:
+        for key in ("r3", "r4"):
+            cells = [fmt(v) if np.isfinite(v) else "no run" for v in t1[key]]
+            times = t1["train_s"].to_numpy(float)
+            rows.append(f"| {label(model)} | {DRAWS.get(draw, draw)} | {BUDGETS.get(budget, budget)}"
+                        f" | {key[1]} m | " + " | ".join(cells)
+                        + f" | {fmt(times[0])} to {fmt(times[-1])} | {study} |")
+    return rows

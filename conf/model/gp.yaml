@@ -16,3 +16,4 @@ display:             # the report's label and colour (no effect on any result)
   label: "GP"
   mpc_label: "GP-MPC"
   colour: "tab:blue"
+  recipe: "paper"    # the paper's method: the report's first table

@@ -16,3 +16,9 @@ display:             # the report's label and colour (no effect on any result)
   label: "KNODE"
   mpc_label: "KNODE-MPC"
   colour: "tab:red"
+  recipe: "variant"  # ours: the report's variants table, with how it differs
+  differs: >-
+    inputs: world-frame velocity only (paper: all 16 of [x, u]); outputs: the velocity
+    derivatives only (paper: all 12); data: `data=extended`, the paper's two 8 s circles plus
+    14 s flights on a 2 m circle at 1 m/s and a 3 m circle at 1.5 m/s (more than a lap each:
+    every heading, and a speed inside the test grid)

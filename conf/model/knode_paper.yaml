@@ -20,5 +20,6 @@ display:             # the report's label and colour (no effect on any result)
   label: "KNODE, paper recipe"
   mpc_label: "KNODE-MPC, paper recipe"
   colour: "tab:purple"
+  recipe: "paper"    # the paper's method: the report's first table
   note: >-
-    the paper's own KNODE (16 inputs [x, u], 12 outputs, 64-16 tanh, trained on the paper's two 8 s circles only), in the same grids. It is the honest reproduction of the paper's method; `model=knode` differs in its inputs (velocity only) and data (two heading-covering laps added), and the paper-recipe rows above show what that difference is worth. The paper-recipe model predicts well near its training arcs but ties the drag to absolute position and heading, which other flights leave.
+    the paper's own KNODE (16 inputs [x, u], 12 outputs, 64-16 tanh, trained on the paper's two 8 s circles only), in the same grids: the reproduction of the paper's method, and the first table above. The variants table shows what our changes to its inputs, outputs and data are worth. The paper-recipe model predicts well near its training arcs but ties the drag to absolute position and heading, which other flights leave.

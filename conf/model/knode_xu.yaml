@@ -19,3 +19,6 @@ display:             # the report's label and colour (no effect on any result)
   label: "KNODE, [x, u] to velocity"
   mpc_label: "KNODE-MPC, [x, u] to velocity"
   colour: "tab:green"
+  recipe: "variant"  # ours: the report's variants table, with how it differs
+  differs: >-
+    outputs: the velocity derivatives only (paper: all 12); inputs and data as the paper's

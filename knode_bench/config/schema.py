@@ -100,7 +100,7 @@ class LearnedModelConf:
     seed: int = "${seed}"  # type: ignore[assignment]
     data: Any = MISSING
     base: Any = None  # physics part (config with _target_); null = the 12-D nominal model
-    display: Any = None  # {label, mpc_label, colour, note}: for the report, in no hash
+    display: Any = None  # {label, mpc_label, colour, note, recipe, differs}: report only, no hash
 
 
 @dataclass
@@ -108,6 +108,8 @@ class KNODEModelConf(LearnedModelConf):
     _target_: str = "knode_bench.training.build.knode_model"
     name: str = "knode"
     data_fraction: float = 1.0  # of every training trajectory (sample-complexity study)
+    subsample: str = "strided"  # a fraction < 1: strided | random (pairs) | prefix (samples)
+    budget: str = "steps"  # a fraction < 1: the full data's gradient steps, or its epochs
     architecture: ArchitectureConf = field(default_factory=ArchitectureConf)
     training: KNODETrainingConf = field(default_factory=KNODETrainingConf)
 

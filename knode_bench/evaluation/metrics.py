@@ -53,20 +53,45 @@ def dtw_distance(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.sqrt(_dtw_sq(a, b)))
 
 
+STILL = 1e-3  # m/s: below this reference speed the path has no direction (hover, ramp start)
+
+
+def track_split(t: np.ndarray, pos: np.ndarray, pos_ref: np.ndarray) -> tuple[np.ndarray,
+                                                                              np.ndarray]:
+    """Along-track and cross-track parts of the position error (M,) each, m.
+
+    The error e = pos - pos_ref at each sample is split along the reference's direction of
+    travel (unit tangent of pos_ref, from its time derivative): along = e . tangent (signed:
+    negative = behind the reference, the lag drag causes), cross = |e - along tangent|.
+    Where the reference is still (< STILL m/s) all of the error counts as cross-track.
+    """
+    vel = np.gradient(pos_ref, t, axis=0) if len(t) > 1 else np.zeros_like(pos_ref)
+    speed = np.linalg.norm(vel, axis=1)
+    tangent = np.where(speed[:, None] > STILL, vel / np.maximum(speed, STILL)[:, None], 0.0)
+    err = pos - pos_ref
+    along = np.sum(err * tangent, axis=1)
+    cross = np.linalg.norm(err - along[:, None] * tangent, axis=1)
+    return along, cross
+
+
 def tracking_metrics(t: np.ndarray, pos: np.ndarray, pos_ref: np.ndarray,
                      dtw_dt: float = 0.01) -> dict[str, float]:
-    """3-D and planar DTW (on positions resampled every dtw_dt s), RMSE and max error, m.
+    """3-D and planar DTW (on positions resampled every dtw_dt s), RMSE, its along- and
+    cross-track parts (track_split; rmse^2 = rmse_along^2 + rmse_cross^2) and max error, m.
 
     Args:
         t: sample times (M,), s.
         pos, pos_ref: flown and reference positions (M, 3) at those times, m.
     """
     err = np.linalg.norm(pos - pos_ref, axis=1)
+    along, cross = track_split(t, pos, pos_ref)
     flown, ref = resample(t, pos, dtw_dt), resample(t, pos_ref, dtw_dt)
     return {
         "dtw_3d": dtw_distance(flown, ref),
         "dtw_planar": dtw_distance(flown[:, :2], ref[:, :2]),
         "rmse": float(np.sqrt(np.mean(err**2))),
+        "rmse_along": float(np.sqrt(np.mean(along**2))),
+        "rmse_cross": float(np.sqrt(np.mean(cross**2))),
         "max_error": float(np.max(err)),
     }
 

@@ -25,6 +25,7 @@ from knode_bench.config.resolved import frozen_job
 from knode_bench.experiments.common import output_dir, prepare
 from knode_bench.records.markers import MARKER, SWEEP_INFO, read_marker, write_json_atomic
 from knode_bench.records.provenance import config_hash, git_commit
+from knode_bench.training.build import FRACTION_KEYS
 
 log = logging.getLogger("knode_bench.jobs")
 
@@ -57,6 +58,8 @@ def job_identity(cfg: DictConfig) -> dict:
         "speed": float(cfg.get("speed", float("nan"))),
         "seed": int(cfg.seed),
         "data_fraction": float(model.get("data_fraction", 1.0)) if model is not None else 1.0,
+        # how a fraction < 1 is drawn and trained (Table I); "" for models without one
+        **{k: str(model.get(k) or "") if model is not None else "" for k in FRACTION_KEYS},
         "scenario": cfg.get("scenario") or "",
         "display": _container(model.get("display")) if model is not None else None,
     }

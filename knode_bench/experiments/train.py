@@ -31,7 +31,7 @@ def run_train(cfg: DictConfig) -> dict:
     ids = {"run_id": f"train-{meta['config_hash']}", "task": "train", "model": model.name,
            "traj": "circle", "radius": float("nan"), "speed": float("nan"),
            "plant": str(cfg.plant.name), "seed": int(cfg.seed)}
-    metrics = {"train_seconds": meta["train_seconds"]}
+    metrics = {"train_seconds": meta["train_seconds"], **model.describe()}
     if "best_val_loss" in meta:
         metrics["best_val_loss"] = meta["best_val_loss"]
         hist = pd.DataFrame(meta["history"], columns=["epoch", "train_loss", "val_loss"])

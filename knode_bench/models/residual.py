@@ -125,6 +125,11 @@ class ResidualModel(DynamicsModel):
         self._in_idx = [self.layout.features.index(n) for n in spec.inputs]
         self._out_idx = [self.layout.state.index(n) for n in spec.outputs]
 
+    def describe(self) -> dict[str, float]:
+        """Scalar facts about the fitted model that explain its behaviour (the train task
+        records them as metrics); none by default."""
+        return {}
+
     def normalised_residual(self, ops: Ops, z: Array) -> Array:  # pragma: no cover
         """Map normalised features (..., k) to the normalised residual (..., n_out)."""
         raise NotImplementedError
@@ -280,6 +285,16 @@ class GPModel(ResidualModel):
         self.name = name
         self._Xs = self.X / self.length_scale
         self._Xs_sq = np.sum(self._Xs**2, axis=1)
+
+    def describe(self) -> dict[str, float]:
+        """``gp_length_scale``: the fitted RBF length scale (median over inputs; inputs are
+        normalised to unit std); ``gp_prior_mean``: the norm of the correction the GP gives
+        far from all its training points, m/s^2 (the kernel terms vanish there and
+        ``normalize_y`` leaves the mean training label: a constant correction, not zero);
+        ``gp_label_std``: the norm of the training labels' std, m/s^2."""
+        return {"gp_length_scale": float(np.median(self.length_scale)),
+                "gp_prior_mean": float(np.linalg.norm(self.y_mean)),
+                "gp_label_std": float(np.linalg.norm(self.y_std))}
 
     def normalised_residual(self, ops: Ops, z: Array) -> Array:
         # numpy constants go through ops.const: a bare ndarray times a torch tensor goes

@@ -22,12 +22,14 @@ from knode_bench.records.markers import MARKER, SWEEP_INFO, read_marker
 from knode_bench.records.tables import write_parquet
 
 JOB_COLUMNS = ("study", "job", "status", "error", "reused", "config_hash", "git_commit",
-               "task", "model", "traj", "radius", "speed", "seed", "data_fraction", "scenario",
-               "seconds", "overrides", "order", "label", "mpc_label", "colour", "note")
-DISPLAY = ("label", "mpc_label", "colour", "note")  # of a model's display block
+               "task", "model", "traj", "radius", "speed", "seed", "data_fraction", "subsample",
+               "budget", "scenario",
+               "seconds", "overrides", "order", "label", "mpc_label", "colour", "note", "recipe",
+               "differs")
+DISPLAY = ("label", "mpc_label", "colour", "note", "recipe", "differs")  # a model's display block
 STUDY_COLUMNS = ("study", "task", "title", "scope", "section", "order", "baseline", "rival",
                  "primary", "training", "metric", "description")
-IDENTITY = ("study", "job", "config_hash", "data_fraction")
+IDENTITY = ("study", "job", "config_hash", "data_fraction", "subsample", "budget")
 
 
 def _sweep_info(sweep_dir: Path) -> dict:
@@ -38,7 +40,8 @@ def _sweep_info(sweep_dir: Path) -> dict:
 
 
 _OVERRIDE_KEYS = {"model": str, "traj": str, "radius": float, "speed": float, "seed": int,
-                  "model.data_fraction": float, "scenario": str}
+                  "model.data_fraction": float, "model.subsample": str, "model.budget": str,
+                  "scenario": str}
 
 
 def _identity(overrides: list[str]) -> dict:

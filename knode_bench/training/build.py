@@ -28,16 +28,20 @@ from knode_bench.records.cache import cache_root, spec_hash
 from knode_bench.records.locks import exclusive
 from knode_bench.records.progress import Progress
 from knode_bench.training.data import cached_content_hash, dataset_meta_path, load_or_generate
+from knode_bench.training.knode import BUDGETS, SUBSAMPLES
 
 log = logging.getLogger(__name__)
 MODEL_VERSION = "1"
+FRACTION_KEYS = ("subsample", "budget")  # how a data fraction < 1 is drawn and trained
 
 
 def _setup(cfg: DictConfig) -> dict:
     """The training setup: the resolved model config without checkpoint and Hydra keys."""
     node = OmegaConf.to_container(cfg, resolve=True)
+    whole = float(node.get("data_fraction", 1.0)) >= 1.0
     return {k: v for k, v in node.items() if k != "checkpoint" and not k.startswith("_")
-            and not (k == "base" and v is None)}  # no base = the 12-D nominal (old hashes)
+            and not (k == "base" and v is None)  # no base = the 12-D nominal (old hashes)
+            and not (whole and k in FRACTION_KEYS)}  # no effect on the full data (old hashes)
 
 
 def model_key(kind: str, cfg: DictConfig) -> str:
@@ -118,16 +122,21 @@ def _cached_or_built(kind, cfg, build, force, key, path, vehicle, base) -> Resid
 
 
 @declare(checkpoint=CHECKPOINT, data_fraction=in_range(0, 1, lo_open=True),
+         subsample=one_of(*SUBSAMPLES), budget=one_of(*BUDGETS),
          **{"architecture.hidden": list_of(integer(1)),
             "architecture.activation": one_of(*ACTIVATIONS)})
 def knode_model(name: str, vehicle: DictConfig, checkpoint, seed: int, data_fraction: float,
-                architecture: DictConfig, training: DictConfig, data: DictConfig,
-                base: Optional[DictConfig] = None, force: bool = False,
+                subsample: str, budget: str, architecture: DictConfig, training: DictConfig,
+                data: DictConfig, base: Optional[DictConfig] = None, force: bool = False,
                 progress: bool = True) -> ResidualModel:
-    """KNODE (Sec. III-D): train an MLP residual on the data spec's flights, or reuse it."""
+    """KNODE (Sec. III-D): train an MLP residual on the data spec's flights, or reuse it.
+
+    ``data_fraction`` < 1 (Table I): ``subsample`` and ``budget`` say how the fraction is
+    drawn and trained (training.knode.fraction_pairs, epochs_for); on the full data they do
+    nothing and are left out of the model's training setup (its hash: FRACTION_KEYS)."""
     cfg = setup_node(name=name, vehicle=vehicle, checkpoint=checkpoint, seed=seed,
-                     data_fraction=data_fraction, architecture=architecture, training=training,
-                     data=data, base=base)
+                     data_fraction=data_fraction, subsample=subsample, budget=budget,
+                     architecture=architecture, training=training, data=data, base=base)
 
     def build():
         from knode_bench.training.knode import train_knode  # torch: only when training
@@ -138,7 +147,7 @@ def knode_model(name: str, vehicle: DictConfig, checkpoint, seed: int, data_frac
                           list(arch.outputs), list(arch.hidden), arch.activation,
                           instantiate(cfg.training), int(seed), name,
                           Progress(f"train {name}", progress), float(data_fraction),
-                          base_model(cfg))
+                          base_model(cfg), str(subsample), str(budget))
         log.info(f"trained {name} in {res.seconds:.1f} s, best validation loss {res.best_val:.4e}")
         return res.model, {"dataset_hash": dataset.content_hash, "train_seconds": res.seconds,
                            "best_val_loss": res.best_val, "seed": int(seed),

@@ -74,6 +74,54 @@ def pairs(trajs: Sequence[Trajectory]) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return xs, us, ys, dt
 
 
+SUBSAMPLES = ("strided", "random", "prefix")  # how a data fraction is drawn (Table I)
+BUDGETS = ("steps", "epochs")  # what a data fraction keeps from the full data's training
+
+
+def fraction_pairs(trajs: Sequence[Trajectory], fraction: float, how: str,
+                   seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """The one-step pairs of a fraction of every trajectory (x, u, y (N, .), sample dt s).
+
+    ``strided``: every k-th pair over the whole flight (k = 1 / fraction; pairs, not samples,
+    so the one-step time step stays the recorded one); ``random``: round(fraction * n) pairs
+    of each flight drawn without replacement by a generator seeded with ``seed``;
+    ``prefix``: the first fraction of each flight's samples (mostly the take-off ramp for
+    small fractions). fraction = 1 gives every pair whatever ``how`` is.
+    """
+    if how not in SUBSAMPLES:
+        raise ValueError(f"subsample={how} is invalid; allowed: {', '.join(SUBSAMPLES)}")
+    if fraction >= 1.0:
+        return pairs(trajs)
+    if how == "prefix":
+        return pairs([Trajectory(t.traj_id, t.split, t.radius, t.speed,
+                                 *(a[: max(2, int(len(a) * fraction))] for a in (t.t, t.x, t.u)))
+                      for t in trajs])
+    gen = np.random.default_rng(int(seed))
+    xs, us, ys = [], [], []
+    for t in trajs:
+        n = len(t.t) - 1
+        k = max(1, int(round(fraction * n)))
+        idx = (np.round(np.arange(k) / fraction).astype(int).clip(0, n - 1) if how == "strided"
+               else np.sort(gen.choice(n, size=k, replace=False)))
+        xs.append(t.x[idx]), us.append(t.u[idx]), ys.append(t.x[idx + 1])
+    return np.vstack(xs), np.vstack(us), np.vstack(ys), float(np.median(np.diff(trajs[0].t)))
+
+
+def epochs_for(cfg: "KNODETraining", n_full: int, n: int, budget: str) -> tuple[int, int]:
+    """(epochs, val_every) for n training pairs: ``epochs`` keeps cfg's; ``steps`` scales
+    both so that n pairs get the gradient steps (and validations) that n_full pairs get."""
+    if budget not in BUDGETS:
+        raise ValueError(f"budget={budget} is invalid; allowed: {', '.join(BUDGETS)}")
+    if budget == "epochs" or n >= n_full:
+        return int(cfg.epochs), int(cfg.val_every)
+
+    def batches(m: int) -> int:
+        return 1 if cfg.batch_size <= 0 else -(-m // min(cfg.batch_size, m))
+
+    scale = batches(n_full) / batches(n)
+    return max(1, int(round(cfg.epochs * scale))), max(1, int(round(cfg.val_every * scale)))
+
+
 def increment_scales(increments: np.ndarray, lay: Layout = QUADROTOR_LAYOUT) -> np.ndarray:
     """Per-component loss scale (nx,): the largest one-step increment std of its group.
 
@@ -101,13 +149,17 @@ def train_knode(data: Dataset, vehicle: VehicleParams, inputs: Sequence[str],
                 outputs: Sequence[str], hidden: Sequence[int], act: str,
                 cfg: KNODETraining, seed: int, name: str = "knode",
                 progress: Optional[Callable[[int, int, str], None]] = None,
-                fraction: float = 1.0, base: Optional[DynamicsModel] = None) -> TrainResult:
+                fraction: float = 1.0, base: Optional[DynamicsModel] = None,
+                subsample: str = "strided", budget: str = "steps") -> TrainResult:
     """Train a KNODE model on data's train split, validating on its val split.
 
     ``base``: the physics part (default the 12-D nominal model); its layout must be the
-    dataset's.
+    dataset's. ``fraction`` < 1 (Table I): train on that fraction of every flight's pairs,
+    drawn as ``subsample`` says (:func:`fraction_pairs`), with the full data's gradient
+    steps (``budget="steps"``) or its epochs (``"epochs"``, fewer steps).
     """
     import torch  # here, not at import: a run with no KNODE to train never loads torch
+    import torch._dynamo  # noqa: F401  the first optimizer of a process loads it (~2 s): not training
 
     base = base if base is not None else NominalModel(vehicle)
     start = time.perf_counter()
@@ -115,21 +167,19 @@ def train_knode(data: Dataset, vehicle: VehicleParams, inputs: Sequence[str],
     torch.set_num_threads(int(cfg.threads))
     try:
         return _train(data, vehicle, inputs, outputs, hidden, act, cfg, seed, name, progress,
-                      fraction, base, start)
+                      fraction, base, start, subsample, budget)
     finally:
         torch.set_num_threads(saved_threads)
 
 
 def _train(data, vehicle, inputs, outputs, hidden, act, cfg, seed, name, progress, fraction,
-           base, start) -> TrainResult:
+           base, start, subsample, budget) -> TrainResult:
     import torch
 
     gen = torch.Generator().manual_seed(int(seed))
     train = data.trajectories("train")
-    if fraction < 1.0:  # sample-complexity study: the first fraction of every trajectory
-        train = [Trajectory(t.traj_id, t.split, t.radius, t.speed, *(a[: max(2, int(len(a) * fraction))]
-                 for a in (t.t, t.x, t.u))) for t in train]
-    x, u, y, dt = pairs(train)
+    x, u, y, dt = fraction_pairs(train, fraction, subsample, seed)
+    epochs, val_every = epochs_for(cfg, sum(len(t.t) - 1 for t in train), len(x), budget)
     xv, uv, yv, _ = pairs(data.trajectories("val"))
     labels = residual_labels(x, u, y, dt, base, outputs)
     spec = ResidualSpec.fit(inputs, outputs, np.hstack([x, u]), labels, base.layout)
@@ -158,12 +208,12 @@ def _train(data, vehicle, inputs, outputs, hidden, act, cfg, seed, name, progres
         return torch.mean(((predict(xb, ub) - yb) / T["s"]) ** 2)
 
     opt = torch.optim.Adam(params, lr=cfg.lr, weight_decay=cfg.weight_decay)
-    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(1, cfg.epochs),
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(1, epochs),
                                                        eta_min=cfg.lr_final)
     n = len(x)
     bs = n if cfg.batch_size <= 0 else min(cfg.batch_size, n)
     history, best, best_state = [], float("inf"), None
-    for epoch in range(1, cfg.epochs + 1):
+    for epoch in range(1, epochs + 1):
         perm = torch.randperm(n, generator=gen) if bs < n else torch.arange(n)
         total = 0.0
         for i in range(0, n, bs):
@@ -174,14 +224,14 @@ def _train(data, vehicle, inputs, outputs, hidden, act, cfg, seed, name, progres
             opt.step()
             total += float(loss.detach()) * len(idx)
         sched.step()
-        if epoch % cfg.val_every == 0 or epoch == cfg.epochs:
+        if epoch % val_every == 0 or epoch == epochs:
             with torch.no_grad():
                 val = float(loss_fn(T["xv"], T["uv"], T["yv"]))
             history.append((epoch, total / n, val))
             if val < best:
                 best, best_state = val, [p.detach().clone() for p in params]
             if progress is not None:
-                progress(epoch, cfg.epochs, f"train {total / n:.3e} val {val:.3e} best {best:.3e}")
+                progress(epoch, epochs, f"train {total / n:.3e} val {val:.3e} best {best:.3e}")
     final = [(best_state[2 * k].numpy(), best_state[2 * k + 1].numpy()) for k in range(len(sizes) - 1)]
     return TrainResult(KNODEModel(vehicle, spec, final, act, name, base), history, best,
                        time.perf_counter() - start)

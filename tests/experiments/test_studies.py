@@ -24,10 +24,12 @@ pytestmark = pytest.mark.integration
 EXPERIMENT_TASK = {"train_models": "train", "open_loop_grid": "open_loop",
                    "closed_loop_grid": "closed_loop", "fig5_trajectories": "closed_loop",
                    "sample_complexity": "closed_loop", "physical_models": "train",
-                   "physical_analog": "cascade"}
+                   "physical_analog": "cascade", "sample_complexity_steps": "closed_loop",
+                   "sample_complexity_draws": "closed_loop"}
 GRID_SIZE = {"train_models": 9, "open_loop_grid": 648, "closed_loop_grid": 864,
              "fig5_trajectories": 9, "sample_complexity": 30, "physical_models": 2,
-             "physical_analog": 180}
+             "physical_analog": 180, "sample_complexity_steps": 120,
+             "sample_complexity_draws": 60}
 SEEDS = {"physical_analog": 15, "physical_models": 1}  # seeds in the grid (default 3)
 TIMING = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "realtime_factor", "train_seconds"}
 
@@ -171,7 +173,9 @@ def test_report_never_invents_a_cell(tmp_path):
     knode = cell_values(study, "knode", cells, nominal_dtw(study))
     assert np.allclose(knode["value"][:2], 0.2) and np.isnan(knode["value"][2])
     report = build(tmp_path, tmp_path / "report").read_text()
-    assert "| closed loop, KNODE-MPC vs GP-MPC | 67.8 % | 75.0 % [75.0, 75.0] | one seed" in report
+    # one seed, one cell each: the bootstrap interval has no width; no RMSE in these tables
+    assert ("| closed loop, KNODE-MPC vs GP-MPC | 67.8 % | 75.0 % [75.0, 75.0] | 1.00 | n/a "
+            "| one seed") in report
     assert "1/2 (incomplete)" in report  # one GP-MPC cell failed: counted, not filled in
     assert "| closed loop, KNODE-MPC vs nominal MPC | 60.2 % | 80.0 %" in report
     assert "X: boom" in report and "open_loop_grid | not run" in report

@@ -45,6 +45,21 @@ def test_tracking_metrics_of_a_shifted_path():
     assert m["dtw_3d"] == pytest.approx(0.1 * np.sqrt(1001), rel=1e-6)
 
 
+def test_a_lagging_flight_is_along_track_error_and_an_offset_one_cross_track():
+    t = np.linspace(0, 10, 5001)
+    circle = lambda s: np.column_stack([3 * np.cos(s), 3 * np.sin(s), np.ones_like(s)])
+    ref = circle(t / 3)  # 1 m/s on a 3 m circle
+    lag = tracking_metrics(t, circle((t - 0.05) / 3), ref)  # 5 cm behind, on the path
+    assert lag["rmse_along"] == pytest.approx(0.05, rel=1e-3)
+    assert lag["rmse_cross"] < 1e-3 and lag["dtw_planar"] < 0.1 * lag["rmse"] * np.sqrt(1001)
+    wide = tracking_metrics(t, ref * np.array([1.02, 1.02, 1.0]), ref)  # 6 cm outside
+    assert wide["rmse_cross"] == pytest.approx(0.06, rel=1e-3) and wide["rmse_along"] < 1e-3
+    for m in (lag, wide):
+        assert m["rmse"] ** 2 == pytest.approx(m["rmse_along"] ** 2 + m["rmse_cross"] ** 2)
+    hover = tracking_metrics(t[:10], np.zeros((10, 3)) + 0.1, np.zeros((10, 3)))
+    assert hover["rmse_along"] == 0.0 and hover["rmse_cross"] == pytest.approx(np.sqrt(0.03))
+
+
 def test_progress_in_a_log_is_whole_lines():
     import io
 
