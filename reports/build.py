@@ -23,10 +23,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from reports import figures, physical
+from reports import ablation, figures, physical
 from reports.headline import baseline as _baseline, headlines, learned_cells
 from reports.tables import (PAPER_TABLE1, Display, Study, baseline_cells, discover, display,
-                            solve_times, table1, table1_variants)
+                            error_split, solve_times, table1, table1_variants)
 from reports.summary import run_summary, summary_section
 from reports.text import (DIFFERENCES, differences, facts, fmt, headline_section,
                           table1_protocol_rows, table1_rows)
@@ -34,6 +34,7 @@ from reports.text import (DIFFERENCES, differences, facts, fmt, headline_section
 # The sections of the paper's reproduction, in the report's order; a study names its own.
 PAPER_SECTIONS = ("training", "open_loop_grid", "closed_loop_grid", "trajectories_3d",
                   "sample_complexity", physical.SECTION)
+ABLATION = (ablation.SECTION, ablation.OPEN_SECTION)  # drawn by reports/ablation.py
 BUDGET_MS = 50.0  # ms per MPC step at 20 Hz: the real-time budget
 
 
@@ -140,8 +141,11 @@ def build(studies_dir: Path, out: Path) -> Path:
     lines += _figures(ol, cl, _section(studies, "trajectories_3d"), fig_dir, show)
     lines += physical.section(_section(studies, physical.SECTION), fig_dir,
                               figures.physical_bars, show)
+    if any(st.section in ABLATION for st in studies.values()):
+        lines += ablation.section(_section(studies, ablation.OPEN_SECTION),
+                                  _section(studies, ablation.SECTION), show)
     for st in studies.values():
-        if st.section not in PAPER_SECTIONS:
+        if st.section not in (*PAPER_SECTIONS, *ABLATION):
             lines += summary_section(st, show)
     fails = failures(studies)
     lines += ["## Failures", ""]
@@ -216,7 +220,28 @@ def _breakdown(ol: Study, cl: Study, show: Display) -> list[str]:
                          + " | ".join(fmt(v, 3) for v in by.loc[model]) + " | "
                          + " | ".join(fmt(v, 3) for v in tr.loc[model]) + " |")
         lines.append("")
-    return lines
+    return lines + _split_rows(cl, show)
+
+
+def _split_rows(cl: Study, show: Display) -> list[str]:
+    """Closed loop: each MPC's RMSE split along / across the reference's direction of travel
+    (median over cells and seeds, by speed): drag shows up as along-track lag, which DTW
+    warps away."""
+    split = error_split(cl) if cl.ran else pd.DataFrame()
+    if split.empty:
+        return []
+    speeds = sorted(split["speed"].unique())
+    lines = ["Closed-loop RMSE [cm], along-track / cross-track (the error along and across the "
+             "reference's direction of travel), median over cells and seeds, by speed [m/s]:",
+             "", "| MPC | " + " | ".join(f"{v:g}" for v in speeds) + " |",
+             "|---" * (1 + len(speeds)) + "|"]
+    order = [m for m in cl.models() if m in set(split["model"])]
+    for model in order:
+        rows = split[split["model"] == model].set_index("speed")
+        lines.append(f"| {show.mpc_label(model)} | " + " | ".join(
+            f"{fmt(rows.loc[v, 'rmse_along'])} / {fmt(rows.loc[v, 'rmse_cross'])}"
+            if v in rows.index else "n/a" for v in speeds) + " |")
+    return lines + [""]
 
 
 def _figures(ol: Study, cl: Study, fig5: Study, fig_dir: Path, show: Display) -> list[str]:

@@ -237,6 +237,22 @@ def baseline_cells(study: Study, baseline: str = "nominal", metric: str = "rmse"
     return pd.DataFrame(rows, columns=["traj", "radius", "speed", "value", "status"])
 
 
+SPLIT = ("rmse", "rmse_along", "rmse_cross")  # time-aligned error and its two parts, m
+
+
+def error_split(study: Study) -> pd.DataFrame:
+    """Per model (its own flights) and speed: the median over cells and seeds of the RMSE and
+    of its along- and cross-track parts, cm (empty when the runs did not record them)."""
+    m = study.metrics
+    if m.empty or not set(SPLIT) <= set(m["metric"]):
+        return pd.DataFrame(columns=["model", "speed", *SPLIT])
+    sel = m[m["metric"].isin(SPLIT) & (m["model"] == m["job_model"])]
+    wide = sel.pivot_table(index=["job", "model", "speed"], columns="metric", values="value",
+                           aggfunc="first").reset_index()
+    out = wide.groupby(["model", "speed"])[list(SPLIT)].median() * 100.0
+    return out.reset_index()
+
+
 def grid_cells(study: Study) -> list[tuple]:
     """Every (traj, radius, speed) the study's jobs cover (ok, failed or missing)."""
     jobs = study.jobs.dropna(subset=list(CELL))

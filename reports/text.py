@@ -63,9 +63,9 @@ DIFFERENCES = {
         "ran them."),
     "train_s": (
         "the paper reports {paper_train_s} (its hardware and epoch count are not given); here "
-        "KNODE trains a fixed 100 epochs (minibatches of 1000) on one core of a 2-core CPU "
-        "(two jobs in parallel), so the time is seconds and grows with the number of "
-        "samples, as in the paper."),
+        "the paper's KNODE recipe trains a fixed 200 epochs (minibatches of 500) on one core "
+        "of a 2-core CPU (two jobs in parallel), so the time is seconds and grows with the "
+        "number of samples, as in the paper."),
 }
 
 

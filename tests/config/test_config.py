@@ -122,3 +122,34 @@ def test_command_line_error_writes_nothing(tmp_path: Path):
     assert proc.returncode == 2
     assert proc.stderr.strip() == "error: speed=0.0 is invalid; allowed: a number > 0 (m/s)"
     assert not run_dir.exists()
+
+
+def test_the_paper_protocol_and_each_ablation_level_change_only_their_factor():
+    from omegaconf import OmegaConf
+
+    from knode_bench.training.build import model_key
+
+    ours = compose_cfg("closed_loop", ["model=knode_paper"])
+    paper = compose_cfg("closed_loop", ["+protocol=paper", "model=knode_paper"])
+    assert paper.drag.rotor_form == "constant" and ours.drag.rotor_form == "linear"
+    assert paper.model.data.plant.drag.rotor_form == "constant"  # the models' data follow
+    same = lambda a, b, key: OmegaConf.select(a, key) == OmegaConf.select(b, key)  # noqa: E731
+    assert same(ours, paper, "mpc") and same(ours, paper, "model.architecture")
+
+    def level(name, task="closed_loop", study="protocol_ablation"):
+        return compose_cfg(task, [f"+experiment={study}", "model=knode_paper",
+                                  f"ablation={name}"])
+
+    base = level("base")
+    assert base.drag == paper.drag
+    # our linear rotor drag at the drag_linear level is the grids' plant: the same models
+    linear = level("drag_linear")
+    assert linear.drag == ours.drag
+    assert model_key("KNODEModel", linear.model) == model_key("KNODEModel", ours.model)
+    assert level("rotor_cd_pos").drag.rotor_cd == -base.drag.rotor_cd
+    assert level("fuselage_double").drag.fuselage_cd == 2 * base.drag.fuselage_cd
+    unit = level("mpc_unit")
+    assert list(unit.mpc.weights.pos) == [1.0] * 3 and unit.drag == base.drag
+    assert model_key("KNODEModel", unit.model) == model_key("KNODEModel", base.model)
+    window = level("window_long", "open_loop", "protocol_ablation_open_loop")
+    assert window.window == 2.0 and window.drag == base.drag

@@ -55,3 +55,22 @@ def test_tables_of_an_older_run_without_protocol_columns_are_one_variant():
     old = Study("old", sample.jobs, sample.metrics.drop(columns=["subsample", "budget"]))
     assert table1_variants(old) == [("kp", "", "")]
     assert table1(old, _closed(), variant=("kp", "", "")).iloc[0]["r3_n"] == 3  # all 3 jobs
+
+
+def test_error_split_is_per_model_and_speed_in_cm_from_its_own_flights():
+    from reports.tables import error_split
+
+    rows = []
+    for job, model, speed, along in (("a", "nominal", 1.0, 0.05), ("b", "kp", 1.0, 0.01),
+                                     ("c", "kp", 1.0, 0.03), ("d", "kp", 0.5, 0.02)):
+        for metric, v in (("rmse", 0.1), ("rmse_along", along), ("rmse_cross", 0.004)):
+            rows.append({"job": job, "model": model, "job_model": model, "speed": speed,
+                         "metric": metric, "value": v})
+    rows.append({"job": "b", "model": "nominal", "job_model": "kp", "speed": 1.0,
+                 "metric": "rmse_along", "value": 9.0})  # another model's row: left out
+    split = error_split(Study("cl", pd.DataFrame(), pd.DataFrame(rows))).set_index(
+        ["model", "speed"])
+    assert split.loc[("kp", 1.0), "rmse_along"] == pytest.approx(2.0)
+    assert split.loc[("nominal", 1.0), "rmse_along"] == pytest.approx(5.0)
+    assert split.loc[("kp", 0.5), "rmse_cross"] == pytest.approx(0.4)
+    assert error_split(Study("old", pd.DataFrame(), pd.DataFrame(rows[:1]))).empty

@@ -1,0 +1,49 @@
+# @package _global_
+# Gap analysis, closed loop (#13): one factor at a time around the paper's protocol
+# (conf/protocol/paper.yaml; each ablation=<level> changes one factor: conf/ablation/), for
+# the paper's method (its KNODE recipe and its GP) against nominal MPC, on a reduced grid
+# (both families x r 2, 4, 7 m x 0.5, 1, 1.75 m/s) x 3 seeds. Each level that changes the
+# plant gets its own data and models (cached per training setup). The open-loop half is
+# protocol_ablation_open_loop; the report sets each level's headline numbers beside the
+# paper's.
+#   python -m tasks.closed_loop -m +experiment=protocol_ablation
+defaults:
+  - /protocol: paper
+  - /ablation: base
+  - override /hydra/launcher: joblib_batched   # short jobs: 4 per dispatch
+
+study: protocol_ablation
+progress: false
+rrd: false
+
+meta:                 # study metadata: the pipeline and the report read it (in no hash)
+  title: "Gap analysis: the paper's headline numbers, one factor at a time (closed loop)"
+  scope: "beyond"
+  section: "protocol_ablation"
+  order: 90
+  task: "closed_loop"
+  baseline: "nominal"
+  rival: "gp"
+  primary: "knode_paper"
+  description: "Closed-loop DTW and RMSE over nominal MPC's, per ablation level around the paper protocol."
+  quick: ["seed=0", "traj=circle", "radius=4", "speed=1.0", "ablation=base,drag_linear"]
+
+hydra:
+  sweep:
+    dir: ${study_root}/${study}
+    subdir: ${hydra.job.override_dirname}
+  job:
+    config:
+      override_dirname:
+        exclude_keys: [experiment, study_root, progress]
+  sweeper:
+    _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
+    # the level varies slowest: each level's models are trained by its first jobs and the
+    # rest reuse them; model and seed fastest (see closed_loop_grid)
+    params:
+      ablation: base,drag_linear,rotor_cd_pos,rotor_cd_large,fuselage_double,mpc_unit
+      traj: circle,lemniscate
+      radius: 2,4,7
+      speed: 0.5,1.0,1.75
+      model: nominal,gp,knode_paper
+      seed: 0,1,2
