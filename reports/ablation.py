@@ -157,8 +157,8 @@ def section(open_study: Study, closed: Study, show: Display) -> list[str]:
     lines = [title, "", "Each level changes one factor from the paper's protocol "
              "(conf/protocol/paper.yaml, level `base`; the levels are conf/ablation/*.yaml) "
              "on a reduced grid (both families, r 2, 4, 7 m, 0.5, 1, 1.75 m/s, 3 seeds). "
-             "Cells: DTW improvement [%] with its 95 % CI; below each level, the change from "
-             "`base` in points. A number in italics comes from `base` (the factor does not act "
+             "Cells: DTW improvement [%] with its 95 % CI and, in parentheses, its change "
+             "from `base` in points. A number in italics comes from `base` (the factor does not act "
              "there). Claims: > 80 % for both models against nominal in open loop, the point "
              f"values within +-{BAND:g} points.", "",
              "| level | " + " | ".join(name(k) for k in keys)
