@@ -26,7 +26,8 @@ import pandas as pd
 from reports import ablation, figures, physical
 from reports.headline import baseline as _baseline, headlines, learned_cells
 from reports.tables import (PAPER_TABLE1, Display, Study, baseline_cells, discover, display,
-                            error_split, solve_times, table1, table1_variants)
+                            error_split, solve_times)
+from reports.table1 import table1, table1_variants
 from reports.summary import run_summary, summary_section
 from reports.text import (DIFFERENCES, differences, facts, fmt, headline_section,
                           table1_protocol_rows, table1_rows)

@@ -5,7 +5,8 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from reports.tables import Study, table1, table1_variants
+from reports.table1 import table1, table1_variants
+from reports.tables import Study
 from reports.text import table1_protocol_rows
 
 pytestmark = pytest.mark.unit
