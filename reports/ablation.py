@@ -18,13 +18,12 @@ import numpy as np
 import pandas as pd
 
 from reports.headline import headlines
-from reports.tables import Display, Headline, Study
+from reports.tables import BAND, Display, Headline, Study, is_threshold
 from reports.text import fmt
 
 SECTION = "protocol_ablation"
 OPEN_SECTION = "protocol_ablation_open_loop"
 BASE = "base"
-BAND = 10.0  # percentage points around a point claim
 CLAIMS = ("open_gp_vs_nominal", "open_knode_vs_nominal", "open_knode_vs_gp",
           "open_knode_vs_gp_lemniscate", "closed_knode_vs_nominal", "closed_knode_vs_gp")
 
@@ -58,19 +57,11 @@ def at_level(study: Study, level: str) -> Study:
     return replace(study, jobs=mine(study.jobs), metrics=mine(study.metrics))
 
 
-def meets(key: str, value: float, paper: float) -> bool:
-    if not np.isfinite(value):
-        return False
-    if key.startswith("open") and key.endswith("vs_nominal"):
-        return value > paper
-    return abs(value - paper) <= BAND
-
-
 def shortfall(key: str, value: float, paper: float) -> float:
     """Percentage points by which a measured value misses its claim (0 when it meets it)."""
     if not np.isfinite(value):
         return float("inf")
-    if key.startswith("open") and key.endswith("vs_nominal"):
+    if is_threshold(key):
         return max(0.0, paper - value)
     return max(0.0, abs(value - paper) - BAND)
 
@@ -164,8 +155,7 @@ def section(open_study: Study, closed: Study, show: Display) -> list[str]:
              "| level | " + " | ".join(name(k) for k in keys)
              + " | claims met | worst miss [points] |",
              "|---" * (len(keys) + 3) + "|",
-             "| paper | " + " | ".join(("> 80" if k.startswith("open") and
-                                        k.endswith("vs_nominal") else f"{base.heads[k].paper:.1f}")
+             "| paper | " + " | ".join(("> 80" if is_threshold(k) else f"{base.heads[k].paper:.1f}")
                                        for k in keys) + " | | |"]
     for lv in screened:
         cells = []

@@ -36,6 +36,15 @@ PAPER = {
     "closed_knode_vs_nominal": (60.2, "Sec. IV-B / abstract: KNODE-MPC vs nominal MPC"),
     "closed_knode_vs_gp": (67.8, "Sec. IV-B: KNODE-MPC vs GP-MPC"),
 }
+BAND = 10.0  # percentage points: a measured value "within" a point claim of the paper's
+
+
+def is_threshold(key: str) -> bool:
+    """Whether a headline claim is a threshold ("over 80 %": open loop against nominal) rather
+    than a point value to be met within BAND."""
+    return key.startswith("open") and key.endswith("vs_nominal")
+
+
 PAPER_TABLE1 = {  # Table I: normalised DTW [%] at r = 3, 4 m; training time [s]
     "r3": (102.7, 76.6, 63.4, 42.0, 26.2),
     "r4": (101.0, 85.0, 53.5, 29.5, 28.9),

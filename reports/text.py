@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 
 from reports.stats import Estimate
-from reports.tables import FRACTIONS, PAPER_TABLE1, Headline, Study
+from reports.tables import BAND, FRACTIONS, PAPER_TABLE1, Headline, Study, is_threshold
 
 # Facts about this suite's setup that bear on a number that differs from the paper's. A
 # measured number is never typed here: a {placeholder} is filled from the tables (facts()).
@@ -76,9 +76,9 @@ def fmt(v: float, digits: int = 1) -> str:
 def _verdict(key: str, measured: float, paper: float) -> str:
     if not np.isfinite(measured):
         return "no value"
-    if key.endswith("vs_nominal") and key.startswith("open"):  # the paper: "over 80 %"
+    if is_threshold(key):  # the paper: "over 80 %"
         return "meets > 80 %" if measured > paper else "below 80 %"
-    return "within 10 points" if abs(measured - paper) <= 10 else (
+    return "within 10 points" if abs(measured - paper) <= BAND else (
         "higher" if measured > paper else "lower")
 
 
@@ -98,8 +98,7 @@ def headline_rows(heads: list[Headline]) -> list[str]:
     rows = list(HEADLINE_HEAD)
     for h in heads:
         cells = f"{h.cells}/{h.expected}" + ("" if h.complete else " (incomplete)")
-        paper = "> 80" if h.key.endswith("vs_nominal") and h.key.startswith("open") \
-            else f"{h.paper:.1f}"
+        paper = "> 80" if is_threshold(h.key) else f"{h.paper:.1f}"
         verdict = _verdict(h.key, h.measured, h.paper)
         by_rmse = _verdict(h.key, h.rmse.value, h.paper)
         if h.rmse.finite and by_rmse != verdict:
