@@ -7,7 +7,7 @@ overrides. That costs ~0.3-1 s a job here, more than a whole 20 s flight.
 
 ``MemoConfigLoader`` composes only once per *base*: the config name plus every override
 that is not a plain value override (group choices, ``hydra.*`` overrides, deletions, sweeps).
-It keeps that composition in a small per-process memo. For each job it takes a deep copy,
+It keeps that composition in a small per-process memo. For each job it takes a copy (an unpickling),
 applies the value overrides with Hydra's own code (``ConfigLoaderImpl._apply_overrides_to_config``),
 and then rewrites the fields Hydra derives from the override list (``hydra.overrides.task``
 and ``hydra.overrides.hydra`` in their given order, and ``hydra.job.override_dirname``).
@@ -28,6 +28,7 @@ pickle the context with every job, so the memo is kept by the process, not the i
 from __future__ import annotations
 
 import copy
+import pickle
 from collections import OrderedDict
 from typing import List, Optional
 
@@ -39,14 +40,30 @@ from omegaconf import DictConfig, open_dict
 
 MEMO_SIZE = 8  # base compositions kept per process (a study has one base per group choice)
 # {search path: {base: composed config}}; a cache of Hydra's own output, per process
-_PROCESS_MEMO: "dict[tuple, OrderedDict[tuple, DictConfig]]" = {}
+_PROCESS_MEMO: "dict[tuple, OrderedDict[tuple, _Frozen]]" = {}
+
+
+class _Frozen:
+    """A composition kept for copying: its pickle, which unpickles to an equal tree (node
+    types, flags and metadata; tested) in a third of a deep copy's time (~11 vs ~31 ms
+    here); a deep copy where the config holds something that does not pickle."""
+
+    def __init__(self, cfg: DictConfig) -> None:
+        try:
+            self.blob: Optional[bytes] = pickle.dumps(cfg, protocol=pickle.HIGHEST_PROTOCOL)
+            self.cfg: Optional[DictConfig] = None
+        except Exception:  # noqa: BLE001 - e.g. a lambda in a node: copy instead
+            self.blob, self.cfg = None, cfg
+
+    def copy(self) -> DictConfig:
+        return pickle.loads(self.blob) if self.blob is not None else copy.deepcopy(self.cfg)
 
 
 class MemoConfigLoader(ConfigLoaderImpl):
     """ConfigLoaderImpl that reuses the composition of a job's group choices (module doc)."""
 
     @property
-    def _memo(self) -> "OrderedDict[tuple, DictConfig]":
+    def _memo(self) -> "OrderedDict[tuple, _Frozen]":
         """This process's compositions for this loader's search path. Launchers pickle the
         loader with every job, so the memo lives in the process, not in the instance."""
         where = tuple((e.provider, e.path) for e in self.config_search_path.get_path())
@@ -76,14 +93,14 @@ class MemoConfigLoader(ConfigLoaderImpl):
         memo = self._memo
         base = memo.get(key)
         if base is None:
-            base = super()._load_configuration_impl(config_name, rest, run_mode, from_shell,
-                                                    validate_sweep_overrides)
+            base = _Frozen(super()._load_configuration_impl(config_name, rest, run_mode,
+                                                            from_shell, validate_sweep_overrides))
             memo[key] = base
             while len(memo) > MEMO_SIZE:
                 memo.popitem(last=False)
         else:
             memo.move_to_end(key)
-        cfg = copy.deepcopy(base)
+        cfg = base.copy()
         ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
         app = [o for o in parsed if not o.is_hydra_override()]
         with open_dict(cfg.hydra):

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 from omegaconf._utils import OmegaConfDumper
 
 from knode_bench.config.resolved import resolved
@@ -93,6 +93,13 @@ class _ConfigDumper(getattr(yaml, "CDumper", yaml.Dumper)):  # type: ignore[misc
 
 
 _ConfigDumper.add_representer(str, OmegaConfDumper.str_representer)
+
+
+def yaml_text(cfg: Any) -> str:
+    """``OmegaConf.to_yaml(cfg)`` (interpolations kept) on libyaml's emitter (tested equal)."""
+    return yaml.dump(OmegaConf.to_container(cfg, resolve=False, enum_to_str=True),
+                     default_flow_style=False, allow_unicode=True, sort_keys=False,
+                     Dumper=_ConfigDumper)
 
 
 def config_yaml(cfg: DictConfig) -> str:

@@ -9,7 +9,9 @@ import sys
 from pathlib import Path
 
 import pandas as pd
+from omegaconf import OmegaConf
 import pytest
+import yaml
 
 from tests.conftest import ROOT
 
@@ -19,15 +21,16 @@ GRID = ["+experiment=fig5_trajectories", "model=gp", "seed=0", "radius=4,5",
         "duration=1.0", "rrd=false", "model.data.duration=1.5"]
 LAUNCHERS = {
     "joblib": ["hydra/launcher=joblib_batched", "hydra.launcher.n_jobs=2"],  # as the grids
+    "hydra_joblib": ["hydra/launcher=joblib", "hydra.launcher.n_jobs=2"],  # Hydra's own
     "submitit_local": ["hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10"],
     "ray": ["hydra/launcher=ray", "+hydra.launcher.ray.init.num_cpus=2",
             "+hydra.launcher.ray.init.include_dashboard=false"],
 }
 
 
-def sweep(tmp: Path, launcher: str) -> pd.DataFrame:
+def sweep(tmp: Path, launcher: str, cache: Path | None = None) -> pd.DataFrame:
     root = tmp / launcher
-    env = {**os.environ, "KNODE_BENCH_CACHE": str(root / "cache"),
+    env = {**os.environ, "KNODE_BENCH_CACHE": str(cache or root / "cache"),
            "RAY_USAGE_STATS_ENABLED": "0"}
     proc = subprocess.run([sys.executable, "-m", "tasks.closed_loop", "-m", *GRID,
                            f"study_root={root}", *LAUNCHERS[launcher]], cwd=ROOT, env=env,
@@ -41,8 +44,41 @@ def sweep(tmp: Path, launcher: str) -> pd.DataFrame:
 
 
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory) -> pd.DataFrame:
-    return sweep(tmp_path_factory.mktemp("launchers"), "joblib")
+def reference_root(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("launchers")
+
+
+@pytest.fixture(scope="module")
+def reference(reference_root) -> pd.DataFrame:
+    return sweep(reference_root, "joblib")
+
+
+def _hydra_files(root: Path) -> dict[str, object]:
+    """Every job's .hydra/*.yaml, with the sweep's root written as ROOT: config.yaml and
+    overrides.yaml as text, hydra.yaml as data without what names the launcher."""
+    out: dict[str, object] = {}
+    for path in sorted(root.glob("fig5_trajectories/*/.hydra/*.yaml")):
+        text = path.read_text().replace(str(root), "ROOT")
+        if path.name == "hydra.yaml":
+            data = yaml.safe_load(text)["hydra"]
+            del data["launcher"], data["runtime"]["choices"]["hydra/launcher"]
+            data["overrides"]["hydra"] = [o for o in data["overrides"]["hydra"]
+                                          if not o.startswith("hydra.launcher")
+                                          and not o.startswith("hydra/launcher")]
+            text = data
+        out[str(path.relative_to(root))] = text
+    return out
+
+
+def test_batched_launcher_runs_jobs_as_hydras_own(reference, reference_root, tmp_path):
+    """The grids' launcher (its sweep state shipped once per worker, its leaner run_job)
+    writes the same tables and the same .hydra files as Hydra's own joblib launcher (the
+    model cache is shared: the comparison is of the launch, not of training)."""
+    ours = reference_root / "joblib"
+    theirs = sweep(tmp_path, "hydra_joblib", cache=ours / "cache")
+    pd.testing.assert_frame_equal(theirs, reference)
+    mine, hydras = _hydra_files(ours), _hydra_files(tmp_path / "hydra_joblib")
+    assert len(mine) == 6 and mine == hydras
 
 
 @pytest.mark.parametrize("launcher", [
@@ -64,19 +100,45 @@ def test_batched_launcher_gives_every_worker_several_batches():
     launched = []
 
     class Probe(BatchedJoblibLauncher):
-        def launch(self, job_overrides, initial_job_idx):
-            with pytest.MonkeyPatch.context() as mp:  # record what joblib would be given
-                mp.setattr("hydra_plugins.hydra_joblib_launcher._core.launch",
-                           lambda launcher, job_overrides, initial_job_idx:
-                           launched.append(dict(launcher.joblib)) or [])
-                return super().launch(job_overrides, initial_job_idx)
+        def run_batches(self, work):  # record what the workers would be given
+            launched.append([len(b) for b in work])
+            return [[f"job {i}" for i, _ in b] for b in work]
 
     probe = Probe(n_jobs=2, batch_size=4)
     for n in (6, 432, 6):
-        probe.launch([["seed=0"]] * n, 0)
-    assert [c["batch_size"] for c in launched] == [1, 4, 1]
-    assert Probe(n_jobs=2, batch_size="auto").launch([["seed=0"]] * 6, 0) == [] \
-        and launched[-1]["batch_size"] == "auto"
+        assert probe.launch([["seed=0"]] * n, 10) == [f"job {10 + i}" for i in range(n)]
+    assert launched == [[1] * 6, [4] * 108, [1] * 6]
+    with pytest.MonkeyPatch.context() as mp:  # "auto": Hydra's own joblib launch
+        mp.setattr("hydra_plugins.hydra_joblib_launcher._core.launch",
+                   lambda launcher, job_overrides, initial_job_idx:
+                   launched.append(dict(launcher.joblib)) or [])
+        assert Probe(n_jobs=2, batch_size="auto").launch([["seed=0"]] * 6, 0) == []
+    assert launched[-1]["batch_size"] == "auto"
+
+
+@pytest.mark.unit
+def test_yaml_text_is_omegaconfs():
+    """The .hydra files and config.yaml are written by libyaml: the same text as OmegaConf."""
+    from hydra import compose, initialize_config_dir
+
+    from knode_bench.config.schema import register_configs
+    from knode_bench.records.provenance import yaml_text
+    from tests.conftest import CONF
+
+    register_configs()
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose("closed_loop", ["+experiment=closed_loop_grid", "model=knode_paper"],
+                      return_hydra_config=True)
+    for node in (cfg, cfg.hydra, cfg.hydra.overrides.task, cfg.mpc):
+        assert yaml_text(node) == OmegaConf.to_yaml(node)
+
+
+@pytest.mark.unit
+def test_batches_keep_the_job_order():
+    from knode_bench.experiments.launcher import batches
+
+    assert batches(list(range(7)), 3) == [[0, 1, 2], [3, 4, 5], [6]]
+    assert batches([], 4) == [] and batches([1, 2], 0) == [[1], [2]]
 
 
 @pytest.mark.unit

@@ -8,13 +8,38 @@ import pytest
 from hydra._internal.config_loader_impl import ConfigLoaderImpl
 from hydra._internal.utils import create_config_search_path
 from hydra.types import RunMode
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from knode_bench.config import CONF_DIR
 from knode_bench.config.schema import register_configs
 from knode_bench.config.loader import MemoConfigLoader
 
 pytestmark = pytest.mark.integration
+
+
+def same_tree(a, b, where="cfg") -> None:
+    """Assert two OmegaConf trees equal node by node: types, flags, metadata and values
+    (not the resolver cache: ``${now:}`` of two compositions; a sweep job's is the master
+    config's, copied over by Hydra's load_sweep_config)."""
+    assert type(a) is type(b), where
+    meta_a, meta_b = ({k: v for k, v in vars(n._metadata).items() if k != "resolver_cache"}
+                      for n in (a, b))
+    assert meta_a == meta_b, where
+    if isinstance(a, (DictConfig, ListConfig)):
+        content_a, content_b = a.__dict__["_content"], b.__dict__["_content"]
+        assert type(content_a) is type(content_b), where
+        if isinstance(content_a, dict):
+            assert list(content_a) == list(content_b), where
+            for key in content_a:
+                same_tree(content_a[key], content_b[key], f"{where}.{key}")
+        elif isinstance(content_a, list):
+            assert len(content_a) == len(content_b), where
+            for k, (x, y) in enumerate(zip(content_a, content_b)):
+                same_tree(x, y, f"{where}[{k}]")
+        else:
+            assert content_a == content_b, where
+    else:
+        assert a._val == b._val and type(a._val) is type(b._val), where
 
 
 def _loaders():
@@ -40,6 +65,7 @@ def test_memo_composition_equals_hydra(config_name, experiment, grid, tmp_path):
         want = plain.load_configuration(config_name, head + job, RunMode.RUN)
         got = memo.load_configuration(config_name, head + job, RunMode.RUN)
         assert OmegaConf.to_yaml(got) == OmegaConf.to_yaml(want), job
+        same_tree(got, want)  # the memo's copy (an unpickling) down to flags and metadata
     groups = [k for k in grid if k == "model" or k == "traj"]
     assert len(memo._memo) == len(list(itertools.product(*(grid[g] for g in groups))))
 
