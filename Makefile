@@ -31,12 +31,17 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)  ## create/refresh the virtual environment (.venv)
 
+# Tests run on TEST_WORKERS processes (pytest-xdist), a test file per worker at a time
+# (module fixtures stay in one process); TEST_WORKERS=0 runs them all in this one.
+TEST_WORKERS ?= 2
+PYTEST := $(PYTHON) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
+
 test: $(STAMP)  ## run the test suite (fast tiers; slow tests excluded)
-	$(PYTHON) -m pytest -q
+	$(PYTEST)
 
 test-all: $(STAMP)  ## run every test, including those marked slow (installs the Ray launcher)
 	$(PYTHON) -m pip install -q hydra-ray-launcher 'ray[default]>=2.9,<3'
-	$(PYTHON) -m pytest -q -m ""
+	$(PYTEST) -m ""
 
 bench: $(STAMP)  ## performance figures and ratios (MPC solve times, per-job overhead, training)
 	$(PYTHON) -m benchmarks.overhead
