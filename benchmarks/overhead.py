@@ -6,16 +6,24 @@ body and job protocol, and splits each job's wall time into: compose (Hydra), va
 setup (building plant, reference, model, MPC), MPC (solves), plant (integration), metrics
 (DTW, RMSE), records (parquet, provenance, marker) and the rest of the flight loop. The
 overhead is everything but the flight and the metrics; the target is <= 50 ms median.
-Not included: what a launcher adds per job around the task function (Hydra's run_job copies
-and .hydra files, loky dispatch): ~0.3 s a job in the grids' sweeps here, measured as sweep
-wall time against the jobs' own seconds (docs/design.md, "Per-process memos").
 
-    python -m benchmarks.overhead [--jobs 5] [--duration 20] [model=knode ...]
+``--sweep N`` then measures what a launcher adds per job around the task function (loky
+dispatch, composition, Hydra's run_job copies and .hydra files): the same sweep of N short
+nominal jobs, in a fresh directory, on the grids' launcher (``joblib_batched``) and on
+Hydra's own joblib launcher, each in its own process; per job, (sweep time x workers - the
+jobs' own seconds) / N, the sweep time running from the sweep's start (sweep.json) to the
+last job's marker.
+
+    python -m benchmarks.overhead [--jobs 5] [--duration 20] [--sweep 48] [model=knode ...]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import subprocess
+import sys
 import tempfile
 import time
 from contextlib import contextmanager
@@ -98,10 +106,37 @@ def one_job(overrides: list[str], out: Path) -> dict[str, float]:
     return parts
 
 
+SWEEP_LAUNCHERS = {"grids' (joblib_batched)": "joblib_batched", "Hydra's joblib": "joblib"}
+WORKERS = 2  # loky workers of the measured sweeps
+
+
+def sweep_overhead(launcher: str, n_jobs: int, root: Path) -> float:
+    """Seconds per job a sweep of ``n_jobs`` short nominal flights spends outside its jobs'
+    own seconds (module doc), on ``hydra/launcher=<launcher>``."""
+    import pandas as pd
+
+    radii = ",".join(str(2 + k % 6) for k in range(6))
+    seeds = ",".join(str(k) for k in range(max(1, -(-n_jobs // 6))))
+    cmd = [sys.executable, "-m", "tasks.closed_loop", "-m", "model=nominal", "traj=circle",
+           f"radius={radii}", f"seed={seeds}", "duration=2.0", "rrd=false", "progress=false",
+           f"hydra/launcher={launcher}", f"hydra.launcher.n_jobs={WORKERS}",
+           f"hydra.sweep.dir={root}", "hydra.sweep.subdir=${hydra.job.override_dirname}",
+           "hydra.sweeper._target_=hydra_plugins.knode_bench_sweeper.SkippingSweeper"]
+    subprocess.run(cmd, check=True, capture_output=True, cwd=Path(__file__).resolve().parents[1],
+                   env={**os.environ, "RAY_USAGE_STATS_ENABLED": "0"})
+    started = json.loads((root / "sweep.json").read_text())["started"]
+    markers = list(root.glob("*/job.json"))
+    ended = max(p.stat().st_mtime for p in markers)
+    own = float(pd.read_parquet(root / "jobs.parquet")["seconds"].sum())
+    return ((ended - started) * WORKERS - own) / len(markers)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--jobs", type=int, default=5)
     parser.add_argument("--duration", type=float, default=20.0)
+    parser.add_argument("--sweep", type=int, default=48,
+                        help="jobs of the launcher comparison (0: skip it)")
     parser.add_argument("overrides", nargs="*",
                         help="more overrides of every job, e.g. model=knode (trains it once "
                              "into the model cache when it is not there)")
@@ -125,6 +160,16 @@ def main() -> None:
     print("targets")
     print(f"  per-job overhead (compose + validate + setup + records) <= {TARGET_MS:g} ms: "
           f"{med['overhead']:.1f} ms ({'PASS' if med['overhead'] <= TARGET_MS else 'FAIL'})")
+    if args.sweep > 0:
+        with tempfile.TemporaryDirectory() as tmp:
+            out = {name: sweep_overhead(launcher, args.sweep, Path(tmp) / launcher)
+                   for name, launcher in SWEEP_LAUNCHERS.items()}
+        print(f"launcher time per job outside the job, a {args.sweep}-job sweep of 2 s nominal "
+              f"flights on {WORKERS} workers (first compositions and imports included) [ms]:")
+        for name, sec in out.items():
+            print(f"  {name:26s} {1e3 * sec:7.0f}")
+        ours, theirs = out.values()
+        print(f"  ratio grids' / Hydra's   {ours / theirs:7.2f}")
 
 
 if __name__ == "__main__":
