@@ -56,6 +56,7 @@ class _Frozen:
             self.blob, self.cfg = None, cfg
 
     def copy(self) -> DictConfig:
+        # an in-memory copy of this process's own composition: never a file, never received
         return pickle.loads(self.blob) if self.blob is not None else copy.deepcopy(self.cfg)
 
 

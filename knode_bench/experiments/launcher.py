@@ -147,6 +147,8 @@ def _task_config(config: DictConfig) -> DictConfig:
 def _state(token: str, blob: bytes) -> tuple:
     if token not in _STATE:
         _STATE.clear()
+        # the sweep state this launch pickled (what Hydra's joblib launcher sends with every
+        # job anyway); transport between the launching process and its workers, never a file
         _STATE[token] = pickle.loads(blob)
     return _STATE[token]
 
