@@ -121,7 +121,7 @@ def sweep_overhead(launcher: str, n_jobs: int, root: Path) -> float:
            f"radius={radii}", f"seed={seeds}", "duration=2.0", "rrd=false", "progress=false",
            f"hydra/launcher={launcher}", f"hydra.launcher.n_jobs={WORKERS}",
            f"hydra.sweep.dir={root}", "hydra.sweep.subdir=${hydra.job.override_dirname}",
-           "hydra.sweeper._target_=hydra_plugins.knode_bench_sweeper.SkippingSweeper"]
+           "hydra/sweeper=skipping"]
     subprocess.run(cmd, check=True, capture_output=True, cwd=Path(__file__).resolve().parents[1],
                    env={**os.environ, "RAY_USAGE_STATS_ENABLED": "0"})
     started = json.loads((root / "sweep.json").read_text())["started"]

@@ -4,6 +4,7 @@
 #   python -m tasks.closed_loop -m +experiment=closed_loop_grid
 defaults:
   - override /hydra/launcher: joblib_batched   # short jobs: 4 per dispatch
+  - override /hydra/sweeper: skipping   # done jobs left out before launch
 
 study: closed_loop_grid
 progress: false
@@ -30,7 +31,6 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
-    _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
     # First key varies slowest. Model and seed vary fastest, so that the two workers' first
     # batches need different compiled controllers (one library per GP, one per network
     # architecture; ~10-30 s of gcc each with an empty code cache) and build them side by side
@@ -41,3 +41,7 @@ hydra:
       speed: 0.5,0.75,1.0,1.25,1.5,1.75
       model: nominal,gp,knode,knode_paper
       seed: 0,1,2
+    # Nominal MPC on the simulated plant trains nothing and draws nothing at random, so its
+    # flights are the same for every seed (tests/test_seed_free.py): it runs for seed 0
+    # only, and the report takes its one value per cell, as it does for several.
+    seed_free: [model=nominal]

@@ -4,6 +4,7 @@
 defaults:
   - override /traj: circle
   - override /hydra/launcher: joblib
+  - override /hydra/sweeper: skipping   # done jobs left out before launch
 
 study: fig5_trajectories
 progress: false
@@ -29,7 +30,6 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
-    _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
     params:
       seed: 0,1,2
       model: nominal,gp,knode

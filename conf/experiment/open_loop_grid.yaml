@@ -5,6 +5,7 @@
 #   python -m tasks.open_loop -m +experiment=open_loop_grid
 defaults:
   - override /hydra/launcher: joblib_batched   # short jobs: 4 per dispatch
+  - override /hydra/sweeper: skipping   # done jobs left out before launch
 
 study: open_loop_grid
 progress: false
@@ -30,7 +31,6 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
-    _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
     params:           # first key varies slowest; model and seed fastest (see closed_loop_grid)
       traj: circle,lemniscate
       radius: 2,3,4,5,6,7

@@ -6,6 +6,7 @@
 #   python -m tasks.cascade -m +experiment=physical_analog
 defaults:
   - override /hydra/launcher: joblib_batched   # short jobs: 4 per dispatch
+  - override /hydra/sweeper: skipping   # done jobs left out before launch
 
 study: physical_analog
 progress: false
@@ -35,7 +36,6 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
-    _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
     params:           # first key varies slowest; model fastest (see closed_loop_grid)
       scenario: training_circle,small_circle,large_circle,slow_circle
       seed: range(15)

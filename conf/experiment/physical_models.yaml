@@ -4,6 +4,7 @@
 #   python -m tasks.train -m +experiment=physical_models
 defaults:
   - override /plant: rotorpy
+  - override /hydra/sweeper: skipping   # done jobs left out before launch
 
 study: physical_models
 progress: false
@@ -26,6 +27,5 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
-    _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
     params:
       model: cf_knode,cf_gp

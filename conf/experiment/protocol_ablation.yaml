@@ -11,6 +11,7 @@ defaults:
   - /protocol: paper
   - /ablation: base
   - override /hydra/launcher: joblib_batched   # short jobs: 4 per dispatch
+  - override /hydra/sweeper: skipping   # done jobs left out before launch
 
 study: protocol_ablation
 progress: false
@@ -37,7 +38,6 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
-    _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
     # the level varies slowest: each level's models are trained by its first jobs and the
     # rest reuse them; model and seed fastest (see closed_loop_grid)
     params:
@@ -47,3 +47,7 @@ hydra:
       speed: 0.5,1.0,1.75
       model: nominal,gp,knode_paper
       seed: 0,1,2
+    # Nominal MPC on the simulated plant trains nothing and draws nothing at random, so its
+    # flights are the same for every seed (tests/test_seed_free.py): it runs for seed 0
+    # only, and the report takes its one value per cell, as it does for several.
+    seed_free: [model=nominal]

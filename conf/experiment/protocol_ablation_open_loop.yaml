@@ -11,6 +11,7 @@ defaults:
   - /protocol: paper
   - /ablation: base
   - override /hydra/launcher: joblib_batched   # short jobs: 4 per dispatch
+  - override /hydra/sweeper: skipping   # done jobs left out before launch
 
 study: protocol_ablation_open_loop
 progress: false
@@ -36,7 +37,6 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
-    _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
     # the level varies slowest: each level's models are trained by its first jobs and the
     # rest reuse them; model and seed fastest (see closed_loop_grid)
     params:

@@ -8,6 +8,7 @@ defaults:
   - override /traj: circle
   - override /model: knode_paper
   - override /hydra/launcher: joblib
+  - override /hydra/sweeper: skipping   # done jobs left out before launch
 
 study: sample_complexity_draws
 progress: false
@@ -36,7 +37,6 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
-    _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
     params:
       radius: 3,4
       model.subsample: random,prefix

@@ -3,6 +3,7 @@
 # reuse them from the model cache).   python -m tasks.train -m +experiment=train_models
 defaults:
   - override /hydra/launcher: joblib
+  - override /hydra/sweeper: skipping   # done jobs left out before launch
 
 study: train_models
 progress: false
@@ -25,7 +26,9 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
-    _target_: hydra_plugins.knode_bench_sweeper.SkippingSweeper  # done jobs left out before launch
+    # Longest jobs first (the paper recipe's ~100 s, then KNODE, then the GP's seconds), so
+    # that the two workers end together instead of one finishing a long training alone.
+    # The order changes no result: each job trains its own model into the cache.
     params:
+      model: knode_paper,knode,gp
       seed: 0,1,2
-      model: knode,gp,knode_paper

@@ -3,6 +3,11 @@
 The sweeper takes ``hydra.sweeper.params`` (an experiment config's grid) and then the
 command line; a key given on the command line replaces the config's value in place, and
 the jobs are the Cartesian product in key order (the first key varies slowest).
+
+A study may also name, in ``hydra.sweeper.seed_free``, the jobs whose results cannot
+depend on the seed (e.g. ``model=nominal`` on the noise-free simulated plant: no training,
+no random draw): each such job runs for the sweep's first seed only (:func:`drop_seed_repeats`),
+and the report takes one value per cell for it (the median over its runs) as it always has.
 """
 
 from __future__ import annotations
@@ -11,14 +16,46 @@ from typing import Mapping, Sequence
 
 from hydra.core.override_parser.overrides_parser import OverridesParser
 
+SEED_KEY = "seed"  # the override whose repeats a seed-free job drops
 
-def sweep_jobs(params: Mapping[str, object] | None, overrides: Sequence[str]) -> list[list[str]]:
-    """Override lists of every job of the sweep (params first, command line on top)."""
+
+def _value(job: Sequence[str], key: str) -> str | None:
+    """The value of ``key`` in a job's overrides (``key=v`` or ``+key=v``), None if absent."""
+    for override in job:
+        name, sep, value = override.lstrip("+~").partition("=")
+        if sep and name == key:
+            return value
+    return None
+
+
+def drop_seed_repeats(jobs: Sequence[Sequence[str]],
+                      seed_free: Sequence[str] = ()) -> list[list[str]]:
+    """The jobs less the repeats of seed-free ones: a job holding every override of one
+    entry of ``seed_free`` (an override ``key=value`` or several joined by ``,``) is kept
+    only for the first seed of the sweep (the first job's ``seed``); jobs without a seed
+    override, and all jobs when ``seed_free`` is empty, stay. The order is kept."""
+    selectors = [set(s.split(",")) for s in seed_free]
+    seeds = [_value(job, SEED_KEY) for job in jobs]
+    first = next((s for s in seeds if s is not None), None)
+    out = []
+    for job, seed in zip(jobs, seeds):
+        plain = {o.lstrip("+") for o in job}
+        if seed is not None and seed != first and any(sel <= plain for sel in selectors):
+            continue
+        out.append(list(job))
+    return out
+
+
+def sweep_jobs(params: Mapping[str, object] | None, overrides: Sequence[str],
+               seed_free: Sequence[str] = ()) -> list[list[str]]:
+    """Override lists of every job of the sweep (params first, command line on top), less
+    the seed repeats of ``seed_free`` jobs (:func:`drop_seed_repeats`)."""
     from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 
     merged = [f"{k}={v}" for k, v in (params or {}).items()] + list(overrides)
     parsed = OverridesParser.create().parse_overrides(merged)
-    return BasicSweeper.split_arguments(parsed, max_batch_size=None)[0]
+    return drop_seed_repeats(BasicSweeper.split_arguments(parsed, max_batch_size=None)[0],
+                             seed_free)
 
 
 def is_sweep(override: str) -> bool:

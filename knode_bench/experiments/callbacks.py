@@ -26,7 +26,8 @@ class SweepSummary(Callback):
 
         node = config.hydra.sweeper.get("params")
         params = OmegaConf.to_container(node, resolve=True) if node else {}
-        jobs = sweep_jobs(params, list(config.hydra.overrides.task))
+        jobs = sweep_jobs(params, list(config.hydra.overrides.task),
+                          list(config.hydra.sweeper.get("seed_free") or ()))
         self.start = time.time()
         sweep_dir = Path(config.hydra.sweep.dir)
         meta = config.get("meta")

@@ -91,7 +91,8 @@ def pending_jobs(study: StudySpec, root: Path, quick: bool,
     node = OmegaConf.load(CONF_DIR / "experiment" / f"{study.name}.yaml")
     params = OmegaConf.to_container(node.hydra.sweeper.params)
     args = command(study, root, quick, extra=extra)[4:]
-    jobs = sweep_jobs(params, [a for a in args if not a.lstrip("+").startswith("hydra")])
+    jobs = sweep_jobs(params, [a for a in args if not a.lstrip("+").startswith("hydra")],
+                      list(node.hydra.sweeper.get("seed_free") or ()))
     if any(a.lstrip("+").startswith("hydra.searchpath") for a in args):
         return len(jobs), len(jobs)  # configs from elsewhere: let the sweep decide
     exclude = list(node.hydra.job.config.override_dirname.exclude_keys)

@@ -1,8 +1,8 @@
 """A Hydra sweeper that leaves out, before launch, the jobs whose results already exist.
 
-``SkippingSweeper`` (the studies select it: ``hydra.sweeper._target_:
-hydra_plugins.knode_bench_sweeper.SkippingSweeper`` in their YAML; Hydra loads sweepers
-only from that namespace) is Hydra's basic sweeper with two changes. Before a batch is
+``SkippingSweeper`` (the studies select it: ``override /hydra/sweeper: skipping``, i.e.
+conf/hydra/sweeper/skipping.yaml, whose target is named in the hydra_plugins namespace, where
+Hydra loads sweepers from) is Hydra's basic sweeper with three changes. Before a batch is
 launched, every job whose directory holds an ``ok`` marker (``job.json``) with the same
 *source key* is dropped; and the batch is not composed once more in the launching process
 (Hydra's ``validate_batch_is_legal``: ~0.1 s a job, minutes for a grid), since the
@@ -18,6 +18,10 @@ the marker was written for; when anything differs the job is launched and ``run_
 the authoritative check on the full config hash (and skips it if that still matches). Jobs left
 out keep their markers, so the sweep summary lists them as reused.
 
+Third, jobs named in ``seed_free`` run for the sweep's first seed only
+(:func:`knode_bench.config.sweep.drop_seed_repeats`; the pipeline's pending count and
+sweep.json use the same expansion).
+
 Only sweeps whose job directories are named by their overrides (``subdir:
 ${hydra.job.override_dirname}``, as every study's) can be filtered: with the job number in
 the name, dropping a job would rename the others, so such sweeps run as with the basic sweeper.
@@ -30,7 +34,7 @@ import hashlib
 import json
 import logging
 from pathlib import Path
-from typing import Any, Iterable, List, Sequence
+from typing import Any, Dict, Iterable, List, Optional, Sequence
 
 from hydra._internal.config_loader_impl import get_overrides_dirname
 from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
@@ -41,6 +45,7 @@ import yaml
 
 from knode_bench.config import CONF_DIR
 from knode_bench.config.loader import memo_context
+from knode_bench.config.sweep import drop_seed_repeats
 from knode_bench.records.cache import spec_hash
 from knode_bench.records.markers import read_marker
 
@@ -159,7 +164,18 @@ def pending(jobs: Sequence[Sequence[str]], sweep_dir: Path, config_name: str,
 class SkippingSweeper(BasicSweeper):
     """BasicSweeper that drops done jobs before validating and launching a batch, and hands
     its launcher a Hydra context whose loader composes each group choice once per worker
-    (:mod:`knode_bench.config.loader`; the same configs, a fraction of the time)."""
+    (:mod:`knode_bench.config.loader`; the same configs, a fraction of the time).
+
+    ``seed_free`` (``hydra.sweeper.seed_free`` in a study's YAML): jobs whose results do
+    not depend on the seed run for the sweep's first seed only
+    (:func:`knode_bench.config.sweep.drop_seed_repeats`).
+    """
+
+    def __init__(self, max_batch_size: Optional[int] = None,
+                 params: Optional[Dict[str, str]] = None,
+                 seed_free: Sequence[str] = ()) -> None:
+        super().__init__(max_batch_size=max_batch_size, params=params)
+        self.seed_free = [str(s) for s in (seed_free or ())]
 
     def setup(self, *, hydra_context: HydraContext, task_function: TaskFunction,
               config: DictConfig) -> None:
@@ -174,6 +190,10 @@ class SkippingSweeper(BasicSweeper):
         parser = OverridesParser.create(config_loader=self.hydra_context.config_loader)
         overrides = parser.parse_overrides(self._parse_config() + list(arguments))
         batches = self.split_arguments(overrides, self.max_batch_size)
+        if self.seed_free:
+            kept = drop_seed_repeats([job for b in batches for job in b], self.seed_free)
+            size = self.max_batch_size or max(1, len(kept))
+            batches = [kept[i:i + size] for i in range(0, len(kept), size)]
         sweep_dir = Path(self.config.hydra.sweep.dir)
         sweep_dir.mkdir(parents=True, exist_ok=True)
         OmegaConf.save(self.config, sweep_dir / "multirun.yaml")
