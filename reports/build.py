@@ -175,7 +175,8 @@ def _table1(studies: dict[str, Study], sample: Study, cl: Study, fig_dir: Path,
     lines += table1_rows(t1)
     figures.sample_complexity_plot(t1, PAPER_TABLE1, fig_dir / "table1_sample_complexity.png")
     lines += ["", "![Table I](figures/table1_sample_complexity.png)", "",
-              "How Table I is drawn: " + DIFFERENCES["table1"].format(**facts(cl, _baseline(cl))),
+              "How Table I is drawn: " + DIFFERENCES["table1"].format(
+                  **facts(cl, _baseline(cl), _section(studies, "training"))),
               ""]
     runs = {}  # (model, draw, budget) -> the first study that ran it
     for st in studies.values():

@@ -15,7 +15,8 @@ DIFFERENCES = {
         "The GP follows the paper's specification: ConstantKernel x RBF (one length scale, "
         "scikit-learn's RBF(); `model.ard=true` for one per input) on all 16 of [x, u] "
         "(positions included), fitted to 80 points of the paper's two 8 s circles at 1 m/s. "
-        "Each 8 s circle sweeps only 67-134 deg of headings, so along most of a 20 s test "
+        "Its 8 s training circles sweep only {gp_heading_span} of headings each (measured "
+        "on the recorded flights: training/coverage.py), so along most of a 20 s test "
         "flight, and at other radii and speeds, the inputs are far from all 80 points in the "
         "RBF metric (fitted length scale {gp_length_scale} in inputs normalised to unit std). "
         "There the kernel terms vanish and, with `normalize_y=True`, the correction tends to "
@@ -31,7 +32,8 @@ DIFFERENCES = {
         "(`model=knode_paper`) is in the 'paper recipe' rows."),
     "open_knode_vs_gp": (
         "Follows from the GP row: the GP corrects little away from its training arcs, while "
-        "`model=knode` sees every heading in training (`data=extended`), so KNODE's margin "
+        "`model=knode` sees every heading in training (`data=extended`: its flights sweep "
+        "{knode_heading_span} each), so KNODE's margin "
         "is far larger than the paper's. This compares the two papers' recipes (features "
         "and data) as much as the two model classes."),
     "open_knode_vs_gp_lemniscate": (
@@ -53,8 +55,9 @@ DIFFERENCES = {
         "does not say how its fractions were drawn or trained. `model.subsample` draws it: "
         "`strided` (every 1/f-th one-step pair over the whole flight, so the one-step time "
         "step stays the recorded 2 ms), `random` (seeded, also pairs) or `prefix` (the first "
-        "fraction of each flight: for f <= 1/4 of the 8 s flights that is mostly the 2 s "
-        "take-off ramp from hover). `model.budget` trains it for the full data's epochs "
+        "fraction of each flight; the take-off ramp from hover, until the speed first reaches "
+        "{cruise_share} of the commanded one, is the first {paper_ramp_share} of each of the paper's "
+        "8 s training flights, so a prefix of f <= 1/4 is mostly ramp). `model.budget` trains it for the full data's epochs "
         "(`epochs`: fewer gradient steps on less data) or its gradient steps (`steps`: data "
         "size alone changes). The table above is the paper's recipe with strided pairs and "
         "fixed epochs, the closest reading of the paper: its training time grows with f "
@@ -134,11 +137,38 @@ def table1_rows(t1: pd.DataFrame) -> list[str]:
     return rows
 
 
+def _train_values(train: Study | None, metric: str, model: str | None = None) -> pd.Series:
+    """A train_models metric's values (every seed; of ``model``'s runs only when given)."""
+    m = train.metrics if train is not None and train.ran else pd.DataFrame()
+    if not len(m):
+        return pd.Series(dtype=float)
+    sel = m[m["metric"] == metric]
+    return (sel[sel["model"] == model] if model is not None else sel)["value"]
+
+
 def _train_fact(train: Study | None, metric: str, digits: int = 3) -> str:
     """The median over seeds of a train_models metric, or 'not measured'."""
-    m = train.metrics if train is not None and train.ran else pd.DataFrame()
-    sel = m[m["metric"] == metric]["value"] if len(m) else pd.Series(dtype=float)
+    sel = _train_values(train, metric)
     return f"{sel.median():.{digits}g}" if len(sel) else "not measured"
+
+
+def _span(train: Study | None, model: str) -> str:
+    """'lo-hi deg': the heading ranges that model's training flights sweep."""
+    lo = _train_values(train, "data_heading_span_min_deg", model)
+    hi = _train_values(train, "data_heading_span_max_deg", model)
+    return f"{lo.min():.0f}-{hi.max():.0f} deg" if len(lo) and len(hi) else "(not measured) deg"
+
+
+def _coverage_facts(train: Study | None, gp: str = "gp", paper_knode: str = "knode_paper",
+                    knode: str = "knode") -> dict[str, str]:
+    """The heading ranges the GP's and ``knode``'s training flights sweep, and the take-off
+    ramp's share of the paper recipe's training flights (training.coverage, recorded by
+    the train task)."""
+    ramp = _train_values(train, "data_ramp_share_max", paper_knode)
+    cruise = _train_values(train, "data_cruise_share", paper_knode)
+    return {"gp_heading_span": _span(train, gp), "knode_heading_span": _span(train, knode),
+            "paper_ramp_share": f"{100 * ramp.max():.0f} %" if len(ramp) else "(not measured)",
+            "cruise_share": f"{100 * cruise.max():.0f} %" if len(cruise) else "(not measured)"}
 
 
 def facts(closed: Study, baseline: str = "nominal",
@@ -151,6 +181,7 @@ def facts(closed: Study, baseline: str = "nominal",
             else "not measured")
     paper = PAPER_TABLE1["train_s"]
     return {"nominal_rmse_1ms": span, "paper_train_s": f"{min(paper):.0f}-{max(paper):.0f} s",
+            **_coverage_facts(train),
             **{k: _train_fact(train, k) for k in ("gp_length_scale", "gp_prior_mean",
                                                   "gp_label_std")}}
 

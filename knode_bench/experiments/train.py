@@ -14,8 +14,23 @@ from knode_bench.models.io import read_meta
 from knode_bench.records.provenance import write_provenance
 from knode_bench.records.tables import metrics_frame, write_parquet
 from knode_bench.training.build import cached_model_path
+from knode_bench.training.coverage import coverage_metrics
+from knode_bench.training.data import load_or_generate
 
 log = logging.getLogger(__name__)
+
+
+def _coverage(cfg: DictConfig, dataset_hash: str) -> dict:
+    """What the model's training flights cover (training.coverage), from the cached dataset
+    it was trained on."""
+    data = cfg.model.get("data")
+    if data is None:
+        return {}
+    dataset = load_or_generate(data)
+    if dataset.content_hash != dataset_hash:
+        raise RuntimeError(f"model {cfg.model.name} was trained on dataset {dataset_hash}, "
+                           f"but its data spec gives {dataset.content_hash}")
+    return coverage_metrics(dataset)
 
 
 def run_train(cfg: DictConfig) -> dict:
@@ -31,7 +46,8 @@ def run_train(cfg: DictConfig) -> dict:
     ids = {"run_id": f"train-{meta['config_hash']}", "task": "train", "model": model.name,
            "traj": "circle", "radius": float("nan"), "speed": float("nan"),
            "plant": str(cfg.plant.name), "seed": int(cfg.seed)}
-    metrics = {"train_seconds": meta["train_seconds"], **model.describe()}
+    metrics = {"train_seconds": meta["train_seconds"], **model.describe(),
+               **_coverage(cfg, meta["dataset_hash"])}
     if "best_val_loss" in meta:
         metrics["best_val_loss"] = meta["best_val_loss"]
         hist = pd.DataFrame(meta["history"], columns=["epoch", "train_loss", "val_loss"])

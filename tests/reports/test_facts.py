@@ -1,0 +1,50 @@
+"""The report's explanations take every number from the tables: facts() from hand-made
+train and closed-loop tables, and every explanation text formats with them."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+
+from reports.tables import Study
+from reports.text import DIFFERENCES, facts
+
+pytestmark = pytest.mark.unit
+
+
+def _train() -> Study:
+    rows = []
+    for seed in (0, 1):
+        for model, metrics in (("gp", {"data_heading_span_min_deg": 66.3,
+                                       "data_heading_span_max_deg": 132.5, "gp_length_scale": 3.4,
+                                       "gp_prior_mean": 0.367, "gp_label_std": 0.311}),
+                               ("knode_paper", {"data_ramp_share_max": 0.215,
+                                                "data_cruise_share": 0.9}),
+                               ("knode", {"data_heading_span_min_deg": 400.0,
+                                          "data_heading_span_max_deg": 900.0})):
+            rows += [{"model": model, "seed": seed, "metric": k, "value": v}
+                     for k, v in metrics.items()]
+    return Study("train_models", pd.DataFrame({"status": ["ok"]}), pd.DataFrame(rows))
+
+
+def _closed() -> Study:
+    rows = [{"model": "nominal", "traj": "circle", "radius": r, "speed": 1.0, "seed": 0,
+             "metric": "rmse", "value": v} for r, v in ((2.0, 0.05), (7.0, 0.12))]
+    return Study("closed", pd.DataFrame({"status": ["ok"]}), pd.DataFrame(rows))
+
+
+def test_facts_come_from_the_tables_of_the_right_model():
+    known = facts(_closed(), "nominal", _train())
+    assert known["gp_heading_span"] == "66-132 deg"  # the GP's flights, not knode's
+    assert known["knode_heading_span"] == "400-900 deg"
+    assert known["paper_ramp_share"] == "22 %" and known["cruise_share"] == "90 %"
+    assert known["nominal_rmse_1ms"] == "5.0-12.0 cm" and known["gp_length_scale"] == "3.4"
+    for text in DIFFERENCES.values():
+        assert "{" not in text.format(**known)
+
+
+def test_missing_tables_say_not_measured():
+    known = facts(_closed(), "nominal", None)
+    assert "not measured" in known["gp_heading_span"] and "not measured" in known["paper_ramp_share"]
+    for text in DIFFERENCES.values():
+        text.format(**known)
