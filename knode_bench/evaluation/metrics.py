@@ -79,6 +79,13 @@ def tracking_metrics(t: np.ndarray, pos: np.ndarray, pos_ref: np.ndarray,
     """3-D and planar DTW (on positions resampled every dtw_dt s), RMSE, its along- and
     cross-track parts (track_split; rmse^2 = rmse_along^2 + rmse_cross^2) and max error, m.
 
+    ``dtw_3d_per_sample`` / ``dtw_planar_per_sample``: the DTW divided by the square root of
+    the number of resampled reference points K, m: the root-mean-square point distance
+    along the best warping path when that path has K steps. DTW (the paper's) grows with the
+    flight's duration and the sampling; the per-sample value does not, so it compares
+    flights of different lengths. A ratio of two flights' DTW with the same K, as every
+    grid's "DTW / nominal's", is the same in both forms.
+
     Args:
         t: sample times (M,), s.
         pos, pos_ref: flown and reference positions (M, 3) at those times, m.
@@ -86,9 +93,13 @@ def tracking_metrics(t: np.ndarray, pos: np.ndarray, pos_ref: np.ndarray,
     err = np.linalg.norm(pos - pos_ref, axis=1)
     along, cross = track_split(t, pos, pos_ref)
     flown, ref = resample(t, pos, dtw_dt), resample(t, pos_ref, dtw_dt)
+    dtw_3d, dtw_planar = dtw_distance(flown, ref), dtw_distance(flown[:, :2], ref[:, :2])
+    root_k = float(np.sqrt(len(ref)))
     return {
-        "dtw_3d": dtw_distance(flown, ref),
-        "dtw_planar": dtw_distance(flown[:, :2], ref[:, :2]),
+        "dtw_3d": dtw_3d,
+        "dtw_planar": dtw_planar,
+        "dtw_3d_per_sample": dtw_3d / root_k,
+        "dtw_planar_per_sample": dtw_planar / root_k,
         "rmse": float(np.sqrt(np.mean(err**2))),
         "rmse_along": float(np.sqrt(np.mean(along**2))),
         "rmse_cross": float(np.sqrt(np.mean(cross**2))),

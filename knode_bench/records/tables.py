@@ -14,13 +14,17 @@ METRIC_COLUMNS = ("run_id", "task", "model", "traj", "radius", "speed", "plant",
 
 
 def write_parquet(df: pd.DataFrame, path: Path) -> Path:
-    """Write df to path atomically; returns path."""
+    """Write df to path atomically; returns path.
+
+    No dictionary encoding: a job's steps table (1000 rows x 40 float columns) is written in
+    a third of the time (~3 instead of ~9 ms here), its float columns do not repeat values,
+    and snappy still compresses the repeated strings of the long-form tables."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
     try:
-        df.to_parquet(tmp, index=False)
+        df.to_parquet(tmp, index=False, use_dictionary=False)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

@@ -45,6 +45,21 @@ def test_tracking_metrics_of_a_shifted_path():
     assert m["dtw_3d"] == pytest.approx(0.1 * np.sqrt(1001), rel=1e-6)
 
 
+def test_per_sample_dtw_does_not_grow_with_duration_or_sampling():
+    def offset(seconds: float, dtw_dt: float) -> dict:
+        t = np.linspace(0, seconds, int(500 * seconds) + 1)
+        ref = np.column_stack([np.cos(t), np.sin(t), np.ones_like(t)])
+        return tracking_metrics(t, ref + np.array([0.0, 0.0, 0.1]), ref, dtw_dt=dtw_dt)
+
+    runs = [offset(10, 0.01), offset(20, 0.01), offset(10, 0.005)]
+    assert runs[1]["dtw_3d"] == pytest.approx(runs[0]["dtw_3d"] * np.sqrt(2001 / 1001))
+    for m in runs:  # a constant 10 cm offset: 10 cm per sample, whatever K is
+        assert m["dtw_3d_per_sample"] == pytest.approx(0.1, rel=1e-9)
+        assert m["dtw_planar_per_sample"] == pytest.approx(0.0, abs=1e-12)
+    a, b = runs[0], offset(10, 0.01)
+    assert a["dtw_3d"] / b["dtw_3d"] == a["dtw_3d_per_sample"] / b["dtw_3d_per_sample"]
+
+
 def test_a_lagging_flight_is_along_track_error_and_an_offset_one_cross_track():
     t = np.linspace(0, 10, 5001)
     circle = lambda s: np.column_stack([3 * np.cos(s), 3 * np.sin(s), np.ones_like(s)])
