@@ -16,9 +16,9 @@ METRIC_COLUMNS = ("run_id", "task", "model", "traj", "radius", "speed", "plant",
 def write_parquet(df: pd.DataFrame, path: Path) -> Path:
     """Write df to path atomically; returns path.
 
-    No dictionary encoding: a job's steps table (1000 rows x 40 float columns) is written in
-    a third of the time (~3 instead of ~9 ms here), its float columns do not repeat values,
-    and snappy still compresses the repeated strings of the long-form tables."""
+    No dictionary encoding: pyarrow's dictionary encoder is most of the time of writing a
+    job's steps table (1000 rows x 40 float columns, values that do not repeat), and snappy
+    still compresses the repeated strings of the long-form tables."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
