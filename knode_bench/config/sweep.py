@@ -58,6 +58,16 @@ def sweep_jobs(params: Mapping[str, object] | None, overrides: Sequence[str],
                              seed_free)
 
 
+def grid_jobs(sweeper, overrides: Sequence[str], resolve: bool = False) -> list[list[str]]:
+    """:func:`sweep_jobs` of a ``hydra.sweeper`` node (its ``params`` and ``seed_free``);
+    ``resolve``: resolve interpolations in the params (a composed config's node)."""
+    from omegaconf import OmegaConf
+
+    params = sweeper.get("params")
+    return sweep_jobs(OmegaConf.to_container(params, resolve=resolve) if params else {},
+                      overrides, list(sweeper.get("seed_free") or ()))
+
+
 def is_sweep(override: str) -> bool:
     """True when one command-line override spans several values (a,b / range() / choice())."""
     return OverridesParser.create().parse_override(override).is_sweep_override()

@@ -21,13 +21,10 @@ class SweepSummary(Callback):
     """
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
-        from knode_bench.config.sweep import sweep_jobs
+        from knode_bench.config.sweep import grid_jobs
         from knode_bench.records.markers import SWEEP_INFO, write_json_atomic
 
-        node = config.hydra.sweeper.get("params")
-        params = OmegaConf.to_container(node, resolve=True) if node else {}
-        jobs = sweep_jobs(params, list(config.hydra.overrides.task),
-                          list(config.hydra.sweeper.get("seed_free") or ()))
+        jobs = grid_jobs(config.hydra.sweeper, list(config.hydra.overrides.task), resolve=True)
         self.start = time.time()
         sweep_dir = Path(config.hydra.sweep.dir)
         meta = config.get("meta")

@@ -31,7 +31,7 @@ from hydra.core.plugins import Plugins
 from omegaconf import OmegaConf
 
 from knode_bench.config import CONF_DIR
-from knode_bench.config.sweep import sweep_jobs
+from knode_bench.config.sweep import grid_jobs
 from knode_bench.records.tables import write_parquet
 
 SCOPES = ("paper", "beyond")
@@ -89,10 +89,9 @@ def pending_jobs(study: StudySpec, root: Path, quick: bool,
     from knode_bench.experiments.sweeper import pending  # after Hydra's plugin scan (run)
 
     node = OmegaConf.load(CONF_DIR / "experiment" / f"{study.name}.yaml")
-    params = OmegaConf.to_container(node.hydra.sweeper.params)
     args = command(study, root, quick, extra=extra)[4:]
-    jobs = sweep_jobs(params, [a for a in args if not a.lstrip("+").startswith("hydra")],
-                      list(node.hydra.sweeper.get("seed_free") or ()))
+    jobs = grid_jobs(node.hydra.sweeper,
+                     [a for a in args if not a.lstrip("+").startswith("hydra")])
     if any(a.lstrip("+").startswith("hydra.searchpath") for a in args):
         return len(jobs), len(jobs)  # configs from elsewhere: let the sweep decide
     exclude = list(node.hydra.job.config.override_dirname.exclude_keys)
