@@ -8,7 +8,9 @@ on the model's CasADi form) is mapped over the batch, compiled and called native
 
 * a model with a C kernel (KNODE) uses it with its weights as a runtime input, so one library
   serves every model of an architecture (as the MPC's Riccati step);
-* any other model (nominal, GP, oracle) compiles its own CasADi expression (its numbers are
+* a model whose residual is written against its fitted numbers (the GP,
+  models/parametric.py) takes them as a runtime input too: one library per structure;
+* any other model (nominal, oracle) compiles its own CasADi expression (its numbers are
   constants in the code: one library per model content, built once per machine).
 
 The values equal the numpy step to rounding (tested). Without a C compiler ``stepper``
@@ -58,11 +60,11 @@ def stepper(model: DynamicsModel, dt: float, batch: int) -> Optional[BatchStep]:
     key = (float(dt).hex(), batch)
     if key not in own:
         own[key] = _compiled_step(model, dt, batch)
-    fn, kern = own[key], model.residual_kernel()
+    fn, kern, par = own[key], model.residual_kernel(), model.parametric_residual()
     if fn is None:
         return None
-    if kern is not None:
-        theta = kern.parameters()
+    if kern is not None or par is not None:
+        theta = kern.parameters() if kern is not None else par.theta
         return lambda xs, us: np.asarray(fn(xs.T, us.T, theta)[0]).T
     return lambda xs, us: np.asarray(fn(xs.T, us.T)[0]).T
 
@@ -92,13 +94,23 @@ def _compiled_step(model: DynamicsModel, dt: float, batch: int):
         key = f"kernel|{kern.name}|{batch}|{float(dt).hex()}|{_tag(base_fn.serialize())}"
         return _BUILT.get(key, build_kernel_step)
     x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
-    cont = model.casadi_function()
-    one = ca.Function("ol_step", [x, u], [rk4_step(lambda a, b: cont(a, b), x, u, dt)])
-    name = f"ol_rk4_{model.name}_b{batch}_{_tag(one.serialize())}"
+    par = model.parametric_residual()
+    if par is not None:  # physics + residual of (x, u, theta): the code is the structure's
+        th = ca.SX.sym("theta", par.theta.size)
+        base_fn = model.casadi_split()[0]
+        rate = ca.Function("rate", [x, u, th], [base_fn(x, u) + par.fn(x, u, th)])
+        one = ca.Function("ol_step", [x, u, th],
+                          [rk4_step(lambda a, b: rate(a, b, th), x, u, dt)])
+        name = f"ol_rk4_{par.name}_b{batch}_{_tag(one.serialize())}"
+    else:
+        cont = model.casadi_function()
+        one = ca.Function("ol_step", [x, u], [rk4_step(lambda a, b: cont(a, b), x, u, dt)])
+        name = f"ol_rk4_{model.name}_b{batch}_{_tag(one.serialize())}"
 
     def build_step():
         X, U = ca.MX.sym("X", nx, batch), ca.MX.sym("U", nu, batch)  # a loop over the batch
-        return native(ca.Function(name, [X, U], [one.map(batch)(X, U)]))
+        thm = [ca.MX.sym("theta", par.theta.size)] if par is not None else []
+        return native(ca.Function(name, [X, U, *thm], [one.map(batch)(X, U, *thm)]))
     return _BUILT.get(name, build_step)  # the name holds the content hash
 
 

@@ -48,6 +48,12 @@ class DynamicsModel(ABC):
         one without a C kernel): the MPC's fast path then uses :meth:`casadi_split`."""
         return None
 
+    def parametric_residual(self):
+        """The learned residual as CasADi code with its fitted numbers as a runtime input
+        (:class:`~knode_bench.models.parametric.ParametricResidual`), or None: the compiled
+        MPC step and open-loop step then embed the model's numbers as constants."""
+        return None
+
     def describe(self) -> dict:
         """Metadata recorded with every run."""
         return {"model": self.name, "layout": self.layout.as_dict()}

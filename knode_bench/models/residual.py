@@ -130,19 +130,46 @@ class ResidualModel(DynamicsModel):
         records them as metrics); none by default."""
         return {}
 
-    def normalised_residual(self, ops: Ops, z: Array) -> Array:  # pragma: no cover
-        """Map normalised features (..., k) to the normalised residual (..., n_out)."""
+    def normalised_residual(self, ops: Ops, z: Array,
+                            numbers: Optional[dict] = None) -> Array:  # pragma: no cover
+        """Map normalised features (..., k) to the normalised residual (..., n_out), reading
+        the fitted numbers from ``numbers`` (default :meth:`numbers`) where the model has
+        them."""
         raise NotImplementedError
 
-    def residual(self, x: Array, u: Array, ops: Optional[Ops] = None) -> list:
-        """Residual components (list of n_out arrays, state-derivative units)."""
+    def numbers(self) -> Optional[dict[str, np.ndarray]]:
+        """The fitted numbers the residual is written against, by name (each an array or a
+        0-d scalar; the normalisation's in_offset, in_scale, out_scale first), or None when
+        the residual reads its own attributes (KNODE: its compiled form is the C kernel).
+        With them the MPC and the open-loop step compile one library per structure and take
+        the numbers as a runtime input (models/parametric.py)."""
+        return None
+
+    def parametric_residual(self):
+        """The residual as CasADi code with :meth:`numbers` as an input
+        (:class:`~knode_bench.models.parametric.ParametricResidual`), built once per model;
+        None when :meth:`numbers` is None."""
+        if not hasattr(self, "_parametric"):
+            from knode_bench.models.parametric import parametric_residual
+
+            self._parametric = parametric_residual(self)
+        return self._parametric
+
+    def residual(self, x: Array, u: Array, ops: Optional[Ops] = None,
+                 numbers: Optional[dict] = None) -> list:
+        """Residual components (list of n_out arrays, state-derivative units); ``numbers``
+        (default the model's own) may be CasADi symbols (models/parametric.py)."""
         ops = ops or ops_for(x)
+        s = numbers if numbers is not None else (self.numbers() or self.spec_arrays())
         comps = ops.split(x, self.layout.nx) + ops.split(u, self.layout.nu)
-        feats = [(comps[i] - self.spec.in_offset[j]) / self.spec.in_scale[j]
+        feats = [(comps[i] - s["in_offset"][j]) / s["in_scale"][j]
                  for j, i in enumerate(self._in_idx)]
-        r = self.normalised_residual(ops, ops.stack(feats))
+        z = ops.stack(feats)
+        # a residual without numbers() may define normalised_residual(ops, z) (docs/extending.md)
+        r = (self.normalised_residual(ops, z) if numbers is None
+             else self.normalised_residual(ops, z, numbers))
         parts = ops.split(r, len(self._out_idx))
-        return [parts[j] * self.spec.out_scale[j] for j in range(len(parts))]
+        return [parts[j] * s["out_scale"][j] for j in range(len(parts))]
 
     def xdot(self, x: Array, u: Array, ops: Optional[Ops] = None) -> Array:
         ops = ops or ops_for(x)
@@ -227,7 +254,7 @@ class KNODEModel(ResidualModel):
             raise ValueError(f"KNODE layer shapes do not match the residual's {len(spec.inputs)} "
                              f"inputs and {len(spec.outputs)} outputs")
 
-    def normalised_residual(self, ops: Ops, z: Array) -> Array:
+    def normalised_residual(self, ops: Ops, z: Array, numbers: Optional[dict] = None) -> Array:
         return mlp_forward(ops, z, self.layers, self.act)
 
     def compiled_core(self) -> MLPKernel:
@@ -296,15 +323,23 @@ class GPModel(ResidualModel):
                 "gp_prior_mean": float(np.linalg.norm(self.y_mean)),
                 "gp_label_std": float(np.linalg.norm(self.y_std))}
 
-    def normalised_residual(self, ops: Ops, z: Array) -> Array:
+    def numbers(self) -> dict[str, np.ndarray]:
+        """Normalisation, then the posterior mean's numbers in the order
+        :meth:`normalised_residual` reads them (Xs = X / l, Xs_sq = |Xs|^2 per point)."""
+        return {**self.spec_arrays(), "inv_length": 1.0 / self.length_scale, "Xs": self._Xs,
+                "Xs_sq": self._Xs_sq, "constant": self.constant,
+                "alpha_T": self.alpha.T, "y_std": self.y_std, "y_mean": self.y_mean}
+
+    def normalised_residual(self, ops: Ops, z: Array, numbers: Optional[dict] = None) -> Array:
         # numpy constants go through ops.const: a bare ndarray times a torch tensor goes
         # through numpy (no autograd, and an error for tensors that require grad)
-        zs = z * ops.const(1.0 / self.length_scale, z)
-        d2 = (ops.sumsq(zs) - 2.0 * ops.linear(zs, self._Xs, np.zeros(len(self.X)))
-              + ops.const(self._Xs_sq, z))
-        k = self.constant * ops.exp(-0.5 * d2)
-        out = ops.linear(k, self.alpha.T, np.zeros(self.alpha.shape[1]))
-        return out * ops.const(self.y_std, out) + ops.const(self.y_mean, out)
+        n = numbers if numbers is not None else self.numbers()
+        zs = z * ops.const(n["inv_length"], z)
+        d2 = (ops.sumsq(zs) - 2.0 * ops.linear(zs, n["Xs"], np.zeros(len(self.X)))
+              + ops.const(n["Xs_sq"], z))
+        k = n["constant"] * ops.exp(-0.5 * d2)
+        out = ops.linear(k, n["alpha_T"], np.zeros(self.alpha.shape[1]))
+        return out * ops.const(n["y_std"], out) + ops.const(n["y_mean"], out)
 
     @classmethod
     def from_arrays(cls, vehicle, spec, arrays, meta, base) -> "GPModel":

@@ -37,7 +37,8 @@ class Ops:
         sumsq: ``sumsq(h)`` -> sum of squares over the feature axis, keeping it (..., 1).
         const: ``const(c, like)`` -> the numpy constant c (k,) as a value of ``like``'s
             backend, to combine elementwise with a feature vector (torch: a tensor of like's
-            dtype and device, so that autograd sees it; CasADi: a (k, 1) DM column).
+            dtype and device, so that autograd sees it; CasADi: a (k, 1) DM column, or
+            c itself when it is a CasADi symbol, as ``linear``'s W and b may be).
     """
 
     name: str
@@ -93,11 +94,17 @@ def _ca_split(x: Array, n: int) -> list:
     return [x[i] for i in range(n)]
 
 
+def _ca_value(c: Array) -> Array:
+    """A numpy constant as a DM; a CasADi symbol (a model's numbers as a runtime input,
+    see models.parametric) as it is."""
+    return c if isinstance(c, (ca.SX, ca.MX)) else ca.DM(np.asarray(c, dtype=float))
+
+
 CASADI = Ops("casadi", ca.sin, ca.cos, ca.tan, ca.fabs, ca.sqrt, ca.exp, ca.tanh,
              _ca_split, lambda parts: ca.vertcat(*parts),
-             lambda h, W, b: ca.mtimes(ca.DM(np.asarray(W)), h) + ca.DM(np.asarray(b)),
+             lambda h, W, b: ca.mtimes(_ca_value(W), h) + _ca_value(b),
              lambda h: ca.sumsqr(h),
-             lambda c, like: ca.DM(np.asarray(c, dtype=float)))
+             lambda c, like: _ca_value(c))
 
 
 @functools.lru_cache(maxsize=1)
