@@ -145,9 +145,14 @@ def section(open_study: Study, closed: Study, show: Display) -> list[str]:
                 .replace("KNODE, paper recipe", "KNODE")
                 + (" (OL)" if k.startswith("open") else " (CL)"))
 
+    design = factorial_levels(closed)
+    stage2 = (f" The second stage crosses two factors: `{design[2]}` sets both `{design[0]}` "
+              f"and `{design[1]}` (a 2 x 2 factorial with `base`; below the table)."
+              if design else "")
     lines = [title, "", "Each level changes one factor from the paper's protocol "
              "(conf/protocol/paper.yaml, level `base`; the levels are conf/ablation/*.yaml) "
-             "on a reduced grid (both families, r 2, 4, 7 m, 0.5, 1, 1.75 m/s, 3 seeds). "
+             "on a reduced grid (both families, r 2, 4, 7 m, 0.5, 1, 1.75 m/s, 3 seeds)."
+             f"{stage2} "
              "Cells: DTW improvement [%] with its 95 % CI and, in parentheses, its change "
              "from `base` in points. A number in italics comes from `base` (the factor does not act "
              "there). Claims: > 80 % for both models against nominal in open loop, the point "
@@ -186,13 +191,48 @@ def section(open_study: Study, closed: Study, show: Display) -> list[str]:
     moves = {}
     for k in keys:
         changes = [(abs(lv.value(k) - base.value(k)), lv.name) for lv in screened
-                   if lv.name != BASE and k not in lv.borrowed
+                   if lv.name not in (BASE, *design[2:]) and k not in lv.borrowed
                    and np.isfinite(lv.value(k) - base.value(k))]
         if changes:
             moves[k] = max(changes)
     if moves:
-        lines += ["", "The factor that moves each number most (points from `base`): "
+        lines += ["", "The single factor that moves each number most (points from `base`): "
                   + "; ".join(f"{name(k)}: `{level}` ({fmt(d)})"
                               for k, (d, level) in moves.items())
                   + "."]
+    effects = factorial_effects(screened, design) if design else {}
+    if effects:
+        a, b, ab = design
+        lines += ["", f"Second stage, 2 x 2 factorial (`base`, `{a}`, `{b}`, `{ab}`): main "
+                  "effects (the mean of a factor's two changes, one at each level of the "
+                  "other) and the interaction ((ab - a) - (b - base)), in points of each "
+                  "headline number:", "",
+                  f"| claim | effect of `{a}` | effect of `{b}` | interaction |",
+                  "|---|---|---|---|"]
+        lines += [f"| {name(k)} | {e[0]:+.1f} | {e[1]:+.1f} | {e[2]:+.1f} |"
+                  for k, e in effects.items() if k in keys]
     return lines + [""]
+
+
+def factorial_levels(closed: Study) -> tuple:
+    """The second stage's levels (a, b, ab) from the study's metadata (``meta.factorial``:
+    the level changing factor A, the one changing B, the one changing both), when every one
+    of them ran; () otherwise."""
+    names = tuple(str(v) for v in (closed.meta.get("factorial") if closed.ran else None) or ())
+    return names if len(names) == 3 and set(names) <= set(levels(closed)) else ()
+
+
+def factorial_effects(screened: Sequence[Level], design: Sequence[str]) -> dict:
+    """claim -> (main effect of A, main effect of B, interaction) in points, from the four
+    corners base, a, b, ab of a 2 x 2 design (claims every corner has)."""
+    by = {lv.name: lv for lv in screened}
+    if not design or any(n not in by for n in (BASE, *design)):
+        return {}
+    y0, ya, yb, yab = (by[n] for n in (BASE, *design))
+    out = {}
+    for k in CLAIMS:
+        v = [lv.value(k) for lv in (y0, ya, yb, yab)]
+        if all(np.isfinite(v)) and not any(k in lv.borrowed for lv in (ya, yb, yab)):
+            out[k] = (((v[1] - v[0]) + (v[3] - v[2])) / 2, ((v[2] - v[0]) + (v[3] - v[1])) / 2,
+                      (v[3] - v[1]) - (v[2] - v[0]))
+    return out

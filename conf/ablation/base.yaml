@@ -1,4 +1,6 @@
 # @package _global_
-# The paper's protocol as the ablation's centre (protocol=paper: constant rotor drag
-# C_D,rotor = -0.1 m/s^2, C_D = 0.0105 kg/m, the paper's data, networks and GP, our MPC
-# weights). Every other option here changes one factor from it.
+# The ablation's centre: the paper's protocol (conf/protocol/paper.yaml: its data, networks,
+# GP and MPC horizon and rate, our MPC weights) with the constant rotor drag as printed at
+# the screening's starting sizes, C_D,rotor = -0.1 m/s^2 and C_D = 0.0105 kg/m
+# (drag=paper_constant, which the study selects). Every other option here changes one
+# factor from it (rotor_cd_large_fuselage_double: two, the second stage).

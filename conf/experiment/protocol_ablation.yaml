@@ -1,5 +1,6 @@
 # @package _global_
-# Gap analysis, closed loop (#13): one factor at a time around the paper's protocol
+# Gap analysis, closed loop (#13): one factor at a time around the paper's protocol, then a
+# 2 x 2 factorial on the two plant factors that can be crossed (meta.factorial)
 # (conf/protocol/paper.yaml; each ablation=<level> changes one factor: conf/ablation/), for
 # the paper's method (its KNODE recipe and its GP) against nominal MPC, on a reduced grid
 # (both families x r 2, 4, 7 m x 0.5, 1, 1.75 m/s) x 3 seeds. Each level that changes the
@@ -10,6 +11,9 @@
 defaults:
   - /protocol: paper
   - /ablation: base
+  # the screening's centre: the constant rotor drag as printed with our starting sizes
+  # (drag=paper_constant), whatever sizes protocol=paper has taken from this study's verdict
+  - override /drag: paper_constant
   - override /hydra/launcher: joblib_batched   # short jobs: 4 per dispatch
   - override /hydra/sweeper: skipping   # done jobs left out before launch
 
@@ -28,6 +32,8 @@ meta:                 # study metadata: the pipeline and the report read it (in 
   primary: "knode_paper"
   description: "Closed-loop DTW and RMSE over nominal MPC's, per ablation level around the paper protocol."
   quick: ["seed=0", "traj=circle", "radius=4", "speed=1.0", "ablation=base,drag_linear"]
+  # second stage: the 2 x 2 factorial's corners besides base (factor A, factor B, both)
+  factorial: ["rotor_cd_large", "fuselage_double", "rotor_cd_large_fuselage_double"]
 
 hydra:
   sweep:
@@ -41,7 +47,7 @@ hydra:
     # the level varies slowest: each level's models are trained by its first jobs and the
     # rest reuse them; model and seed fastest (see closed_loop_grid)
     params:
-      ablation: base,drag_linear,rotor_cd_pos,rotor_cd_large,fuselage_double,mpc_unit
+      ablation: base,drag_linear,rotor_cd_pos,rotor_cd_mid,rotor_cd_large,fuselage_double,rotor_cd_large_fuselage_double,dtw_coarse,mpc_unit
       traj: circle,lemniscate
       radius: 2,4,7
       speed: 0.5,1.0,1.75

@@ -10,6 +10,9 @@
 defaults:
   - /protocol: paper
   - /ablation: base
+  # the screening's centre: the constant rotor drag as printed with our starting sizes
+  # (drag=paper_constant), whatever sizes protocol=paper has taken from this study's verdict
+  - override /drag: paper_constant
   - override /hydra/launcher: joblib_batched   # short jobs: 4 per dispatch
   - override /hydra/sweeper: skipping   # done jobs left out before launch
 
@@ -40,7 +43,7 @@ hydra:
     # the level varies slowest: each level's models are trained by its first jobs and the
     # rest reuse them; model and seed fastest (see closed_loop_grid)
     params:
-      ablation: base,drag_linear,rotor_cd_pos,rotor_cd_large,fuselage_double,window_long
+      ablation: base,drag_linear,rotor_cd_pos,rotor_cd_mid,rotor_cd_large,fuselage_double,rotor_cd_large_fuselage_double,dtw_coarse,window_long
       traj: circle,lemniscate
       radius: 2,4,7
       speed: 0.5,1.0,1.75

@@ -92,3 +92,32 @@ def test_a_level_run_in_one_half_borrows_the_other_half_from_base():
     assert unit.value("closed_knode_vs_nominal") == pytest.approx(5.0)  # its own closed loop
     assert ablation.level_of("ablation=mpc_unit,model=gp") == "mpc_unit"
     assert ablation.level_of("model=gp,seed=0") is None
+
+
+def test_the_factorial_stage_gives_main_effects_and_the_interaction():
+    """Four corners with closed-loop KNODE-MPC vs nominal of 5, 20, 10 and 60 %: effect of A
+    ((20 - 5) + (60 - 10)) / 2 = 32.5, of B ((10 - 5) + (60 - 20)) / 2 = 22.5, interaction
+    (60 - 20) - (10 - 5) = 35 points; the two-factor corner is not a single factor."""
+    corners = {"base": 0.95, "a": 0.8, "b": 0.9, "ab": 0.4}
+    levels = {}
+    for name, kp in corners.items():
+        spec = _bad()
+        spec["closed"]["kp"] = kp
+        levels[name] = spec
+    ol, cl = _studies(levels)
+    cl = Study(cl.name, cl.jobs, cl.metrics, meta={**cl.meta, "factorial": ["a", "b", "ab"]})
+    show = display([ol, cl])
+    assert ablation.factorial_levels(cl) == ("a", "b", "ab")
+    effects = ablation.factorial_effects(ablation.screen(ol, cl, show), ("a", "b", "ab"))
+    assert effects["closed_knode_vs_nominal"] == pytest.approx((32.5, 22.5, 35.0))
+    assert effects["open_gp_vs_nominal"] == pytest.approx((0.0, 0.0, 0.0))
+    text = "\n".join(ablation.section(ol, cl, show))
+    assert "2 x 2 factorial (`base`, `a`, `b`, `ab`)" in text
+    assert "| +32.5 | +22.5 | +35.0 |" in text
+    moves = text.split("moves each number most")[1].split("\n")[0]
+    assert "`ab`" not in moves and "`a`" in moves
+    # a design whose corners did not all run gives no factorial
+    _, partial = _studies({"base": _bad(), "a": _bad()})
+    partial = Study(partial.name, partial.jobs, partial.metrics,
+                    meta={**partial.meta, "factorial": ["a", "b", "ab"]})
+    assert ablation.factorial_levels(partial) == ()
