@@ -218,7 +218,8 @@ def factorial_levels(closed: Study) -> tuple:
     """The second stage's levels (a, b, ab) from the study's metadata (``meta.factorial``:
     the level changing factor A, the one changing B, the one changing both), when every one
     of them ran; () otherwise."""
-    names = tuple(str(v) for v in (closed.meta.get("factorial") if closed.ran else None) or ())
+    given = closed.meta.get("factorial") if closed.ran else None  # a list (from parquet: an array)
+    names = tuple(str(v) for v in (given if given is not None else ()))
     return names if len(names) == 3 and set(names) <= set(levels(closed)) else ()
 
 

@@ -1,4 +1,6 @@
-# The rotor-drag term exactly as printed in the paper: a constant body-frame x/y term.
+# The rotor-drag term exactly as printed in the paper: a constant body-frame x/y term, at
+# the gap analysis's starting sizes (its centre, level base; protocol=paper takes the
+# closest sizes it found: paper_closest.yaml).
 defaults:
   - drag_schema
   - _self_

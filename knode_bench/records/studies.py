@@ -28,7 +28,8 @@ JOB_COLUMNS = ("study", "job", "status", "error", "reused", "config_hash", "git_
                "differs")
 DISPLAY = ("label", "mpc_label", "colour", "note", "recipe", "differs")  # a model's display block
 STUDY_COLUMNS = ("study", "task", "title", "scope", "section", "order", "baseline", "rival",
-                 "primary", "training", "metric", "description")
+                 "primary", "training", "metric", "description",
+                 "factorial")  # the gap analysis's second-stage levels (reports/ablation.py)
 IDENTITY = ("study", "job", "config_hash", "data_fraction", "subsample", "budget")
 
 

@@ -141,7 +141,12 @@ def test_the_paper_protocol_and_each_ablation_level_change_only_their_factor():
                                   f"ablation={name}"])
 
     base = level("base")
-    assert base.drag == paper.drag
+    centre = compose_cfg("closed_loop", ["drag=paper_constant", "model=knode_paper"])
+    assert base.drag == centre.drag  # the screening's centre, whatever protocol=paper takes
+    # protocol=paper's sizes are one screened level's (its verdict's closest: paper_closest)
+    names = [p.stem for p in (ROOT / "conf" / "ablation").glob("*.yaml")
+             if p.stem != "window_long"]  # open loop only
+    assert [n for n in names if level(n).drag == paper.drag] == ["rotor_cd_mid"]
     # our linear rotor drag at the drag_linear level is the grids' plant: the same models
     linear = level("drag_linear")
     assert linear.drag == ours.drag
@@ -153,3 +158,9 @@ def test_the_paper_protocol_and_each_ablation_level_change_only_their_factor():
     assert model_key("KNODEModel", unit.model) == model_key("KNODEModel", base.model)
     window = level("window_long", "open_loop", "protocol_ablation_open_loop")
     assert window.window == 2.0 and window.drag == base.drag
+    coarse = level("dtw_coarse")
+    assert coarse.dtw_dt == 0.05 and coarse.drag == base.drag
+    assert model_key("KNODEModel", coarse.model) == model_key("KNODEModel", base.model)
+    both = level("rotor_cd_large_fuselage_double").drag  # the factorial's fourth corner
+    assert (both.rotor_cd, both.fuselage_cd) == (level("rotor_cd_large").drag.rotor_cd,
+                                                 level("fuselage_double").drag.fuselage_cd)

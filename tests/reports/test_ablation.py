@@ -121,3 +121,23 @@ def test_the_factorial_stage_gives_main_effects_and_the_interaction():
     partial = Study(partial.name, partial.jobs, partial.metrics,
                     meta={**partial.meta, "factorial": ["a", "b", "ab"]})
     assert ablation.factorial_levels(partial) == ()
+
+
+def test_the_factorial_design_survives_the_study_table(tmp_path):
+    """meta.factorial goes through study.parquet (records/studies.py) as a list."""
+    import numpy as np
+
+    from knode_bench.records.studies import STUDY_COLUMNS
+    from knode_bench.records.tables import write_parquet
+    from reports.tables import load_study
+
+    ol, cl = _studies({"base": _bad(), "a": _bad(), "b": _bad(), "ab": _bad()})
+    root = tmp_path / "studies"
+    write_parquet(cl.jobs, root / "cl" / "jobs.parquet")
+    write_parquet(cl.metrics, root / "cl" / "metrics.parquet")
+    meta = {c: None for c in STUDY_COLUMNS} | {"study": "cl", "factorial": ["a", "b", "ab"]}
+    write_parquet(pd.DataFrame([meta], columns=list(STUDY_COLUMNS)).astype(object),
+                  root / "cl" / "study.parquet")
+    loaded = load_study(root, "cl")
+    assert list(np.asarray(loaded.meta["factorial"])) == ["a", "b", "ab"]
+    assert ablation.factorial_levels(loaded) == ("a", "b", "ab")
