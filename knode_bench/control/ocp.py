@@ -25,7 +25,6 @@ import numpy as np
 from knode_bench.config.checks import declare, enforce, list_of, non_negative, positive
 from knode_bench.integrators import rk4_step
 from knode_bench.models.base import DynamicsModel
-from knode_bench.models.parametric import ParametricResidual
 from knode_bench.models.residual import ResidualKernel
 from knode_bench.physics import layout
 from knode_bench.physics.params import VehicleParams
@@ -139,8 +138,6 @@ class OCP:
     nx: int = layout.NX
     nf: int = layout.NU
     residual_kernel: Optional[ResidualKernel] = None  # the residual with a C core, if any
-    # the residual with its numbers as an input (models/parametric.py), if it has them
-    parametric: Optional[ParametricResidual] = None
     meta: dict = field(default_factory=dict)
 
     @property
@@ -277,5 +274,4 @@ def _build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: f
                mixing=mixing, n_eq=nx * (n + 1), stage_step=step, continuous=cont, split=split,
                hessians=(2 * Q, 2 * mixing.T @ R @ mixing, 2 * P), nx=nx, nf=nu,
                residual_kernel=model.residual_kernel(),
-               parametric=model.parametric_residual(),
                meta={"model": model.name, "tilt_max_deg": tilt_max_deg})

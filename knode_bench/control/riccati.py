@@ -41,17 +41,14 @@ def _rk4_chain(x, dt: float, stages):
 
 
 def _with_jacobians(fn: ca.Function, name: str) -> ca.Function:
-    """(x, F[, theta]) -> (f, df/dx, df/dF) of fn (x, F[, theta])."""
-    args = [ca.SX.sym(f"a{i}", fn.size1_in(i)) for i in range(fn.n_in())]
-    fx = fn(*args)
-    return ca.Function(name, args, [fx, ca.jacobian(fx, args[0]), ca.jacobian(fx, args[1])])
+    x, u = ca.SX.sym("x", fn.size1_in(0)), ca.SX.sym("F", fn.size1_in(1))
+    fx = fn(x, u)
+    return ca.Function(name, [x, u], [fx, ca.jacobian(fx, x), ca.jacobian(fx, u)])
 
 
 def rk4_linearisation(base: ca.Function, dt: float, residual: Optional[ca.Function] = None,
                       hold_residual_jacobian: bool = True) -> ca.Function:
-    """(x, F) -> (x_next, dx_next/dx, dx_next/dF) of one RK4 step of base + residual; with
-    a residual of (x, F, theta) (its numbers as an input, models/parametric.py), the step
-    is (x, F, theta) -> the same.
+    """(x, F) -> (x_next, dx_next/dx, dx_next/dF) of one RK4 step of base + residual.
 
     The step's Jacobians are assembled by the chain rule from each stage's Jacobian of f
     (differentiating the whole RK4 expression instead pushes every seed through all four
@@ -63,22 +60,20 @@ def rk4_linearisation(base: ca.Function, dt: float, residual: Optional[ca.Functi
     """
     nx, nu = base.size1_in(0), base.size1_in(1)
     x, u = ca.SX.sym("x", nx), ca.SX.sym("F", nu)
-    th = [ca.SX.sym("theta", residual.size1_in(2))] if residual is not None \
-        and residual.n_in() == 3 else []
     if residual is None or not hold_residual_jacobian:
         total = base if residual is None else ca.Function(
-            "f", [x, u, *th], [base(x, u) + residual(x, u, *th)])
+            "f", [x, u], [base(x, u) + residual(x, u)])
         jf = _with_jacobians(total, "f_jac")
-        stages = [lambda xi: jf(xi, u, *th)] * 4
+        stages = [lambda xi: jf(xi, u)] * 4
     else:
         jb = _with_jacobians(base, "b_jac")
-        _, rjx, rju = _with_jacobians(residual, "r_jac")(x, u, *th)
+        _, rjx, rju = _with_jacobians(residual, "r_jac")(x, u)
 
         def held(xi):
             b, bjx, bju = jb(xi, u)
-            return b + residual(xi, u, *th), bjx + rjx, bju + rju
+            return b + residual(xi, u), bjx + rjx, bju + rju
         stages = [held] * 4
-    return ca.Function("rk4_lin", [x, u, *th], list(_rk4_chain(x, dt, stages)))
+    return ca.Function("rk4_lin", [x, u], list(_rk4_chain(x, dt, stages)))
 
 
 def rk4_linearisation_kernel(base: ca.Function, dt: float, kernel: ResidualKernel,
@@ -146,18 +141,14 @@ def rk4_linearisation_kernel(base: ca.Function, dt: float, kernel: ResidualKerne
 
 
 def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool,
-                          core: Optional[tuple[ca.Function, ca.Function]] = None,
-                          parametric: bool = False) -> ca.Function:
+                          core: Optional[tuple[ca.Function, ca.Function]] = None) -> ca.Function:
     """Function (w, p) -> (dw, lin_viol) for the RTI QP linearised at w; with ``core``,
-    (w, p, theta) -> (dw, lin_viol), theta = ``ocp.residual_kernel.parameters()``; with
-    ``parametric``, the same with theta = ``ocp.parametric.theta``.
+    (w, p, theta) -> (dw, lin_viol), theta = ``ocp.residual_kernel.parameters()``.
 
     ``core``: the compiled kernel of ``ocp.residual_kernel`` (see
-    :func:`rk4_linearisation_kernel`); None evaluates the residual as CasADi expressions,
-    with the model's numbers as constants, or, with ``parametric`` (``ocp.parametric``,
-    models/parametric.py), as the theta input. With the kernel or ``parametric`` the
-    function (and its compiled library) is the same for every model of the residual's
-    structure; the model's numbers are the theta input.
+    :func:`rk4_linearisation_kernel`); None evaluates the residual as CasADi expressions.
+    With the kernel the function (and its compiled library) is the same for every model
+    of the residual's structure; the model's numbers are the theta input.
 
     Outputs: dw (equality-constrained QP step), viol (max violation of the simple bounds
     (rotor limits, tilt) by w + dw; <= 0 means dw solves the full QP).
@@ -173,18 +164,11 @@ def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool,
     gq, gr, gN = gbody[:nx, :], gbody[nx:, :], grad[n * (nx + nu):]
     base, residual = ocp.split
     kern = ocp.residual_kernel if core is not None else None
-    par = ocp.parametric if parametric and kern is None else None
-    theta = ([ca.MX.sym("theta", kern.n_parameters)] if kern is not None else
-             [ca.MX.sym("theta", par.theta.size)] if par is not None else [])
+    theta = [] if kern is None else [ca.MX.sym("theta", kern.n_parameters)]
     if kern is not None:
         lin = rk4_linearisation_kernel(base, ocp.dt, kern, ocp.mixing, core,
                                        hold_residual_jacobian)
     else:
-        if par is not None:  # the residual of (x, F, theta), as ocp.split's is of (x, F)
-            xs, fs = ca.SX.sym("x", nx), ca.SX.sym("F", nu)
-            ths = ca.SX.sym("theta", par.theta.size)
-            residual = ca.Function("res_F", [xs, fs, ths],
-                                   [par.fn(xs, ca.mtimes(ca.DM(ocp.mixing), fs), ths)])
         lin = rk4_linearisation(base, ocp.dt, residual, hold_residual_jacobian)
     # theta is the same at every stage: passed once (reduce_in), not repeated n times
     mapped = lin.map(n)
@@ -220,37 +204,30 @@ def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool,
     dw = ca.vertcat(*parts)
     w_new = w + dw
     viol = ca.mmax(ca.fmax(ocp.lbw - w_new, w_new - ocp.ubw))
-    # kernel or parametric: the structure's name (the code is the same for all its models)
-    model = kern.name if kern is not None else par.name if par is not None else ocp.meta["model"]
+    model = ocp.meta["model"] if kern is None else kern.name  # kernel: the structure's name
     name = (f"riccati_rti_{model}{'_held' if hold_residual_jacobian else ''}"
             f"{'_kernel' if kern is not None else ''}")
     return ca.Function(name, [w, p, *theta], [dw, viol])
 
 
 def riccati_key(ocp: OCP, hold_residual_jacobian: bool, kernel: bool,
-                literal_weights: bool = False, parametric: bool = False) -> str:
+                literal_weights: bool = False) -> str:
     """sha256 (hex) of everything :func:`riccati_step_function` reads from ``ocp``: sizes,
     dt, Hessians, mixing, bounds, the cost and the CasADi physics/residual functions, or,
     with the compiled kernel (``kernel``), the kernel's structure name in place of the
-    residual (its numbers are the runtime theta; with ``literal_weights``, their digest),
-    or, with ``parametric``, the residual of ``ocp.parametric`` (its structure; its numbers
-    are the runtime theta). Two OCPs with one key give the same function, so a process
-    builds it once."""
+    residual (its numbers are the runtime theta; with ``literal_weights``, their digest).
+    Two OCPs with one key give the same function, so a process builds it once."""
     digest = hashlib.sha256()
     kern = ocp.residual_kernel if kernel else None
-    par = ocp.parametric if parametric and kern is None else None
     head = (ocp.nx, ocp.nf, ocp.horizon, float(ocp.dt).hex(), bool(hold_residual_jacobian),
-            ocp.meta.get("model") if par is None else par.name,
-            None if kern is None else kern.name)
+            ocp.meta.get("model"), None if kern is None else kern.name)
     digest.update(repr(head).encode())
     for arr in (*ocp.hessians, ocp.mixing, ocp.lbw, ocp.ubw):
         a = np.ascontiguousarray(arr, dtype=float)
         digest.update(repr(a.shape).encode() + a.tobytes())
     base, residual = ocp.split
     fns = [ca.Function("cost", [ocp.w, ocp.p], [ocp.cost]), base]
-    if par is not None:
-        fns.append(par.fn)
-    elif kern is None and residual is not None:
+    if kern is None and residual is not None:
         fns.append(residual)
     for fn in fns:
         digest.update(fn.serialize().encode())

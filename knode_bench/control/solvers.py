@@ -23,7 +23,7 @@ _BUILT = BuildMemo(16)
 
 
 def _takes_theta(fn) -> bool:
-    """Whether a built Riccati step reads a runtime theta (w, p, theta)."""
+    """Whether a built Riccati step reads the kernel's theta (w, p, theta)."""
     return fn.n_in() == 3
 
 
@@ -71,9 +71,7 @@ class RTISolver:
     are a runtime input (``kernel_weights="runtime"``): one library per architecture, and
     :meth:`set_parameters` swaps a model's weights without recompiling.
     ``kernel_weights="literal"`` compiles them into the code (one library per model; the
-    benchmark's reference). The same holds for a residual written against its fitted
-    numbers (the GP, models/parametric.py): runtime numbers, one library per structure
-    (every seed and training setup of a study shares it), or literal constants.
+    benchmark's reference).
     """
 
     def __init__(self, qp_solver: str = "qrqp", iterations: int = 1, jit: bool = True,
@@ -125,22 +123,17 @@ class RTISolver:
         """The Riccati step; with a learned MLP (and jit), its network is the C kernel of
         :mod:`knode_bench.models.mlp_kernel` compiled into the same library. Built once per
         process and structure (:func:`riccati_key`): a sweep worker's next job of the same
-        structure (any weights, with the kernel) reuses it. A residual with its numbers as
-        an input (``ocp.parametric``: the GP) is compiled once per structure in the same
-        way, with ``kernel_weights="runtime"``; ``"literal"`` compiles its numbers in."""
+        structure (any weights, with the kernel) reuses it."""
         kern = ocp.residual_kernel if (self.compiled_residual and self.jit) else None
-        runtime = self.kernel_weights == "runtime"
-        par = ocp.parametric if (kern is None and self.jit and runtime) else None
-        key = riccati_key(ocp, self.hold_residual_jacobian, kern is not None, not runtime,
-                          par is not None) + f"/jit={self.jit}"
-        fn = _BUILT.get(key, lambda: self._build_riccati(ocp, kern, par is not None))
-        theta = kern.parameters() if kern is not None else par.theta if par is not None else None
-        self._theta = (theta,) if theta is not None and _takes_theta(fn) else ()
+        key = riccati_key(ocp, self.hold_residual_jacobian, kern is not None,
+                          self.kernel_weights == "literal") + f"/jit={self.jit}"
+        fn = _BUILT.get(key, lambda: self._build_riccati(ocp, kern))
+        self._theta = (kern.parameters(),) if kern is not None and _takes_theta(fn) else ()
         return fn
 
-    def _build_riccati(self, ocp: OCP, kern, parametric: bool = False) -> ca.Function:
+    def _build_riccati(self, ocp: OCP, kern) -> ca.Function:
         if kern is None:  # compiled: called natively (no CasADi Python layer per step)
-            fn = riccati_step_function(ocp, self.hold_residual_jacobian, parametric=parametric)
+            fn = riccati_step_function(ocp, self.hold_residual_jacobian)
             return native(fn) if self.jit else fn
         literal = self.kernel_weights == "literal"
         lib = f"{kern.name}_{kern.core.parameters_digest()}" if literal else kern.name
@@ -157,7 +150,7 @@ class RTISolver:
         into the compiled step: no recompilation (online learning)."""
         if not self._theta:
             raise ValueError("this solver has no runtime residual parameters "
-                             "(no compiled MLP kernel, no parametric residual)")
+                             "(no compiled MLP kernel)")
         theta = np.asarray(theta, dtype=float).ravel()
         if theta.shape != self._theta[0].shape or not np.all(np.isfinite(theta)):
             raise ValueError(f"theta must be {self._theta[0].shape[0]} finite numbers, got "

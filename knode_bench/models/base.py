@@ -51,7 +51,7 @@ class DynamicsModel(ABC):
     def parametric_residual(self):
         """The learned residual as CasADi code with its fitted numbers as a runtime input
         (:class:`~knode_bench.models.parametric.ParametricResidual`), or None: the compiled
-        MPC step and open-loop step then embed the model's numbers as constants."""
+        open-loop step then embeds the model's numbers as constants (the MPC always does)."""
         return None
 
     def describe(self) -> dict:

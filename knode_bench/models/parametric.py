@@ -5,12 +5,17 @@ training inputs, weights, length scales, normalisation) evaluates the same expre
 (``ResidualModel.residual``) on CasADi symbols in place of those numbers. The generated
 code then depends on the model's structure only (which inputs and outputs, how many
 points, the physics it corrects), so every model of one structure, e.g. the GPs of every
-seed and every training setup of a study, shares one compiled library (the MPC's Riccati
-step, the open-loop batch step) and passes its numbers as ``theta``. The values equal
-those with the numbers compiled in as constants to rounding, not to the last bit: with
-constants, CasADi folds products of two of them (c1 * (c2 * z) -> (c1 * c2) * z), which
-rounds differently (tests/models/test_parametric.py; measured on a GP-MPC flight: 7e-15
-relative in DTW).
+seed and every training setup of a study, shares one compiled open-loop batch step
+(evaluation/rollout.py) and passes its numbers as ``theta``. The values equal those with
+the numbers compiled in as constants to rounding, not to the last bit: with constants,
+CasADi folds products of two of them (c1 * (c2 * z) -> (c1 * c2) * z), which rounds
+differently (tests/models/test_parametric.py).
+
+The MPC's Riccati step keeps the numbers compiled in. Measured with them at run time
+(the same 20 s GP-MPC flight, twice each on one machine): 0.79 and 0.83 ms median solve
+against 0.57 and 0.60 ms, because the folded products are then computed at every step;
+and the physical analog's GP-MPC flights moved by up to 12 % (the cascade amplifies
+rounding-level differences).
 """
 
 from __future__ import annotations

@@ -141,8 +141,8 @@ class ResidualModel(DynamicsModel):
         """The fitted numbers the residual is written against, by name (each an array or a
         0-d scalar; the normalisation's in_offset, in_scale, out_scale first), or None when
         the residual reads its own attributes (KNODE: its compiled form is the C kernel).
-        With them the MPC and the open-loop step compile one library per structure and take
-        the numbers as a runtime input (models/parametric.py)."""
+        With them the open-loop step compiles one library per structure and takes the
+        numbers as a runtime input (models/parametric.py); the MPC compiles them in."""
         return None
 
     def parametric_residual(self):

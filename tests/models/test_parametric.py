@@ -1,5 +1,7 @@
-"""A GP's numbers as a runtime input of the compiled code (models/parametric.py): the same
-residual as with its numbers compiled in, one library per structure, not per fitted GP."""
+"""A GP's numbers as a runtime input of the compiled open-loop step (models/parametric.py):
+the same residual as with its numbers compiled in, one library per structure, not per
+fitted GP. (The MPC keeps them compiled in: measured, its solve is ~37 % slower with them
+at run time, because CasADi folds products of constants.)"""
 
 from __future__ import annotations
 
@@ -7,16 +9,11 @@ import numpy as np
 import pytest
 
 from knode_bench import codegen
-from knode_bench.control.mpc import MPC
-from knode_bench.control.solvers import RTISolver
 from knode_bench.evaluation import rollout
-from knode_bench.evaluation.closed_loop import fly
 from knode_bench.models.parametric import pack
 from knode_bench.models.physical import NominalModel
 from knode_bench.models.residual import GPModel, KNODEModel, ResidualSpec
-from knode_bench.physics.params import DragParams, VehicleParams
-from knode_bench.plants import SimulatedPlant
-from knode_bench.trajectories import Circle
+from knode_bench.physics.params import VehicleParams
 
 pytestmark = pytest.mark.unit
 
@@ -64,28 +61,6 @@ def test_one_structure_one_name_other_structures_other_names():
     assert a.parametric_residual().name == b.parametric_residual().name
     assert not np.array_equal(a.parametric_residual().theta, b.parametric_residual().theta)
     assert gp(3, points=7).parametric_residual().name != a.parametric_residual().name
-
-
-def short_flight(model, solver, duration=0.15):
-    v = VehicleParams()
-    return fly(SimulatedPlant(v, DragParams()), MPC(model, v, solver), Circle(4.0, 1.0), duration)
-
-
-def test_gps_of_one_structure_share_one_riccati_library_and_fly_as_literal():
-    """Two GPs: one compiled Riccati step (their numbers the runtime theta), and each flies
-    as with its numbers compiled in (kernel_weights=literal, a library per GP)."""
-    first = short_flight(gp(1), RTISolver())
-    libraries = set(codegen.cache_dir().glob("riccati_*.so"))
-    solver = RTISolver()
-    second = short_flight(gp(2), solver)
-    assert set(codegen.cache_dir().glob("riccati_*.so")) == libraries  # nothing compiled
-    assert solver._riccati.n_in() == 3
-    assert not np.allclose(first.u, second.u)
-    for seed, flight in ((1, first), (2, second)):
-        literal = short_flight(gp(seed), RTISolver(kernel_weights="literal"))
-        np.testing.assert_allclose(flight.u, literal.u, rtol=1e-10, atol=1e-14)
-        assert flight.success.all()
-    assert len(set(codegen.cache_dir().glob("riccati_*.so"))) == len(libraries) + 2
 
 
 def test_gps_of_one_structure_share_one_open_loop_step(rng):
