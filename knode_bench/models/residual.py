@@ -160,7 +160,8 @@ class ResidualModel(DynamicsModel):
         """Residual components (list of n_out arrays, state-derivative units); ``numbers``
         (default the model's own) may be CasADi symbols (models/parametric.py)."""
         ops = ops or ops_for(x)
-        s = numbers if numbers is not None else (self.numbers() or self.spec_arrays())
+        numbers = numbers if numbers is not None else self.numbers()
+        s = numbers if numbers is not None else self.spec_arrays()
         comps = ops.split(x, self.layout.nx) + ops.split(u, self.layout.nu)
         feats = [(comps[i] - s["in_offset"][j]) / s["in_scale"][j]
                  for j, i in enumerate(self._in_idx)]
@@ -312,6 +313,7 @@ class GPModel(ResidualModel):
         self.name = name
         self._Xs = self.X / self.length_scale
         self._Xs_sq = np.sum(self._Xs**2, axis=1)
+        self._inv_length = 1.0 / self.length_scale
 
     def describe(self) -> dict[str, float]:
         """``gp_length_scale``: the fitted RBF length scale (median over inputs; inputs are
@@ -326,7 +328,7 @@ class GPModel(ResidualModel):
     def numbers(self) -> dict[str, np.ndarray]:
         """Normalisation, then the posterior mean's numbers in the order
         :meth:`normalised_residual` reads them (Xs = X / l, Xs_sq = |Xs|^2 per point)."""
-        return {**self.spec_arrays(), "inv_length": 1.0 / self.length_scale, "Xs": self._Xs,
+        return {**self.spec_arrays(), "inv_length": self._inv_length, "Xs": self._Xs,
                 "Xs_sq": self._Xs_sq, "constant": self.constant,
                 "alpha_T": self.alpha.T, "y_std": self.y_std, "y_mean": self.y_mean}
 
