@@ -149,8 +149,10 @@ def section(open_study: Study, closed: Study, show: Display) -> list[str]:
     stage2 = (f" The second stage crosses two factors: `{design[2]}` sets both `{design[0]}` "
               f"and `{design[1]}` (a 2 x 2 factorial with `base`; below the table)."
               if design else "")
-    lines = [title, "", "Each level changes one factor from the paper's protocol "
-             "(conf/protocol/paper.yaml, level `base`; the levels are conf/ablation/*.yaml) "
+    lines = [title, "", "Each level changes one factor from the screening's centre (level "
+             "`base`: the paper's protocol, conf/protocol/paper.yaml, with the constant rotor "
+             "drag at our starting sizes, drag=paper_constant; the levels are "
+             "conf/ablation/*.yaml) "
              "on a reduced grid (both families, r 2, 4, 7 m, 0.5, 1, 1.75 m/s, 3 seeds)."
              f"{stage2} "
              "Cells: DTW improvement [%] with its 95 % CI and, in parentheses, its change "
