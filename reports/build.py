@@ -30,7 +30,7 @@ from reports.tables import (PAPER_TABLE1, Display, Study, baseline_cells, discov
 from reports.table1 import table1, table1_variants
 from reports.summary import run_summary, summary_section
 from reports.text import (DIFFERENCES, differences, facts, fmt, headline_section,
-                          table1_protocol_rows, table1_rows)
+                          plant_drag, table1_protocol_rows, table1_rows)
 
 # The sections of the paper's reproduction, in the report's order; a study names its own.
 PAPER_SECTIONS = ("training", "open_loop_grid", "closed_loop_grid", "trajectories_3d",
@@ -132,9 +132,9 @@ def build(studies_dir: Path, out: Path) -> Path:
     commits = sorted({c for st in studies.values() if st.ran and "git_commit" in st.jobs
                       for c in st.jobs["git_commit"].dropna()})
     lines += run_summary(studies, commits, studies_dir, PAPER_SECTIONS)
-    lines += headline_section(heads, show)
+    lines += headline_section(heads, show, plant_drag(ol, cl))
     lines += _table1(studies, sample, cl, fig_dir, show)
-    known = facts(cl, _baseline(cl), _section(studies, "training"))
+    known = facts(cl, _baseline(cl), _section(studies, "training"), ol)
     lines += differences(heads, show, known, lambda m: _model_note(studies, m),
                          str(cl.meta.get("primary") or ol.meta.get("primary")))
     lines += ["", f"- **Training time (Table I)**: {DIFFERENCES['train_s'].format(**known)}", ""]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pandas as pd
 
@@ -40,16 +42,16 @@ DIFFERENCES = {
         "As above: lemniscates visit headings and accelerations that the paper's 8 s "
         "circles do not."),
     "closed_knode_vs_nominal": (
-        "Our drag is a Crazyflie-like linear rotor drag plus quadratic fuselage drag "
-        "(docs/findings.md, 'Drag model'); nominal MPC's error is mostly the steady lag that "
-        "drag causes (its RMSE at 1 m/s: {nominal_rmse_1ms} across the grid's cells), which a "
-        "residual that has seen every heading removes almost entirely, so the improvement "
-        "exceeds the paper's."),
+        "The grids' simulated plant: {plant_drag}. Nominal MPC's error is mostly the steady "
+        "lag that drag causes (its RMSE at 1 m/s: {nominal_rmse_1ms} across the grid's "
+        "cells). `model=knode`'s training flights sweep {knode_heading_span} of headings "
+        "each (the paper's circles: {gp_heading_span}), so its correction is fitted along "
+        "the whole of a test flight's heading range; the measured improvement is {direction} "
+        "the paper's."),
     "closed_knode_vs_gp": (
-        "GP-MPC uses the paper's GP (see the open-loop notes); in closed loop over 20 s "
-        "flights it is near, or worse than, nominal MPC in most cells (Fig. 4 and the "
-        "by-speed table), which makes KNODE-MPC's margin over GP-MPC larger than the "
-        "paper's."),
+        "GP-MPC uses the paper's GP (see the open-loop notes), whose correction off its "
+        "training arcs tends to a constant (Fig. 4 and the by-speed table show it cell by "
+        "cell); the measured margin of KNODE-MPC over GP-MPC is {direction} the paper's."),
     "table1": (
         "`model.data_fraction=f` trains on a fraction f of every training flight; the paper "
         "does not say how its fractions were drawn or trained. `model.subsample` draws it: "
@@ -70,6 +72,46 @@ DIFFERENCES = {
         "of a 2-core CPU (two jobs in parallel), so the time is seconds and grows with the "
         "number of samples, as in the paper."),
 }
+
+
+# How the report names a drag setting's rotor term (the keys of physics.params.DragParams).
+DRAG_FORMS = {"constant": ("the paper's constant body-frame rotor drag D_rotor^B = "
+                           "[C_D,rotor, C_D,rotor, 0], C_D,rotor = {rotor_cd:g} m/s^2"),
+              "linear": ("a velocity-proportional rotor drag (ours), "
+                         "k_rotor = {rotor_k:g} kg/s")}
+
+
+def drag_text(protocol: str, choice: str, params: str) -> str:
+    """'`protocol=paper`, `drag=paper_closest`: <rotor term>, and quadratic fuselage drag
+    with C_D = ... kg/m', from a job's recorded protocol, drag choice and sizes (JSON)."""
+    try:
+        sizes = json.loads(params) if params else {}
+    except ValueError:
+        sizes = {}
+    form = str(sizes.get("rotor_form", ""))
+    try:
+        rotor = DRAG_FORMS[form].format(**sizes)
+    except (KeyError, ValueError):
+        rotor = f"rotor drag form {form or 'not recorded'} ({params or 'no sizes'})"
+    fuselage = (f", and quadratic fuselage drag with C_D = {sizes['fuselage_cd']:g} kg/m"
+                if "fuselage_cd" in sizes else "")
+    return (f"`protocol={protocol or 'ours'}`, `drag={choice or 'not recorded'}`: "
+            f"{rotor}{fuselage}")
+
+
+def plant_drag(*studies: Study) -> str:
+    """The simulated drag the studies' ok jobs flew, one text per distinct setting."""
+    seen = []
+    for st in studies:
+        jobs = st.jobs
+        if not st.ran or "drag_params" not in jobs:
+            continue
+        ok = jobs[(jobs["status"] == "ok") & jobs["drag_params"].fillna("").astype(bool)]
+        for row in ok[["protocol", "drag", "drag_params"]].drop_duplicates().itertuples():
+            seen.append(drag_text(str(row.protocol or ""), str(row.drag or ""),
+                                  str(row.drag_params)))
+    seen = list(dict.fromkeys(seen))
+    return "; ".join(seen) if seen else "not recorded (tables from before the jobs kept it)"
 
 
 def fmt(v: float, digits: int = 1) -> str:
@@ -172,7 +214,7 @@ def _coverage_facts(train: Study | None, gp: str = "gp", paper_knode: str = "kno
 
 
 def facts(closed: Study, baseline: str = "nominal",
-          train: Study | None = None) -> dict[str, str]:
+          train: Study | None = None, opened: Study | None = None) -> dict[str, str]:
     """The numbers the explanations quote, computed from the tables."""
     rmse = closed.metrics
     sel = (rmse[(rmse["metric"] == "rmse") & (rmse["model"] == baseline)
@@ -180,7 +222,9 @@ def facts(closed: Study, baseline: str = "nominal",
     span = (f"{100 * sel['value'].min():.1f}-{100 * sel['value'].max():.1f} cm" if len(sel)
             else "not measured")
     paper = PAPER_TABLE1["train_s"]
+    grids = (closed,) if opened is None else (opened, closed)
     return {"nominal_rmse_1ms": span, "paper_train_s": f"{min(paper):.0f}-{max(paper):.0f} s",
+            "plant_drag": plant_drag(*grids),
             **_coverage_facts(train),
             **{k: _train_fact(train, k) for k in ("gp_length_scale", "gp_prior_mean",
                                                   "gp_label_std")}}
@@ -194,13 +238,16 @@ INTRO = ("Improvement = 100 (1 - median A / median B) %, medians over grid cells
          "one of B (or than nominal) in a random cell. The verdict is on DTW, as the paper's.")
 
 
-def headline_section(heads: list[Headline], show) -> list[str]:
+def headline_section(heads: list[Headline], show, plant: str = "") -> list[str]:
     """'Paper vs measured': the paper's method (``recipe: paper``) first, then our
-    variants, each variant named with how it differs from the paper's recipe."""
+    variants, each variant named with how it differs from the paper's recipe; ``plant``:
+    the simulated plant the grids flew (plant_drag)."""
     paper = [h for h in heads if show.is_paper(h.model)]
     variants = [h for h in heads if not show.is_paper(h.model)]
-    lines = ["## Paper vs measured", "", INTRO, "",
-             "### The paper's method: its KNODE recipe and its GP", ""]
+    lines = ["## Paper vs measured", "", INTRO, ""]
+    if plant:
+        lines += [f"Simulated plant of these grids: {plant}.", ""]
+    lines += ["### The paper's method: its KNODE recipe and its GP", ""]
     lines += headline_rows(paper) if paper else ["No model of the grids is marked as the "
                                                  "paper's recipe (display.recipe: paper)."]
     if variants:
@@ -223,8 +270,10 @@ def differences(heads: list[Headline], show, known: dict, note, primary: str) ->
             "meets > 80 %", "within 10 points")
         gp_row = h.key == "open_gp_vs_nominal"
         if off and (gp_row or h.model == primary) and h.key in DIFFERENCES:
+            direction = ("above" if np.isfinite(h.measured) and h.measured > h.paper
+                         else "below")
             lines.append(f"- **{h.note}**: paper {h.paper:.1f} %, measured {fmt(h.measured)} %. "
-                         f"{DIFFERENCES[h.key].format(**known)}")
+                         f"{DIFFERENCES[h.key].format(direction=direction, **known)}")
     for model in dict.fromkeys(h.model for h in heads if show.is_paper(h.model)):
         text = note(model)
         if text:

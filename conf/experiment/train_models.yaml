@@ -2,6 +2,7 @@
 # The learned models of the paper studies, 3 seeds each (trained afresh; later studies
 # reuse them from the model cache).   python -m tasks.train -m +experiment=train_models
 defaults:
+  - /protocol: paper   # the paper's protocol first (conf/protocol/paper.yaml; #13)
   - override /hydra/launcher: joblib
   - override /hydra/sweeper: skipping   # done jobs left out before launch
 

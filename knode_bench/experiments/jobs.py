@@ -44,6 +44,14 @@ def _container(node: Any) -> Any:
     return OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node
 
 
+def _drag_params(drag: Any) -> str:
+    """The drag node's sizes as JSON (no ``_target_``), or "" for a task without one."""
+    if not isinstance(drag, DictConfig):
+        return ""
+    return json.dumps({k: v for k, v in _container(drag).items() if not k.startswith("_")},
+                      sort_keys=True)
+
+
 def job_identity(cfg: DictConfig) -> dict:
     """Study, component choices and grid coordinates of a job (no instantiation needed)."""
     hc = _hydra()
@@ -62,6 +70,10 @@ def job_identity(cfg: DictConfig) -> dict:
         **{k: str(model.get(k) or "") if model is not None else "" for k in FRACTION_KEYS},
         "scenario": cfg.get("scenario") or "",
         "display": _container(model.get("display")) if model is not None else None,
+        # the simulated plant's protocol and drag (choice names, and the sizes it flew)
+        "protocol": choices.get("protocol") or "",
+        "drag": choices.get("drag") or "",
+        "drag_params": _drag_params(cfg.get("drag")),
     }
     if hc is not None:
         ids["overrides"] = " ".join(hc.overrides.task)

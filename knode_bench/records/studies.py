@@ -25,7 +25,7 @@ JOB_COLUMNS = ("study", "job", "status", "error", "reused", "config_hash", "git_
                "task", "model", "traj", "radius", "speed", "seed", "data_fraction", "subsample",
                "budget", "scenario",
                "seconds", "overrides", "order", "label", "mpc_label", "colour", "note", "recipe",
-               "differs")
+               "differs", "protocol", "drag", "drag_params")
 DISPLAY = ("label", "mpc_label", "colour", "note", "recipe", "differs")  # a model's display block
 STUDY_COLUMNS = ("study", "task", "title", "scope", "section", "order", "baseline", "rival",
                  "primary", "training", "metric", "description",

@@ -147,7 +147,7 @@ def test_the_paper_protocol_and_each_ablation_level_change_only_their_factor():
     names = [p.stem for p in (ROOT / "conf" / "ablation").glob("*.yaml")
              if p.stem != "window_long"]  # open loop only
     assert [n for n in names if level(n).drag == paper.drag] == ["rotor_cd_mid"]
-    # our linear rotor drag at the drag_linear level is the grids' plant: the same models
+    # our linear rotor drag at the drag_linear level is single runs' default: the same models
     linear = level("drag_linear")
     assert linear.drag == ours.drag
     assert model_key("KNODEModel", linear.model) == model_key("KNODEModel", ours.model)
@@ -164,3 +164,31 @@ def test_the_paper_protocol_and_each_ablation_level_change_only_their_factor():
     both = level("rotor_cd_large_fuselage_double").drag  # the factorial's fourth corner
     assert (both.rotor_cd, both.fuselage_cd) == (level("rotor_cd_large").drag.rotor_cd,
                                                  level("fuselage_double").drag.fuselage_cd)
+
+
+def test_the_paper_scope_simulation_studies_fly_the_paper_protocol():
+    """The report's first table is the paper's method under the paper's protocol (#13): every
+    paper-scope study on the simulated plant composes protocol=paper's drag, its models'
+    data follow, and the gap analysis's closest level (rotor_cd_mid) reuses their models."""
+    import yaml
+
+    from knode_bench.training.build import model_key
+
+    paper = compose_cfg("closed_loop", ["+protocol=paper", "model=knode_paper"])
+    tasks = {"train_models": "train", "open_loop_grid": "open_loop",
+             "closed_loop_grid": "closed_loop", "fig5_trajectories": "closed_loop",
+             "sample_complexity": "closed_loop", "sample_complexity_steps": "closed_loop",
+             "sample_complexity_draws": "closed_loop"}
+    for study, task in tasks.items():
+        cfg = compose_cfg(task, [f"+experiment={study}", "model=knode_paper"])
+        assert cfg.drag == paper.drag, study
+        assert cfg.model.data.plant.drag == paper.drag, study
+    scopes = {p.stem: yaml.safe_load(p.read_text()).get("meta", {}).get("scope")
+              for p in (ROOT / "conf" / "experiment").glob("*.yaml")}
+    simulated = {s for s, scope in scopes.items() if scope == "paper"
+                 and not s.startswith("physical")}  # the physical analog flies RotorPy
+    assert simulated <= set(tasks)
+    grid = compose_cfg("closed_loop", ["+experiment=closed_loop_grid", "model=knode_paper"])
+    closest = compose_cfg("closed_loop", ["+experiment=protocol_ablation", "model=knode_paper",
+                                          "ablation=rotor_cd_mid"])
+    assert model_key("KNODEModel", closest.model) == model_key("KNODEModel", grid.model)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -82,6 +83,9 @@ def test_sweep_survives_a_failing_job_and_skips_done_ones(tmp_path):
     status = dict(zip(jobs["overrides"].str.contains("Broken"), jobs["status"]))
     assert status == {False: "ok", True: "failed"}
     assert "bogus" in jobs.loc[jobs["status"] == "failed", "error"].iloc[0]
+    ok = jobs[jobs["status"] == "ok"].iloc[0]  # the plant it flew, for the report
+    assert (ok["protocol"], ok["drag"]) == ("paper", "paper_closest")
+    assert json.loads(ok["drag_params"])["rotor_form"] == "constant"
     again = sweep(tmp_path, "seed=0", broken)
     assert "1 of 2 jobs already done for the same sources: left out before launch" in \
         again.stderr + again.stdout

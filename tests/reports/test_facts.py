@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from reports.tables import Study
-from reports.text import DIFFERENCES, facts
+from reports.text import DIFFERENCES, drag_text, facts, plant_drag
 
 pytestmark = pytest.mark.unit
 
@@ -40,11 +40,40 @@ def test_facts_come_from_the_tables_of_the_right_model():
     assert known["paper_ramp_share"] == "22 %" and known["cruise_share"] == "90 %"
     assert known["nominal_rmse_1ms"] == "5.0-12.0 cm" and known["gp_length_scale"] == "3.4"
     for text in DIFFERENCES.values():
-        assert "{" not in text.format(**known)
+        assert "{" not in text.format(direction="above", **known)
 
 
 def test_missing_tables_say_not_measured():
     known = facts(_closed(), "nominal", None)
     assert "not measured" in known["gp_heading_span"] and "not measured" in known["paper_ramp_share"]
     for text in DIFFERENCES.values():
-        text.format(**known)
+        text.format(direction="below", **known)
+    assert "not recorded" in known["plant_drag"]  # tables from before the jobs kept it
+
+
+PAPER_CLOSEST = ('{"fuselage_cd": 0.0105, "rotor_cd": -0.3, "rotor_form": "constant", '
+                 '"rotor_k": 0.0}')
+OURS = '{"fuselage_cd": 0.0105, "rotor_cd": 0.0, "rotor_form": "linear", "rotor_k": 0.0075}'
+
+
+def test_drag_text_names_the_form_and_only_its_own_sizes():
+    paper = drag_text("paper", "paper_closest", PAPER_CLOSEST)
+    assert paper.startswith("`protocol=paper`, `drag=paper_closest`: the paper's constant")
+    assert "C_D,rotor = -0.3 m/s^2" in paper and "C_D = 0.0105 kg/m" in paper
+    assert "k_rotor" not in paper  # the constant form has no k_rotor
+    ours = drag_text("", "linear_quadratic", OURS)
+    assert ours.startswith("`protocol=ours`") and "k_rotor = 0.0075 kg/s" in ours
+    assert "C_D,rotor" not in ours
+    assert "not recorded" in drag_text("", "", "not json")
+
+
+def test_plant_drag_lists_each_setting_the_ok_jobs_flew_once():
+    jobs = pd.DataFrame({"status": ["ok", "ok", "failed", "ok"],
+                         "protocol": ["paper", "paper", "", None],
+                         "drag": ["paper_closest", "paper_closest", "linear_quadratic", None],
+                         "drag_params": [PAPER_CLOSEST, PAPER_CLOSEST, OURS, None]})
+    grid = Study("closed_loop_grid", jobs, pd.DataFrame())
+    text = plant_drag(grid, grid)
+    assert text == drag_text("paper", "paper_closest", PAPER_CLOSEST)  # failed job: not flown
+    mixed = jobs.assign(status="ok")
+    assert ";" in plant_drag(Study("x", mixed, pd.DataFrame()))  # two settings, both named

@@ -81,8 +81,13 @@ def test_the_papers_method_comes_first_and_each_variant_says_how_it_differs():
     first, _, rest = text.partition("### Our variants")
     assert "closed loop, kp" in first and "closed loop, v |" not in first
     assert "closed loop, v" in rest and "differs from the paper's recipe: velocity only" in rest
-    lines = differences(heads, SHOW, {"nominal_rmse_1ms": "5 cm"}, lambda m: f"note {m}", "v")
-    assert any(line.startswith("- **closed loop, v**") and "5 cm" in line for line in lines)
+    known = {"nominal_rmse_1ms": "5 cm", "plant_drag": "PLANT", "knode_heading_span": "360 deg",
+             "gp_heading_span": "66 deg"}
+    lines = differences(heads, SHOW, known, lambda m: f"note {m}", "v")
+    assert any(line.startswith("- **closed loop, v**") and "5 cm" in line and "PLANT" in line
+               for line in lines)
+    # the direction is the row's own: v's 90 % lies above the paper's 60.2 %
+    assert any("closed loop, v" in line and "is above the paper's" in line for line in lines)
     assert any("note kp" in line for line in lines)
     assert not any("note v" in line for line in lines)  # variants are described above
 
