@@ -32,6 +32,30 @@ DragConf = builds(P + "physics.params.DragParams")
 PlantConf = builds(P + "plants.sim.SimulatedPlant", vehicle=(Any, "${vehicle}"), drag=(Any, None))
 TrajConf = builds(P + "trajectories.base.PathReference", radius=(float, "${radius}"),
                   speed=(float, "${speed}"))
+
+
+def _family_confs() -> dict[str, type]:
+    """A schema per exported path family (``knode_bench.trajectories.__all__``) whose
+    constructor adds keys to PathReference's (its signature, with PathReference's keys that
+    it passes on through ``**kwargs``: signature_defaults). Stored as
+    ``traj/<family name>_schema``; a family without keys of its own uses ``traj_schema``."""
+    import importlib
+
+    base_cls = get_object(P + "trajectories.base.PathReference")
+    base = set(signature_defaults(base_cls))
+    package = importlib.import_module(P + "trajectories")
+    confs = {}
+    for export in package.__all__:
+        cls = getattr(package, export)
+        if (isinstance(cls, type) and issubclass(cls, base_cls)
+                and set(signature_defaults(cls)) - base):
+            confs[cls.name] = builds(P + f"trajectories.{export}", radius=(float, "${radius}"),
+                                     speed=(float, "${speed}"))
+    return confs
+
+
+TRAJ_FAMILY_CONFS = _family_confs()
+globals().update({conf.__name__: conf for conf in TRAJ_FAMILY_CONFS.values()})
 WeightsConf = builds(P + "control.ocp.CostWeights")
 RTISolverConf = builds(P + "control.solvers.RTISolver")
 NLPSolverConf = builds(P + "control.solvers.NLPSolver")
@@ -152,6 +176,27 @@ class CascadeDataConf:
     plant: Any = "${plant}"
     vehicle: Any = "${vehicle}"
     mocap: Any = MISSING
+    mpc: Any = MISSING
+
+
+@dataclass
+class EnvelopeDataConf:
+    """data=envelope (training/envelope_data.py): random smooth 3-D paths over the grids'
+    flight envelope, no evaluation family."""
+
+    generator: str = "knode_bench.training.envelope_data.generate"
+    flights: int = 12  # training flights
+    validation_flights: int = 2
+    duration: float = 10.0  # s per flight
+    speeds: List[float] = field(default_factory=lambda: [0.5, 1.75])  # m/s, path speeds
+    radii: List[float] = field(default_factory=lambda: [2.0, 7.0])  # m, horizontal sizes
+    dz: float = 1.0  # m, the height harmonics' unit
+    harmonics: int = 3  # Fourier harmonics per curve
+    max_acc: float = 4.0  # m/s^2, at the path speed (the grids reach ~3.8 on a trefoil)
+    max_climb_deg: float = 30.0  # deg, steepest slope of a path
+    seed: int = 0  # the design's seed (fixed: every model seed sees the same flights)
+    plant: Any = "${plant}"
+    vehicle: Any = "${vehicle}"
     mpc: Any = MISSING
 
 
@@ -299,6 +344,7 @@ def register_configs() -> None:
     cs.store(group="mocap", name="mocap_schema", node=MocapConf)
     cs.store(group="mpc", name="cascade_mpc_schema", node=CascadeMPCConf)
     cs.store(group="data", name="cascade_data_schema", node=CascadeDataConf)
+    cs.store(group="data", name="envelope_data_schema", node=EnvelopeDataConf)
     cs.store(group="vehicle", name="vehicle_schema", node=VehicleConf)
     cs.store(group="drag", name="drag_schema", node=DragConf)
     cs.store(group="plant", name="plant_schema", node=PlantConf)
@@ -308,6 +354,8 @@ def register_configs() -> None:
     cs.store(group="model", name="gp_schema", node=GPModelConf)
     cs.store(group="data", name="data_schema", node=DataConf)
     cs.store(group="traj", name="traj_schema", node=TrajConf)
+    for family, conf in TRAJ_FAMILY_CONFS.items():
+        cs.store(group="traj", name=f"{family}_schema", node=conf)
     cs.store(group="mpc", name="mpc_schema", node=MPCConf)
     cs.store(group="mpc/solver", name="rti_schema", node=RTISolverConf)
     cs.store(group="mpc/solver", name="nlp_schema", node=NLPSolverConf)

@@ -53,11 +53,23 @@ def _field(default: Any) -> dataclasses.Field:
 
 
 def signature_defaults(target: Any) -> dict[str, Any]:
-    """{parameter: default or MISSING} of a class's constructor or a function (no *args)."""
+    """{parameter: default or MISSING} of a class's constructor or a function (no *args).
+    A constructor that takes ``**kwargs`` passes them on to its base class's (e.g. a path
+    family's own keys beside PathReference's), so a class's parameters are its own followed
+    by those of the next ``__init__`` up its MRO."""
     sig = inspect.signature(target)
-    return {name: (MISSING if p.default is inspect.Parameter.empty else p.default)
-            for name, p in sig.parameters.items()
-            if p.kind not in (inspect.Parameter.VAR_POSITIONAL, inspect.Parameter.VAR_KEYWORD)}
+    own = {name: (MISSING if p.default is inspect.Parameter.empty else p.default)
+           for name, p in sig.parameters.items()
+           if p.kind not in (inspect.Parameter.VAR_POSITIONAL, inspect.Parameter.VAR_KEYWORD)}
+    passes_on = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in sig.parameters.values())
+    if inspect.isclass(target) and passes_on:
+        owner = next((c for c in target.__mro__ if "__init__" in vars(c)), None)
+        base = next((c for c in target.__mro__[target.__mro__.index(owner) + 1:]
+                     if "__init__" in vars(c) and c is not object), None) if owner else None
+        if base is not None:
+            return {**own, **{k: v for k, v in signature_defaults(base).items()
+                              if k not in own}}
+    return own
 
 
 def _hints(target: Any) -> dict[str, Any]:

@@ -11,8 +11,9 @@ from omegaconf import DictConfig
 from knode_bench.evaluation.closed_loop import Flight, fly
 from knode_bench.evaluation.metrics import solver_metrics, tracking_metrics
 from knode_bench.experiments.common import build, output_dir
+from knode_bench.experiments.envelope import envelope_metrics
 from knode_bench.records.progress import Progress
-from knode_bench.physics.layout import INPUT_NAMES, STATE_NAMES
+from knode_bench.physics.layout import INPUT_NAMES, STATE_NAMES, VEL
 from knode_bench.records.provenance import config_hash, write_provenance
 from knode_bench.records.rerun_log import save_flight_recording
 from knode_bench.records.tables import metrics_frame, write_parquet
@@ -55,6 +56,7 @@ def run_closed_loop(cfg: DictConfig) -> dict:
     metrics.update(solver_metrics(flight.solve_time, flight.success))
     metrics.update(fallback_steps=float(flight.fallback.sum()), diverged=float(flight.diverged),
                    realtime_factor=float(flight.t_dense[-1] / flight.wall_time))
+    metrics.update(envelope_metrics(cfg, flight.t_dense, flight.x_dense[:, VEL]))
     if getattr(model, "train_seconds", None) is not None:
         metrics["train_seconds"] = float(model.train_seconds)  # s (Table I)
     write_parquet(steps_frame(flight, ids), out / "steps.parquet")

@@ -16,8 +16,9 @@ from omegaconf import DictConfig
 from knode_bench.evaluation.open_loop import score_models
 from knode_bench.config.resolved import resolved
 from knode_bench.experiments.common import build, output_dir
+from knode_bench.experiments.envelope import envelope_metrics
 from knode_bench.models.physical import NominalModel
-from knode_bench.physics.layout import POS
+from knode_bench.physics.layout import POS, VEL
 from knode_bench.records.cache import cached_arrays
 from knode_bench.records.provenance import config_hash, write_provenance
 from knode_bench.records.tables import metrics_frame, write_parquet
@@ -79,6 +80,8 @@ def run_open_loop(cfg: DictConfig) -> dict:
     known = {"nominal": nominal_metrics(cfg, lambda: score_models(
         [nominal], t, x, u, window, float(cfg.dtw_dt), POS)["nominal"])}
     results = score_models(models, t, x, u, window, float(cfg.dtw_dt), POS, known)
+    if model.name in results:  # the recorded flight against the learned model's data
+        results[model.name].update(envelope_metrics(cfg, t, x[:, VEL]))
     frames = []
     chash = config_hash(cfg)
     for name, metrics in results.items():

@@ -119,19 +119,27 @@ def generate(spec: DictConfig) -> pd.DataFrame:
             log.info(f"flying {split} {reference.name} r={f.radius} m v={f.speed} m/s "
                      f"from phase {reference.phase:.2f} rad for {duration} s")
             t, x, u = record_flight(plant, mpc, reference, duration)
-            df = pd.DataFrame(x, columns=list(STATE_NAMES))
-            for j, name in enumerate(INPUT_NAMES):
-                df[name] = u[:, j]
-            xdot = plant.xdot(x, u)
-            for j, name in enumerate(STATE_NAMES):
-                df[f"dx_{name}"] = xdot[:, j]
-            df.insert(0, "t", t)
-            df.insert(0, "speed", float(f.speed))
-            df.insert(0, "radius", float(f.radius))
-            df.insert(0, "split", split)
-            df.insert(0, "traj_id", f"{split}{k}_{reference.name}_r{f.radius:g}_v{f.speed:g}")
-            rows.append(df)
+            rows.append(flight_frame(f"{split}{k}_{reference.name}_r{f.radius:g}_v{f.speed:g}",
+                                     split, float(f.radius), float(f.speed), t, x, u, plant))
     return pd.concat(rows, ignore_index=True)
+
+
+def flight_frame(traj_id: str, split: str, radius: float, speed: float, t: np.ndarray,
+                 x: np.ndarray, u: np.ndarray, plant) -> pd.DataFrame:
+    """One recorded flight as dataset rows: traj_id, split, radius (m), speed (m/s), t (K,)
+    s, the states x (K, 12), inputs u (K, 4) and the plant's exact derivatives."""
+    df = pd.DataFrame(x, columns=list(STATE_NAMES))
+    for j, name in enumerate(INPUT_NAMES):
+        df[name] = u[:, j]
+    xdot = plant.xdot(x, u)
+    for j, name in enumerate(STATE_NAMES):
+        df[f"dx_{name}"] = xdot[:, j]
+    df.insert(0, "t", t)
+    df.insert(0, "speed", speed)
+    df.insert(0, "radius", radius)
+    df.insert(0, "split", split)
+    df.insert(0, "traj_id", traj_id)
+    return df
 
 
 generate.plant_interfaces = ("sampled",)  # type: ignore[attr-defined]

@@ -163,6 +163,9 @@ def test_closed_loop_builds_then_reuses_the_model(cache, tmp_path, model, tiny, 
     assert "is not built yet" not in caplog.text
     assert a["metrics"]["dtw_3d"] == b["metrics"]["dtw_3d"] and np.isfinite(a["metrics"]["dtw_3d"])
     assert a["metrics"]["failed_solves"] == 0
+    # the flight against the model's training data (evaluation/envelope.py): a share
+    assert 0.0 <= a["metrics"]["out_of_envelope"] <= 1.0
+    assert a["metrics"]["out_of_envelope"] == b["metrics"]["out_of_envelope"]
 
 
 def test_train_task_and_checkpoint_override(cache, tmp_path):
@@ -185,6 +188,7 @@ def test_generate_data_and_open_loop_tasks(cache, tmp_path):
                                                   "duration=2.0"]))
     m = res["metrics"]
     assert m["nominal"]["dtw_3d_vs_nominal"] == 1.0
+    assert "out_of_envelope" not in m["nominal"] and 0.0 <= m["gp"]["out_of_envelope"] <= 1.0
     assert m["gp"]["dtw_3d"] < m["nominal"]["dtw_3d"]
 
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from knode_bench.trajectories import Circle, Lemniscate
+from tests.helpers import check_reference
 
 pytestmark = pytest.mark.unit
 
@@ -14,16 +15,7 @@ pytestmark = pytest.mark.unit
 @pytest.mark.parametrize("radius,speed", [(2.0, 0.5), (5.0, 1.25), (7.0, 1.75)])
 def test_derivatives_and_speed(cls, radius, speed):
     ref = cls(radius, speed, height=1.5, phase=0.4)
-    t = np.linspace(0.0, 30.0, 30001)
-    s = ref.sample(t)
-    h = t[1] - t[0]
-    fd_vel = np.gradient(s.pos, h, axis=0)
-    fd_acc = np.gradient(s.vel, h, axis=0)
-    inner = slice(2, -2)
-    assert np.max(np.abs(fd_vel - s.vel)[inner]) < 1e-4 * max(1.0, speed**2 / radius) * 10
-    assert np.max(np.abs(fd_acc - s.acc)[inner]) < 1e-3
-    cruise = np.linalg.norm(s.vel, axis=1)[t > ref.ramp_time]
-    np.testing.assert_allclose(cruise, speed, rtol=1e-7)
+    _, s = check_reference(ref, speed, vel_tol=1e-4 * max(1.0, speed**2 / radius) * 10)
     assert np.all(s.pos[:, 2] == 1.5)
 
 

@@ -1,0 +1,54 @@
+"""A run's out-of-envelope share: its flight against its learned model's training flights.
+
+``envelope_metrics(cfg, t, x)`` gives ``out_of_envelope``, the share of the flight's
+(velocity, acceleration) samples outside the training data's envelope
+(:mod:`knode_bench.evaluation.envelope`), for a model with a data spec whose dataset is in
+the cache (it is whenever the model was trained or loaded from the cache); nothing for
+the nominal model, or when no such dataset exists (nothing is generated for it).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from knode_bench.evaluation.envelope import Envelope, fit_envelope, kinematics, outside_fraction
+from knode_bench.training.data import cached_content_hash, dataset_meta_path, load_dataset
+
+VELOCITY = ("vx", "vy", "vz")  # the state columns of the velocity, m/s
+
+
+@lru_cache(maxsize=8)  # per process: a sweep worker fits each dataset's envelope once
+def _envelope(directory: str, content_hash: str) -> Optional[Envelope]:
+    dataset = load_dataset(Path(directory))
+    state = list(dataset.layout.state)
+    if not set(VELOCITY) <= set(state):
+        return None
+    cols = [state.index(c) for c in VELOCITY]
+    parts = [(k, *kinematics(tr.t, tr.x[:, cols]))
+             for k, tr in enumerate(dataset.trajectories("train"))]
+    parts = [p for p in parts if len(p[1])]
+    if not parts:
+        return None
+    return fit_envelope(np.vstack([p[1] for p in parts]),
+                        np.concatenate([np.full(len(p[2]), p[0]) for p in parts]),
+                        np.concatenate([p[2] for p in parts]))
+
+
+def envelope_metrics(cfg: DictConfig, t: np.ndarray, vel: np.ndarray) -> dict[str, float]:
+    """{'out_of_envelope': share in [0, 1]} of the flight with times t (K,) s and
+    velocities vel (K, 3) m/s, against cfg.model's training data; {} without one."""
+    spec = OmegaConf.select(cfg, "model.data", default=None)
+    if not isinstance(spec, DictConfig):
+        return {}
+    content = cached_content_hash(spec)
+    if content is None:
+        return {}
+    envelope = _envelope(str(dataset_meta_path(spec).parent), content)
+    if envelope is None:
+        return {}
+    return {"out_of_envelope": outside_fraction(envelope, kinematics(t, vel)[0])}
