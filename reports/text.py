@@ -8,7 +8,8 @@ import numpy as np
 import pandas as pd
 
 from reports.stats import Estimate
-from reports.tables import BAND, FRACTIONS, PAPER_TABLE1, Headline, Study, is_threshold
+from reports.tables import (BAND, FRACTIONS, PAPER_TABLE1, Headline, Study, error_split,
+                            is_threshold)
 
 # Facts about this suite's setup that bear on a number that differs from the paper's. A
 # measured number is never typed here: a {placeholder} is filled from the tables (facts()).
@@ -33,18 +34,16 @@ DIFFERENCES = {
         "full laps (`data=extended`, docs/findings.md, 'What generalises'); the paper's own recipe "
         "(`model=knode_paper`) is in the 'paper recipe' rows."),
     "open_knode_vs_gp": (
-        "Follows from the GP row: the GP corrects little away from its training arcs, while "
-        "`model=knode` sees every heading in training (`data=extended`: its flights sweep "
-        "{knode_heading_span} each), so KNODE's margin "
-        "is far larger than the paper's. This compares the two papers' recipes (features "
-        "and data) as much as the two model classes."),
+        "`model=knode` trains on `data=extended`, whose flights sweep {knode_heading_span} "
+        "of headings each, the GP on the paper's two circles ({gp_heading_span}); the "
+        "measured margin is {direction} the paper's. This compares the two recipes "
+        "(features and data) as much as the two model classes."),
     "open_knode_vs_gp_lemniscate": (
         "As above: lemniscates visit headings and accelerations that the paper's 8 s "
         "circles do not."),
     "closed_knode_vs_nominal": (
-        "The grids' simulated plant: {plant_drag}. Nominal MPC's error is mostly the steady "
-        "lag that drag causes (its RMSE at 1 m/s: {nominal_rmse_1ms} across the grid's "
-        "cells). `model=knode`'s training flights sweep {knode_heading_span} of headings "
+        "The grids' simulated plant: {plant_drag}. Nominal MPC's RMSE at 1 m/s is "
+        "{nominal_rmse_1ms} across the grid's cells ({nominal_split_1ms}). `model=knode`'s training flights sweep {knode_heading_span} of headings "
         "each (the paper's circles: {gp_heading_span}), so its correction is fitted along "
         "the whole of a test flight's heading range; the measured improvement is {direction} "
         "the paper's."),
@@ -223,8 +222,13 @@ def facts(closed: Study, baseline: str = "nominal",
             else "not measured")
     paper = PAPER_TABLE1["train_s"]
     grids = (closed,) if opened is None else (opened, closed)
+    split = error_split(closed)
+    split = split[(split["model"] == baseline) & np.isclose(split["speed"].astype(float), 1.0)]
+    parts = (f"median along-track {split['rmse_along'].iloc[0]:.1f} cm, cross-track "
+             f"{split['rmse_cross'].iloc[0]:.1f} cm" if len(split)
+             else "its along-/cross-track split not measured")
     return {"nominal_rmse_1ms": span, "paper_train_s": f"{min(paper):.0f}-{max(paper):.0f} s",
-            "plant_drag": plant_drag(*grids),
+            "plant_drag": plant_drag(*grids), "nominal_split_1ms": parts,
             **_coverage_facts(train),
             **{k: _train_fact(train, k) for k in ("gp_length_scale", "gp_prior_mean",
                                                   "gp_label_std")}}

@@ -28,8 +28,10 @@ def _train() -> Study:
 
 
 def _closed() -> Study:
-    rows = [{"model": "nominal", "traj": "circle", "radius": r, "speed": 1.0, "seed": 0,
-             "metric": "rmse", "value": v} for r, v in ((2.0, 0.05), (7.0, 0.12))]
+    rows = [{"job": f"j{r}", "model": "nominal", "job_model": "nominal", "traj": "circle",
+             "radius": r, "speed": 1.0, "seed": 0, "metric": metric, "value": v}
+            for r, values in ((2.0, (0.05, 0.04, 0.03)), (7.0, (0.12, 0.06, 0.10)))
+            for metric, v in zip(("rmse", "rmse_along", "rmse_cross"), values)]
     return Study("closed", pd.DataFrame({"status": ["ok"]}), pd.DataFrame(rows))
 
 
@@ -39,6 +41,7 @@ def test_facts_come_from_the_tables_of_the_right_model():
     assert known["knode_heading_span"] == "400-900 deg"
     assert known["paper_ramp_share"] == "22 %" and known["cruise_share"] == "90 %"
     assert known["nominal_rmse_1ms"] == "5.0-12.0 cm" and known["gp_length_scale"] == "3.4"
+    assert known["nominal_split_1ms"] == "median along-track 5.0 cm, cross-track 6.5 cm"
     for text in DIFFERENCES.values():
         assert "{" not in text.format(direction="above", **known)
 

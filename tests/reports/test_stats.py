@@ -82,6 +82,7 @@ def test_the_papers_method_comes_first_and_each_variant_says_how_it_differs():
     assert "closed loop, kp" in first and "closed loop, v |" not in first
     assert "closed loop, v" in rest and "differs from the paper's recipe: velocity only" in rest
     known = {"nominal_rmse_1ms": "5 cm", "plant_drag": "PLANT", "knode_heading_span": "360 deg",
+             "nominal_split_1ms": "along 3 cm",
              "gp_heading_span": "66 deg"}
     lines = differences(heads, SHOW, known, lambda m: f"note {m}", "v")
     assert any(line.startswith("- **closed loop, v**") and "5 cm" in line and "PLANT" in line
