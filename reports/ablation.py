@@ -11,14 +11,15 @@ values 19.1, 45.5, 60.2, 67.8 % within +-10 points.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Optional, Sequence
 
 import numpy as np
 import pandas as pd
 
 from reports.headline import headlines
-from reports.tables import BAND, Display, Headline, Study, is_threshold
+from reports.tables import (BAND, Display, Headline, Study, is_threshold, override_value,
+                            override_values, where_override)
 from reports.text import fmt
 
 SECTION = "protocol_ablation"
@@ -30,31 +31,17 @@ CLAIMS = ("open_gp_vs_nominal", "open_knode_vs_nominal", "open_knode_vs_gp",
 
 def level_of(job: str) -> Optional[str]:
     """The ablation level in a job's directory name (``ablation=<level>,...``)."""
-    for part in str(job).split(","):
-        key, _, value = part.lstrip("+").partition("=")
-        if key == "ablation":
-            return value
-    return None
+    return override_value(job, "ablation")
 
 
 def levels(study: Study) -> list[str]:
     """The levels a study ran, in its sweep's order."""
-    if not study.ran:
-        return []
-    jobs = study.jobs.sort_values("order") if "order" in study.jobs else study.jobs
-    found = [level_of(j) for j in jobs["job"].dropna()]
-    found += [level_of(o.replace(" ", ",")) for o in jobs["overrides"].dropna()] \
-        if "overrides" in jobs else []
-    return list(dict.fromkeys(v for v in found if v))
+    return override_values(study, "ablation")
 
 
 def at_level(study: Study, level: str) -> Study:
     """The study's jobs and metrics of one level."""
-    def mine(df: pd.DataFrame) -> pd.DataFrame:
-        if df.empty or "job" not in df:
-            return df
-        return df[[level_of(j) == level for j in df["job"]]]
-    return replace(study, jobs=mine(study.jobs), metrics=mine(study.metrics))
+    return where_override(study, "ablation", level)
 
 
 def shortfall(key: str, value: float, paper: float) -> float:

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from reports import ablation, figures, physical
+from reports import ablation, figures, generalisation, physical
 from reports.headline import baseline as _baseline, headlines, learned_cells
 from reports.tables import (PAPER_TABLE1, Display, Study, baseline_cells, discover, display,
                             error_split, solve_times)
@@ -36,6 +36,7 @@ from reports.text import (DIFFERENCES, differences, facts, fmt, headline_section
 PAPER_SECTIONS = ("training", "open_loop_grid", "closed_loop_grid", "trajectories_3d",
                   "sample_complexity", physical.SECTION)
 ABLATION = (ablation.SECTION, ablation.OPEN_SECTION)  # drawn by reports/ablation.py
+GENERALISATION = (generalisation.SECTION, generalisation.OPEN_SECTION)  # reports/generalisation.py
 BUDGET_MS = 50.0  # ms per MPC step at 20 Hz: the real-time budget
 
 
@@ -145,8 +146,12 @@ def build(studies_dir: Path, out: Path) -> Path:
     if any(st.section in ABLATION for st in studies.values()):
         lines += ablation.section(_section(studies, ablation.OPEN_SECTION),
                                   _section(studies, ablation.SECTION), show)
+    if any(st.section in GENERALISATION for st in studies.values()):
+        lines += generalisation.section(_section(studies, generalisation.OPEN_SECTION),
+                                        _section(studies, generalisation.SECTION), fig_dir,
+                                        show, figures.heatmaps)
     for st in studies.values():
-        if st.section not in (*PAPER_SECTIONS, *ABLATION):
+        if st.section not in (*PAPER_SECTIONS, *ABLATION, *GENERALISATION):
             lines += summary_section(st, show)
     fails = failures(studies)
     lines += ["## Failures", ""]

@@ -128,3 +128,25 @@ def improvement(a: Sequence[Sequence[float]], b: Optional[Sequence[Sequence[floa
     tail = 100.0 * (1.0 - level) / 2.0
     lo, hi = np.percentile(reps, [tail, 100.0 - tail])
     return Estimate(float(point), float(lo), float(hi), _p_better(va, na, vb, nb), int(len(na)))
+
+
+def share_below(a: Sequence[Sequence[float]], threshold: float = 1.0,
+                replicates: int = REPLICATES, level: float = LEVEL,
+                seed: int = SEED) -> Estimate:
+    """The share of cells, %, whose median over runs is below ``threshold`` (a model that
+    beats nominal there, for ratios to nominal's error), with the two-stage bootstrap's
+    interval (cells, then the runs in each); p_better: the mean over cells of the share of
+    runs below the threshold. Cells without a finite value are left out."""
+    va, na = _packed(a)
+    keep = na > 0
+    if not keep.any():
+        return NONE
+    va, na = va[keep], na[keep]
+    gen = np.random.default_rng(seed)
+    point = 100.0 * float(np.mean(np.nanmedian(va, axis=1) < threshold))
+    cells = gen.integers(0, len(na), size=(int(replicates), len(na)))
+    reps = 100.0 * np.mean(_cell_medians(va, na, cells, gen) < threshold, axis=1)
+    tail = 100.0 * (1.0 - level) / 2.0
+    lo, hi = np.percentile(reps, [tail, 100.0 - tail])
+    below = [float(np.mean(va[i, :na[i]] < threshold)) for i in range(len(na))]
+    return Estimate(point, float(lo), float(hi), float(np.mean(below)), int(len(na)))

@@ -98,6 +98,37 @@ def load_study(root: Path, name: str) -> Study:
     return Study(name, jobs, metrics, base, meta)
 
 
+def override_value(job: str, key: str) -> Optional[str]:
+    """The value of ``key`` in a job's directory name (``key=<value>,...``), or None."""
+    for part in str(job).split(","):
+        name, _, value = part.lstrip("+").partition("=")
+        if name == key:
+            return value
+    return None
+
+
+def override_values(study: Study, key: str) -> list[str]:
+    """The values of a swept ``key`` a study ran, in its sweep's order."""
+    if not study.ran:
+        return []
+    jobs = study.jobs.sort_values("order") if "order" in study.jobs else study.jobs
+    found = [override_value(j, key) for j in jobs["job"].dropna()]
+    found += [override_value(o.replace(" ", ","), key) for o in jobs["overrides"].dropna()] \
+        if "overrides" in jobs else []
+    return list(dict.fromkeys(v for v in found if v))
+
+
+def where_override(study: Study, key: str, value: str) -> Study:
+    """The study's jobs and metrics whose job has ``key=value``."""
+    from dataclasses import replace
+
+    def mine(df: pd.DataFrame) -> pd.DataFrame:
+        if df.empty or "job" not in df:
+            return df
+        return df[[override_value(j, key) == value for j in df["job"]]]
+    return replace(study, jobs=mine(study.jobs), metrics=mine(study.metrics))
+
+
 def discover(root: Path) -> dict[str, Study]:
     """Every study under root (a directory with a jobs.parquet), in the metadata's order."""
     found = [load_study(root, p.parent.name) for p in sorted(Path(root).glob("*/jobs.parquet"))]

@@ -82,7 +82,8 @@ DRAG_FORMS = {"constant": ("the paper's constant body-frame rotor drag D_rotor^B
 
 def drag_text(protocol: str, choice: str, params: str) -> str:
     """'`protocol=paper`, `drag=paper_closest`: <rotor term>, and quadratic fuselage drag
-    with C_D = ... kg/m', from a job's recorded protocol, drag choice and sizes (JSON)."""
+    with C_D = ... kg/m', from a job's recorded protocol (none: the drag was chosen
+    directly), drag choice and sizes (JSON)."""
     try:
         sizes = json.loads(params) if params else {}
     except ValueError:
@@ -94,8 +95,8 @@ def drag_text(protocol: str, choice: str, params: str) -> str:
         rotor = f"rotor drag form {form or 'not recorded'} ({params or 'no sizes'})"
     fuselage = (f", and quadratic fuselage drag with C_D = {sizes['fuselage_cd']:g} kg/m"
                 if "fuselage_cd" in sizes else "")
-    return (f"`protocol={protocol or 'ours'}`, `drag={choice or 'not recorded'}`: "
-            f"{rotor}{fuselage}")
+    head = (f"`protocol={protocol}`, " if protocol else "") + f"`drag={choice or 'not recorded'}`"
+    return f"{head}: {rotor}{fuselage}"
 
 
 def plant_drag(*studies: Study) -> str:

@@ -65,7 +65,7 @@ def test_drag_text_names_the_form_and_only_its_own_sizes():
     assert "C_D,rotor = -0.3 m/s^2" in paper and "C_D = 0.0105 kg/m" in paper
     assert "k_rotor" not in paper  # the constant form has no k_rotor
     ours = drag_text("", "linear_quadratic", OURS)
-    assert ours.startswith("`protocol=ours`") and "k_rotor = 0.0075 kg/s" in ours
+    assert ours.startswith("`drag=linear_quadratic`: a velocity") and "k_rotor = 0.0075 kg/s" in ours
     assert "C_D,rotor" not in ours
     assert "not recorded" in drag_text("", "", "not json")
 

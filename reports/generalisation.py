@@ -1,0 +1,133 @@
+"""Generalisation (#14): where each model may be trusted, per trajectory family and drag.
+
+Reads the two generalisation studies' tables (closed loop: ``section: generalisation``;
+open loop: ``generalisation_open_loop``); a job's drag is its ``drag=<option>`` override.
+Per loop, drag, model and family: the share of the family's cells (radius x speed) in which
+the model beats nominal (its median over seeds of DTW / nominal's below 1) with a two-stage
+bootstrap interval (reports/stats.py), the medians of DTW and RMSE over nominal's, and the
+median share of the flight outside the model's training data (``out_of_envelope``:
+interpolation 0, extrapolation 1). A heat map per loop and drag shows every cell.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import pandas as pd
+
+from reports import stats
+from reports.headline import baseline, learned_cells
+from reports.tables import Display, Study, baseline_cells, override_values, where_override
+from reports.text import fmt, plant_drag
+
+SECTION = "generalisation"
+OPEN_SECTION = "generalisation_open_loop"
+TARGET = 0.5  # #14: closed-loop median DTW and RMSE / nominal's at most this on every family
+PLANAR = ("circle", "lemniscate")  # the paper's families: the training data's plane
+
+
+def families(study: Study) -> list[str]:
+    """The trajectory families a study flew, the paper's first."""
+    found = list(dict.fromkeys(study.jobs["traj"].dropna())) if study.ran else []
+    return sorted(found, key=lambda f: (f not in PLANAR, found.index(f)))
+
+
+def _envelope(study: Study, model: str, family: str) -> float:
+    m = study.metrics
+    if m.empty:
+        return float("nan")
+    sel = m[(m["metric"] == "out_of_envelope") & (m["model"] == model)
+            & (m["job_model"] == model) & (m["traj"] == family)]
+    return float(sel["value"].median()) if len(sel) else float("nan")
+
+
+def trust(study: Study, normalise: bool) -> pd.DataFrame:
+    """One row per (model, family): share (Estimate of the cells beating nominal in DTW),
+    dtw and rmse (medians over cells of the seeds' medians of the ratios to nominal's),
+    envelope (median out_of_envelope), cells."""
+    dtw = learned_cells(study, normalise, metric="dtw_3d")
+    rmse = learned_cells(study, normalise, metric="rmse")
+    rows = []
+    for model, cells in dtw.items():
+        for family in families(study):
+            mine = cells[cells["traj"] == family]
+            theirs = rmse.get(model, pd.DataFrame(columns=["traj", "value"]))
+            theirs = theirs[theirs["traj"] == family]
+            rows.append({"model": model, "family": family,
+                         "share": stats.share_below(list(mine["values"])),
+                         "dtw": float(np.nanmedian(mine["value"])) if len(mine) else np.nan,
+                         "rmse": float(np.nanmedian(theirs["value"])) if len(theirs) else np.nan,
+                         "envelope": _envelope(study, model, family), "cells": len(mine)})
+    return pd.DataFrame(rows)
+
+
+def _cell(row) -> str:
+    e = row.share
+    share = f"{fmt(e.value, 0)} % [{fmt(e.lo, 0)}, {fmt(e.hi, 0)}]" if e.finite else "n/a"
+    return f"{share} · {fmt(row.dtw, 2)} / {fmt(row.rmse, 2)} · {fmt(row.envelope, 2)}"
+
+
+def verdict(table: pd.DataFrame, model: str) -> str:
+    """Whether a model's median DTW and RMSE / nominal's are <= TARGET on every family."""
+    mine = table[table["model"] == model]
+    missed = [r.family for r in mine.itertuples()
+              if not (r.dtw <= TARGET and r.rmse <= TARGET)]
+    if mine.empty:
+        return "no runs"
+    return (f"<= {TARGET:g} in DTW and RMSE on every family" if not missed
+            else f"above {TARGET:g} (DTW or RMSE) on {', '.join(missed)}")
+
+
+def _one(study: Study, loop: str, normalise: bool, fig_dir: Path, show: Display,
+         heatmaps: Callable) -> list[str]:
+    lines = []
+    for drag in override_values(study, "drag") or [""]:
+        sub = where_override(study, "drag", drag) if drag else study
+        table = trust(sub, normalise)
+        if table.empty:
+            continue
+        fams = families(sub)
+        lines += [f"### {loop}, `drag={drag or 'as run'}`", "",
+                  f"Plant: {plant_drag(sub)}.", "",
+                  "| model | " + " | ".join(f"{f}" + ("" if f in PLANAR else " (3-D)")
+                                          for f in fams) + " | verdict |",
+                  "|---" * (len(fams) + 2) + "|"]
+        for model in dict.fromkeys(table["model"]):
+            mine = table[table["model"] == model].set_index("family")
+            lines.append(f"| {show.mpc_label(model) if normalise else show.label(model)} | "
+                         + " | ".join(_cell(mine.loc[f]) if f in mine.index else "no runs"
+                                      for f in fams) + f" | {verdict(table, model)} |")
+        name = f"generalisation_{'closed' if normalise else 'open'}_{drag or 'run'}.png"
+        values = {m: cells for m, cells in learned_cells(sub, normalise).items()}
+        reference = baseline_cells(sub, baseline(sub)) if normalise else None
+        labels = {m: (show.mpc_label(m) if normalise else show.label(m)) for m in values}
+        heatmaps(values, f"{loop}, drag={drag}: DTW / nominal's", fig_dir / name, labels,
+                 reference, "nominal MPC's RMSE" if normalise else "")
+        lines += ["", f"![{loop}, {drag}](figures/{name})", ""]
+    return lines
+
+
+def section(open_study: Study, closed: Study, fig_dir: Path, show: Display,
+            heatmaps: Callable) -> list[str]:
+    """Markdown: per loop and drag, the 'where to trust each model' table and its heat
+    map (``heatmaps``: reports.figures.heatmaps)."""
+    title = "## Generalisation: where each model may be trusted"
+    if not closed.ran and not open_study.ran:
+        return [title, "", "Not run (`make reproduce-all` runs generalisation and "
+                "generalisation_open_loop).", ""]
+    lines = [title, "", "Every model on every trajectory family (3-D: with vertical motion, "
+             "conf/traj/), r x speed cells, 3 seeds; the learned models are the grids' "
+             "(trained on planar circles, the data spec each names). Cell: the share of the "
+             "family's cells in which the model beats nominal (its median over seeds of DTW "
+             "/ nominal's below 1) [95 % CI, two-stage bootstrap] · median DTW / RMSE over "
+             "nominal's · median share of the flight outside the model's training data "
+             f"(out_of_envelope: 0 interpolation, 1 extrapolation). Verdict: #14's target, "
+             f"median DTW and RMSE / nominal's <= {TARGET:g} on every family.", ""]
+    if closed.ran:
+        lines += _one(closed, "Closed loop", True, fig_dir, show, heatmaps)
+    if open_study.ran:
+        lines += _one(open_study, "Open loop", False, fig_dir, show, heatmaps)
+    return lines
+
