@@ -12,6 +12,11 @@ import pytest
 from knode_bench.config.cli import preflight
 from tests.conftest import ROOT
 
+
+def _options(group: str) -> str:
+    """A config group's options as the error lists them: its YAMLs, sorted."""
+    return ", ".join(sorted(p.stem for p in (ROOT / "conf" / group).glob("*.yaml")))
+
 pytestmark = pytest.mark.unit
 
 KNODE = ["model=knode"]
@@ -64,7 +69,7 @@ BAD = [
      "mpc.solver.kernel_weights=baked is invalid; allowed: runtime, literal"),
     ("closed_loop", ["plant=rotorpy"], "plant=rotorpy is invalid for tasks.closed_loop; allowed: sim_drag, sim_nodrag"),
     ("closed_loop", ["plant=recorded"], "plant=recorded is invalid for tasks.closed_loop; allowed: sim_drag, sim_nodrag"),
-    ("closed_loop", ["traj=foo"], "traj=foo is not an option; allowed: circle, lemniscate"),
+    ("closed_loop", ["traj=foo"], f"traj=foo is not an option; allowed: {_options('traj')}"),
     ("closed_loop", ["traj.ramp_time=-1"], "traj.ramp_time=-1.0 is invalid; allowed: a number >= 0 (s)"),
     ("closed_loop", ["traj._target_=no.such.Path"], "traj._target_=no.such.Path is invalid; allowed: an importable class or function"),
     ("closed_loop", ["raduis=3"], "unknown key 'raduis'"),
@@ -100,7 +105,7 @@ BAD = [
     ("train", ["model=cf_knode"], "plant=sim_drag is invalid for the training data (model.data); allowed: recorded, rotorpy"),
     ("train", ["plant=rotorpy"], "plant=rotorpy is invalid for the training data (model.data); allowed: sim_drag, sim_nodrag"),
     ("generate_data", ["data.duration=0"], "data.duration=0.0 is invalid; allowed: a number in (0, 3600] (s)"),
-    ("generate_data", ["data=foo"], "data=foo is not an option; allowed: crazyflie, extended, paper"),
+    ("generate_data", ["data=foo"], f"data=foo is not an option; allowed: {_options('data')}"),
     ("generate_data", ["plant=rotorpy"], "plant=rotorpy is invalid for the training data (data); allowed: sim_drag, sim_nodrag"),
     ("cascade", ["plant=sim_drag"], "plant=sim_drag is invalid for tasks.cascade; allowed: rotorpy"),
     ("cascade", ["mocap.rate_hz=0"], "mocap.rate_hz=0.0 is invalid; allowed: a number > 0 (Hz)"),

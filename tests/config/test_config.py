@@ -86,7 +86,8 @@ def test_short_keys_reach_the_trajectory():
 
 
 BAD = [
-    (["traj=foo"], "traj=foo is not an option; allowed: circle, lemniscate"),
+    (["traj=foo"], "traj=foo is not an option; allowed: " + ", ".join(
+        sorted(p.stem for p in (CONF / "traj").glob("*.yaml")))),
     (["mpc=fast"], "mpc=fast is not an option; allowed: cascade, exact, rti, sqp"),
     (["radius=-1"], "radius=-1.0 is invalid; allowed: a number > 0 (m)"),
     (["radius=0"], "radius=0.0 is invalid"),
