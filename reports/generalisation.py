@@ -43,11 +43,13 @@ def _envelope(study: Study, model: str, family: str) -> float:
     return float(sel["value"].median()) if len(sel) else float("nan")
 
 
-def trust(study: Study, normalise: bool) -> pd.DataFrame:
+def trust(study: Study, normalise: bool,
+          dtw: dict[str, pd.DataFrame] | None = None) -> pd.DataFrame:
     """One row per (model, family): share (Estimate of the cells beating nominal in DTW),
     dtw and rmse (medians over cells of the seeds' medians of the ratios to nominal's),
-    envelope (median out_of_envelope), cells."""
-    dtw = learned_cells(study, normalise, metric="dtw_3d")
+    envelope (median out_of_envelope), cells. ``dtw``: the study's learned_cells of DTW,
+    when the caller has them."""
+    dtw = learned_cells(study, normalise, metric="dtw_3d") if dtw is None else dtw
     rmse = learned_cells(study, normalise, metric="rmse")
     rows = []
     for model, cells in dtw.items():
@@ -85,7 +87,8 @@ def _one(study: Study, loop: str, normalise: bool, fig_dir: Path, show: Display,
     lines = []
     for drag in override_values(study, "drag") or [""]:
         sub = where_override(study, "drag", drag) if drag else study
-        table = trust(sub, normalise)
+        values = learned_cells(sub, normalise)  # DTW / nominal's per model and cell
+        table = trust(sub, normalise, values)
         if table.empty:
             continue
         fams = families(sub)
@@ -100,7 +103,6 @@ def _one(study: Study, loop: str, normalise: bool, fig_dir: Path, show: Display,
                          + " | ".join(_cell(mine.loc[f]) if f in mine.index else "no runs"
                                       for f in fams) + f" | {verdict(table, model)} |")
         name = f"generalisation_{'closed' if normalise else 'open'}_{drag or 'run'}.png"
-        values = {m: cells for m, cells in learned_cells(sub, normalise).items()}
         reference = baseline_cells(sub, baseline(sub)) if normalise else None
         labels = {m: (show.mpc_label(m) if normalise else show.label(m)) for m in values}
         heatmaps(values, f"{loop}, drag={drag}: DTW / nominal's", fig_dir / name, labels,

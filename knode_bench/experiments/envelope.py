@@ -1,6 +1,6 @@
 """A run's out-of-envelope share: its flight against its learned model's training flights.
 
-``envelope_metrics(cfg, t, x)`` gives ``out_of_envelope``, the share of the flight's
+``envelope_metrics(cfg, t, vel)`` gives ``out_of_envelope``, the share of the flight's
 (velocity, acceleration) samples outside the training data's envelope
 (:mod:`knode_bench.evaluation.envelope`), for a model with a data spec whose dataset is in
 the cache (it is whenever the model was trained or loaded from the cache); nothing for
@@ -17,13 +17,15 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from knode_bench.evaluation.envelope import Envelope, fit_envelope, kinematics, outside_fraction
-from knode_bench.training.data import cached_content_hash, dataset_meta_path, load_dataset
+from knode_bench.training.data import dataset_meta_path, load_dataset
 
 VELOCITY = ("vx", "vy", "vz")  # the state columns of the velocity, m/s
 
 
 @lru_cache(maxsize=8)  # per process: a sweep worker fits each dataset's envelope once
-def _envelope(directory: str, content_hash: str) -> Optional[Envelope]:
+def _envelope(directory: str, written_ns: int) -> Optional[Envelope]:
+    """The envelope of the dataset in ``directory`` (``written_ns``: its data.json's
+    modification time, so a regenerated dataset is fitted again)."""
     dataset = load_dataset(Path(directory))
     state = list(dataset.layout.state)
     if not set(VELOCITY) <= set(state):
@@ -45,10 +47,10 @@ def envelope_metrics(cfg: DictConfig, t: np.ndarray, vel: np.ndarray) -> dict[st
     spec = OmegaConf.select(cfg, "model.data", default=None)
     if not isinstance(spec, DictConfig):
         return {}
-    content = cached_content_hash(spec)
-    if content is None:
+    meta = dataset_meta_path(spec)
+    if not meta.exists():
         return {}
-    envelope = _envelope(str(dataset_meta_path(spec).parent), content)
+    envelope = _envelope(str(meta.parent), meta.stat().st_mtime_ns)
     if envelope is None:
         return {}
     return {"out_of_envelope": outside_fraction(envelope, kinematics(t, vel)[0])}
