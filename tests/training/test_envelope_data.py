@@ -104,3 +104,11 @@ def test_generate_data_flies_the_envelope_design(tmp_path, monkeypatch):
     assert sorted(frame.split.unique()) == ["train", "val"]
     assert frame.traj_id.nunique() == 3 and frame.traj_id.str.contains("random_smooth").all()
     assert len(frame) == 3 * 500 and np.isfinite(frame.filter(like="v").to_numpy(float)).all()
+
+
+@pytest.mark.unit
+def test_knode_envelope_is_knodes_network_on_the_envelope_data():
+    ours = compose_cfg("closed_loop", ["model=knode"]).model
+    env = compose_cfg("closed_loop", ["model=knode_envelope"]).model
+    assert env.architecture == ours.architecture and env.training == ours.training
+    assert env.data.generator.endswith("envelope_data.generate") and env.name == "knode_envelope"
