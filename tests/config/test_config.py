@@ -29,6 +29,11 @@ def options(group: str) -> list[str]:
 
 
 TINY_LEARNED = ["model.data.duration=1.0", "model.data.train=[{radius:3.0,speed:1.0}]"]
+TINY_DATA_BY_GENERATOR = {  # data specs without a flight list: their own size keys
+    "knode_bench.training.envelope_data.generate": ["model.data.duration=1.0",
+                                                    "model.data.flights=1",
+                                                    "model.data.validation_flights=1"],
+}
 TINY_BY_TARGET = {
     "knode_bench.training.build.knode_model": ["model.training.epochs=2",
                                                "model.architecture.hidden=[4]"],
@@ -51,7 +56,8 @@ def test_every_option_composes_and_instantiates(group, option, tmp_path, monkeyp
     if tiny is not None:  # learned models: build a tiny one in a scratch cache
         monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path))
         extra = ["model.data.validation=[{radius:0.75,speed:0.5,duration:1.0}]"] if cascade else []
-        cfg = compose_cfg(name, [*base, *TINY_LEARNED, *tiny, *extra])
+        data = TINY_DATA_BY_GENERATOR.get(cfg.model.data.generator, TINY_LEARNED)
+        cfg = compose_cfg(name, [*base, *data, *tiny, *extra])
     assert cfg[group]["_target_"]
     obj = build(cfg, group)
     if group == "mpc":
