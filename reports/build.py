@@ -30,7 +30,7 @@ from reports.tables import (PAPER_TABLE1, Display, Study, baseline_cells, discov
 from reports.table1 import table1, table1_variants
 from reports.summary import run_summary, summary_section
 from reports.text import (DIFFERENCES, differences, facts, fmt, headline_section,
-                          plant_drag, table1_protocol_rows, table1_rows)
+                          table1_protocol_rows, table1_rows)
 
 # The sections of the paper's reproduction, in the report's order; a study names its own.
 PAPER_SECTIONS = ("training", "open_loop_grid", "closed_loop_grid", "trajectories_3d",
@@ -133,9 +133,9 @@ def build(studies_dir: Path, out: Path) -> Path:
     commits = sorted({c for st in studies.values() if st.ran and "git_commit" in st.jobs
                       for c in st.jobs["git_commit"].dropna()})
     lines += run_summary(studies, commits, studies_dir, PAPER_SECTIONS)
-    lines += headline_section(heads, show, plant_drag(ol, cl))
-    lines += _table1(studies, sample, cl, fig_dir, show)
     known = facts(cl, _baseline(cl), _section(studies, "training"), ol)
+    lines += headline_section(heads, show, known["plant_drag"])
+    lines += _table1(studies, sample, cl, fig_dir, show, known)
     lines += differences(heads, show, known, lambda m: _model_note(studies, m),
                          str(cl.meta.get("primary") or ol.meta.get("primary")))
     lines += ["", f"- **Training time (Table I)**: {DIFFERENCES['train_s'].format(**known)}", ""]
@@ -169,9 +169,10 @@ def build(studies_dir: Path, out: Path) -> Path:
 
 
 def _table1(studies: dict[str, Study], sample: Study, cl: Study, fig_dir: Path,
-            show: Display) -> list[str]:
+            show: Display, known: dict[str, str]) -> list[str]:
     """Table I from the first sample-complexity study (its first variant), then every
-    variant of every sample-complexity study side by side."""
+    variant of every sample-complexity study side by side; ``known``: the facts its text
+    quotes (reports.text.facts)."""
     if not sample.ran:
         return []
     variants = table1_variants(sample)
@@ -180,8 +181,7 @@ def _table1(studies: dict[str, Study], sample: Study, cl: Study, fig_dir: Path,
     lines += table1_rows(t1)
     figures.sample_complexity_plot(t1, PAPER_TABLE1, fig_dir / "table1_sample_complexity.png")
     lines += ["", "![Table I](figures/table1_sample_complexity.png)", "",
-              "How Table I is drawn: " + DIFFERENCES["table1"].format(
-                  **facts(cl, _baseline(cl), _section(studies, "training"))),
+              "How Table I is drawn: " + DIFFERENCES["table1"].format(**known),
               ""]
     runs = {}  # (model, draw, budget) -> the first study that ran it
     for st in studies.values():

@@ -43,8 +43,9 @@ DIFFERENCES = {
         "circles do not."),
     "closed_knode_vs_nominal": (
         "The grids' simulated plant: {plant_drag}. Nominal MPC's RMSE at 1 m/s is "
-        "{nominal_rmse_1ms} across the grid's cells ({nominal_split_1ms}). `model=knode`'s training flights sweep {knode_heading_span} of headings "
-        "each (the paper's circles: {gp_heading_span}), so its correction is fitted along "
+        "{nominal_rmse_1ms} across the grid's cells ({nominal_split_1ms}). `model=knode`'s "
+        "training flights sweep {knode_heading_span} of headings each (the paper's "
+        "circles: {gp_heading_span}), so its correction is fitted along "
         "the whole of a test flight's heading range; the measured improvement is {direction} "
         "the paper's."),
     "closed_knode_vs_gp": (
