@@ -7,8 +7,8 @@ Cases (defaults of every config otherwise):
   closed loop: 4 m circle at 1 m/s (20 s);
   closed loop: lemniscate of radius 5 m at 1.25 m/s (20 s), a shape and speed absent from
                the training data.
-Models: knode (best variant), knode_xu and knode_paper (the paper's [x, u] input and
-flights), gp. Writes every run under outputs/acceptance/<time>/ and a summary parquet.
+Models: knode (best variant, envelope data), knode_extended (its network on planar
+circles), knode_xu and knode_paper (the paper's [x, u] input and flights), gp. Writes every run under outputs/acceptance/<time>/ and a summary parquet.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from knode_bench.experiments.closed_loop import run_closed_loop
 from knode_bench.experiments.open_loop import run_open_loop
 from knode_bench.records.tables import write_parquet
 
-MODELS = ["knode", "knode_xu", "knode_paper", "gp"]
+MODELS = ["knode", "knode_extended", "knode_xu", "knode_paper", "gp"]
 CASES = {
     "open_loop_val_circle": ("open_loop", ["traj=circle", "radius=4", "speed=1.0", "duration=8"]),
     "closed_loop_circle": ("closed_loop", ["traj=circle", "radius=4", "speed=1.0"]),

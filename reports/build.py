@@ -36,7 +36,8 @@ from reports.text import (DIFFERENCES, differences, facts, fmt, headline_section
 PAPER_SECTIONS = ("training", "open_loop_grid", "closed_loop_grid", "trajectories_3d",
                   "sample_complexity", physical.SECTION)
 ABLATION = (ablation.SECTION, ablation.OPEN_SECTION)  # drawn by reports/ablation.py
-GENERALISATION = (generalisation.SECTION, generalisation.OPEN_SECTION)  # reports/generalisation.py
+GENERALISATION = (generalisation.SECTION, generalisation.OPEN_SECTION,  # reports/generalisation.py
+                  generalisation.LOFO_SECTION)
 BUDGET_MS = 50.0  # ms per MPC step at 20 Hz: the real-time budget
 
 
@@ -149,7 +150,10 @@ def build(studies_dir: Path, out: Path) -> Path:
     if any(st.section in GENERALISATION for st in studies.values()):
         lines += generalisation.section(_section(studies, generalisation.OPEN_SECTION),
                                         _section(studies, generalisation.SECTION), fig_dir,
-                                        show, figures.heatmaps)
+                                        show, figures.heatmaps,
+                                        _section(studies, generalisation.LOFO_SECTION),
+                                        _section(studies, "training"),
+                                        figures.coverage_histograms)
     for st in studies.values():
         if st.section not in (*PAPER_SECTIONS, *ABLATION, *GENERALISATION):
             lines += summary_section(st, show)

@@ -205,3 +205,30 @@ def physical_bars(stats: pd.DataFrame, runs: pd.DataFrame, scenarios: Mapping[st
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return path
+
+
+def coverage_histograms(series: Mapping[str, pd.DataFrame], variables: Mapping[str, str],
+                        path: Path, filled: str) -> Path:
+    """One panel per variable: each series' shares per bin (long form: variable, lo, hi,
+    share) as a step line, the series named ``filled`` as a filled histogram behind them."""
+    fig, axes = plt.subplots(1, len(variables), figsize=(4.2 * len(variables), 3.4),
+                             squeeze=False, constrained_layout=True)
+    for ax, (name, title) in zip(axes[0], variables.items()):
+        for label, frame in series.items():
+            bins = frame[frame["variable"] == name].sort_values("lo")
+            if bins.empty:
+                continue
+            edges = np.append(bins["lo"].to_numpy(float), bins["hi"].to_numpy(float)[-1])
+            share = 100.0 * bins["share"].to_numpy(float)
+            if label == filled:
+                ax.stairs(share, edges, fill=True, color="0.8", label=label)
+            else:
+                ax.stairs(share, edges, lw=1.4, label=label)
+        ax.set_xlabel(title)
+        ax.set_ylabel("share of samples [%]")
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle("Training data against the evaluation flights")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -17,13 +17,14 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from reports import stats
+from reports import coverage, stats
 from reports.headline import baseline, learned_cells
 from reports.tables import Display, Study, baseline_cells, override_values, where_override
 from reports.text import fmt, plant_drag
 
 SECTION = "generalisation"
 OPEN_SECTION = "generalisation_open_loop"
+LOFO_SECTION = "generalisation_lofo"  # leave one family out (conf/experiment/generalisation_lofo)
 TARGET = 0.5  # #14: closed-loop median DTW and RMSE / nominal's at most this on every family
 PLANAR = ("circle", "lemniscate")  # the paper's families: the training data's plane
 
@@ -82,6 +83,83 @@ def verdict(table: pd.DataFrame, model: str) -> str:
             else f"above {TARGET:g} (DTW or RMSE) on {', '.join(missed)}")
 
 
+def speed_rows(study: Study, normalise: bool, dtw: dict[str, pd.DataFrame],
+               show: Display) -> list[str]:
+    """Markdown rows: per model, the median over cells (families x radii) of the seeds'
+    medians of DTW and RMSE over nominal's, per speed."""
+    rmse = learned_cells(study, normalise, metric="rmse")
+    speeds = sorted({float(v) for cells in dtw.values() for v in cells["speed"]})
+    lines = ["| model | " + " | ".join(f"{v:g}" for v in speeds) + " |",
+             "|---" * (len(speeds) + 1) + "|"]
+    for model, cells in dtw.items():
+        theirs = rmse.get(model, pd.DataFrame(columns=["speed", "value"]))
+        row = []
+        for v in speeds:
+            a = cells[cells["speed"] == v]["value"]
+            b = theirs[theirs["speed"] == v]["value"]
+            row.append(f"{fmt(float(np.nanmedian(a)) if len(a) else np.nan, 2)} / "
+                       f"{fmt(float(np.nanmedian(b)) if len(b) else np.nan, 2)}")
+        label = show.mpc_label(model) if normalise else show.label(model)
+        lines.append(f"| {label} | " + " | ".join(row) + " |")
+    return lines
+
+
+def lofo_rows(study: Study, show: Display) -> list[str]:
+    """Markdown: per family, each model's median DTW / RMSE over nominal's, and the
+    improvement [95 % CI] of having seen the family (``rival``, e.g. knode_shapes, over
+    ``primary``, knode_lofo, which did not) and of the other families' flights
+    (``primary`` over the envelope-only model, the study's remaining one)."""
+    dtw = learned_cells(study, True)
+    rmse = learned_cells(study, True, metric="rmse")
+    seen, unseen = str(study.meta.get("rival")), str(study.meta.get("primary"))
+    plain = [m for m in dtw if m not in (seen, unseen)]
+    if seen not in dtw or unseen not in dtw:
+        return ["Not every model of the study ran.", ""]
+    models = [*plain, unseen, seen]
+    lines = ["| family | " + " | ".join(show.mpc_label(m) for m in models)
+             + f" | seeing the family: {show.mpc_label(seen)} vs {show.mpc_label(unseen)} "
+             + "".join(f"| other families' flights: {show.mpc_label(unseen)} vs "
+                       f"{show.mpc_label(m)} " for m in plain) + "|",
+             "|---" * (len(models) + 2 + len(plain)) + "|"]
+
+    def values(model: str, family: str) -> list:
+        cells = dtw[model]
+        return list(cells[cells["traj"] == family]["values"])
+
+    for family in families(study):
+        row = []
+        for m in models:
+            a = dtw[m][dtw[m]["traj"] == family]["value"]
+            b = rmse.get(m, pd.DataFrame(columns=["traj", "value"]))
+            b = b[b["traj"] == family]["value"]
+            row.append(f"{fmt(float(np.nanmedian(a)) if len(a) else np.nan, 2)} / "
+                       f"{fmt(float(np.nanmedian(b)) if len(b) else np.nan, 2)}")
+        gains = [stats.improvement(values(seen, family), values(unseen, family))]
+        gains += [stats.improvement(values(unseen, family), values(m, family)) for m in plain]
+        row += [f"{fmt(e.value)} % [{fmt(e.lo)}, {fmt(e.hi)}]" if e.finite else "n/a"
+                for e in gains]
+        lines.append(f"| {family} | " + " | ".join(row) + " |")
+    return lines + [""]
+
+
+def lofo_section(study: Study, show: Display) -> list[str]:
+    """The leave-one-family-out part of the generalisation section ([] when not run)."""
+    if not study.ran:
+        return []
+    seeds = sorted({int(s) for s in study.jobs["seed"].dropna()})
+    seen, unseen = study.meta.get("rival"), study.meta.get("primary")
+    lines = ["### Leave one family out (closed loop)", "",
+             f"`{study.name}`: {show.mpc_label(str(unseen))} (`model={unseen}`) is trained "
+             "on the envelope data plus one flight along every family but the one it flies; "
+             f"{show.mpc_label(str(seen))} (`model={seen}`) saw all six; both fly the "
+             f"generalisation cells. Plant: {plant_drag(study)}. Seeds: "
+             f"{', '.join(map(str, seeds))}"
+             + (" (one: the intervals are over cells only)" if len(seeds) == 1 else "")
+             + ". Cells: median DTW / RMSE over nominal's; improvements in DTW [95 % CI, "
+             "two-stage bootstrap; positive: the first model is better].", ""]
+    return lines + lofo_rows(study, show)
+
+
 def _one(study: Study, loop: str, normalise: bool, fig_dir: Path, show: Display,
          heatmaps: Callable) -> list[str]:
     lines = []
@@ -102,6 +180,9 @@ def _one(study: Study, loop: str, normalise: bool, fig_dir: Path, show: Display,
             lines.append(f"| {show.mpc_label(model) if normalise else show.label(model)} | "
                          + " | ".join(_cell(mine.loc[f]) if f in mine.index else "no runs"
                                       for f in fams) + f" | {verdict(table, model)} |")
+        lines += ["", "By speed [m/s], all families and radii: median DTW / RMSE over nominal's "
+                  "(#14 also asks for every speed column):", ""]
+        lines += speed_rows(sub, normalise, values, show)
         name = f"generalisation_{'closed' if normalise else 'open'}_{drag or 'run'}.png"
         reference = baseline_cells(sub, baseline(sub)) if normalise else None
         labels = {m: (show.mpc_label(m) if normalise else show.label(m)) for m in values}
@@ -112,16 +193,22 @@ def _one(study: Study, loop: str, normalise: bool, fig_dir: Path, show: Display,
 
 
 def section(open_study: Study, closed: Study, fig_dir: Path, show: Display,
-            heatmaps: Callable) -> list[str]:
-    """Markdown: per loop and drag, the 'where to trust each model' table and its heat
-    map (``heatmaps``: reports.figures.heatmaps)."""
+            heatmaps: Callable, lofo: Study | None = None, train: Study | None = None,
+            coverage_plot: Callable | None = None) -> list[str]:
+    """Markdown: per loop and drag, the 'where to trust each model' table, its by-speed
+    table and its heat map (``heatmaps``: reports.figures.heatmaps); then the
+    leave-one-family-out table (``lofo``) and the training data's coverage against the
+    closed-loop study's flights (``train``'s models; ``coverage_plot``:
+    reports.figures.coverage_histograms)."""
     title = "## Generalisation: where each model may be trusted"
     if not closed.ran and not open_study.ran:
         return [title, "", "Not run (`make reproduce-all` runs generalisation and "
                 "generalisation_open_loop).", ""]
     lines = [title, "", "Every model on every trajectory family (3-D: with vertical motion, "
              "conf/traj/), r x speed cells, 3 seeds; the learned models are the grids' "
-             "(trained on planar circles, the data spec each names). Cell: the share of the "
+             "(each trained on the data spec its YAML names: the recommended KNODE on "
+             "`data=envelope`, random 3-D paths that follow no evaluation family; the "
+             "paper's recipe and its GP on the paper's planar circles). Cell: the share of the "
              "family's cells in which the model beats nominal (its median over seeds of DTW "
              "/ nominal's below 1) [95 % CI, two-stage bootstrap] · median DTW / RMSE over "
              "nominal's · median share of the flight outside the model's training data "
@@ -131,5 +218,9 @@ def section(open_study: Study, closed: Study, fig_dir: Path, show: Display,
         lines += _one(closed, "Closed loop", True, fig_dir, show, heatmaps)
     if open_study.ran:
         lines += _one(open_study, "Open loop", False, fig_dir, show, heatmaps)
+    if lofo is not None:
+        lines += lofo_section(lofo, show)
+    if train is not None and coverage_plot is not None:
+        lines += coverage.section(train, closed, fig_dir, show, coverage_plot)
     return lines
 

@@ -30,12 +30,14 @@ DIFFERENCES = {
         "over 1 s windows re-initialised from the true state (docs/findings.md, 'Open-loop "
         "protocol'); the paper does not give its window."),
     "open_knode_vs_nominal": (
-        "`model=knode` is a velocity-only residual trained on the paper's circles plus two "
-        "full laps (`data=extended`, docs/findings.md, 'What generalises'); the paper's own recipe "
-        "(`model=knode_paper`) is in the 'paper recipe' rows."),
+        "`model=knode` is a velocity-only residual trained on the data spec its YAML names "
+        "(the variants table says which and how it differs; docs/findings.md, 'What "
+        "generalises'); the paper's own recipe (`model=knode_paper`) is in the 'paper recipe' "
+        "rows."),
     "open_knode_vs_gp": (
-        "`model=knode` trains on `data=extended`, whose flights sweep {knode_heading_span} "
-        "of headings each, the GP on the paper's two circles ({gp_heading_span}); the "
+        "`model=knode` trains on its own data spec (the variants table), whose flights sweep "
+        "{knode_heading_span} of headings each, the GP on the paper's two circles "
+        "({gp_heading_span}); the "
         "measured margin is {direction} the paper's. This compares the two recipes "
         "(features and data) as much as the two model classes."),
     "open_knode_vs_gp_lemniscate": (

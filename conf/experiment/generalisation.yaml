@@ -2,8 +2,9 @@
 # Generalisation (#14), closed loop: every model on every trajectory family, the paper's two
 # and the four with vertical motion (conf/traj/), at 2 radii x 3 speeds x 3 seeds, under our
 # default drag and under the paper protocol's (drag=paper_closest, conf/protocol/paper.yaml).
-# The models are the grids' (trained on the planar circles of their data specs), so every
-# vertical family is flown outside the training data; each run records out_of_envelope
+# The models are the grids' (each trained on its YAML's data spec: knode on data=envelope,
+# random 3-D paths that follow no evaluation family; gp and knode_paper on the paper's planar
+# circles, so every vertical family is outside their data); each run records out_of_envelope
 # (docs/design.md, Metrics). The report gives a heat map per family and a "where to trust
 # each model" table.   python -m tasks.closed_loop -m +experiment=generalisation
 defaults:

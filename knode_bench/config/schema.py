@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, List, Mapping, Optional, Sequence
+from typing import Any, ClassVar, Dict, List, Mapping, Optional, Sequence
 
 from hydra.core.config_store import ConfigStore
 from hydra.utils import get_object
@@ -195,6 +195,10 @@ class EnvelopeDataConf:
     max_acc: float = 4.0  # m/s^2, at the path speed (the grids reach ~3.8 on a trefoil)
     max_climb_deg: float = 30.0  # deg, steepest slope of a path
     seed: int = 0  # the design's seed (fixed: every model seed sees the same flights)
+    # extra training flights, one along each shape (name -> a traj config with its own radius
+    # and speed) but the one whose _target_ is leave_out ("none": all); data=envelope: none
+    shapes: Dict[str, Any] = field(default_factory=dict)
+    leave_out: str = "none"
     plant: Any = "${plant}"
     vehicle: Any = "${vehicle}"
     mpc: Any = MISSING

@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 
 FLOOR = 0.05  # m/s for the velocity components, m/s^2 for the accelerations
 QUANTILE = 0.99  # of the training samples' own nearest-neighbour distances
@@ -57,6 +58,27 @@ def kinematics(t: np.ndarray, vel: np.ndarray,
     acc = np.gradient(vel, t, axis=0)
     step = max(1, int(round(stride_s / float(np.median(np.diff(t))))))
     return np.hstack([vel, acc])[::step], t[::step]
+
+
+# Histogram bins of [v, |dv/dt|] (kinematics) that the report compares between a model's
+# training flights and the evaluation flights (reports/generalisation.py reads the edges
+# from the table): columns 0-2 of kinematics' samples and the norm of columns 3-5
+HIST_EDGES = {"vx": np.linspace(-2.0, 2.0, 21), "vy": np.linspace(-2.0, 2.0, 21),  # m/s
+              "vz": np.linspace(-1.0, 1.0, 21), "acc": np.linspace(0.0, 5.0, 21)}  # m/s^2
+
+
+def histogram_frame(samples: np.ndarray) -> pd.DataFrame:
+    """Long-form shares of kinematics' samples (K, 6) per HIST_EDGES bin: columns
+    variable, lo, hi, share (values beyond the edges count in the end bins)."""
+    values = {"vx": samples[:, 0], "vy": samples[:, 1], "vz": samples[:, 2],
+              "acc": np.linalg.norm(samples[:, 3:6], axis=1)}
+    rows = []
+    for name, edges in HIST_EDGES.items():
+        counts, _ = np.histogram(np.clip(values[name], edges[0], edges[-1]), edges)
+        share = counts / max(1, counts.sum())
+        rows += [{"variable": name, "lo": float(lo), "hi": float(hi), "share": float(f)}
+                 for lo, hi, f in zip(edges[:-1], edges[1:], share)]
+    return pd.DataFrame(rows, columns=["variable", "lo", "hi", "share"])
 
 
 def _own_neighbour(points: np.ndarray, flight: np.ndarray, t: np.ndarray,

@@ -14,26 +14,40 @@ from pathlib import Path
 from typing import Optional
 
 import numpy as np
+import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
-from knode_bench.evaluation.envelope import Envelope, fit_envelope, kinematics, outside_fraction
-from knode_bench.training.data import dataset_meta_path, load_dataset
+from knode_bench.evaluation.envelope import (Envelope, fit_envelope, histogram_frame, kinematics,
+                                             outside_fraction)
+from knode_bench.training.data import Dataset, dataset_meta_path, load_dataset
 
 VELOCITY = ("vx", "vy", "vz")  # the state columns of the velocity, m/s
+
+
+def training_samples(dataset: Dataset) -> list[tuple[int, np.ndarray, np.ndarray]]:
+    """(flight index, kinematics' samples (K, 6), their times (K,) s) of every training
+    flight of ``dataset`` with samples; [] when its layout has no 3-D velocity."""
+    state = list(dataset.layout.state)
+    if not set(VELOCITY) <= set(state):
+        return []
+    cols = [state.index(c) for c in VELOCITY]
+    parts = [(k, *kinematics(tr.t, tr.x[:, cols]))
+             for k, tr in enumerate(dataset.trajectories("train"))]
+    return [p for p in parts if len(p[1])]
+
+
+def training_histograms(dataset: Dataset) -> Optional[pd.DataFrame]:
+    """histogram_frame of the training flights' samples pooled (None without any): what
+    the data covers, for the report's comparison with the evaluation flights (#14)."""
+    parts = training_samples(dataset)
+    return histogram_frame(np.vstack([p[1] for p in parts])) if parts else None
 
 
 @lru_cache(maxsize=8)  # per process: a sweep worker fits each dataset's envelope once
 def _envelope(directory: str, written_ns: int) -> Optional[Envelope]:
     """The envelope of the dataset in ``directory`` (``written_ns``: its data.json's
     modification time, so a regenerated dataset is fitted again)."""
-    dataset = load_dataset(Path(directory))
-    state = list(dataset.layout.state)
-    if not set(VELOCITY) <= set(state):
-        return None
-    cols = [state.index(c) for c in VELOCITY]
-    parts = [(k, *kinematics(tr.t, tr.x[:, cols]))
-             for k, tr in enumerate(dataset.trajectories("train"))]
-    parts = [p for p in parts if len(p[1])]
+    parts = training_samples(load_dataset(Path(directory)))
     if not parts:
         return None
     return fit_envelope(np.vstack([p[1] for p in parts]),

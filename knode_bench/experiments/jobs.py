@@ -29,8 +29,8 @@ from knode_bench.training.build import FRACTION_KEYS
 
 log = logging.getLogger("knode_bench.jobs")
 
-RESULT_FILES = ("metrics.parquet", "steps.parquet", "history.parquet", "run.rrd",
-                "model.npz", "model.json", "config.yaml", "provenance.json")
+RESULT_FILES = ("metrics.parquet", "steps.parquet", "history.parquet", "coverage.parquet",
+                "run.rrd", "model.npz", "model.json", "config.yaml", "provenance.json")
 job_hash = config_hash  # the job's identity is its config's content hash (records.provenance)
 
 

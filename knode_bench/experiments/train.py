@@ -14,23 +14,24 @@ from knode_bench.models.io import read_meta
 from knode_bench.records.provenance import write_provenance
 from knode_bench.records.tables import metrics_frame, write_parquet
 from knode_bench.training.build import cached_model_path
+from knode_bench.experiments.envelope import training_histograms
 from knode_bench.training.coverage import coverage_metrics
 from knode_bench.training.data import load_or_generate
 
 log = logging.getLogger(__name__)
 
 
-def _coverage(cfg: DictConfig, dataset_hash: str) -> dict:
+def _coverage(cfg: DictConfig, dataset_hash: str) -> tuple[dict, pd.DataFrame | None]:
     """What the model's training flights cover (training.coverage), from the cached dataset
-    it was trained on."""
+    it was trained on: the metrics and the histograms (None without data)."""
     data = cfg.model.get("data")
     if data is None:
-        return {}
+        return {}, None
     dataset = load_or_generate(data)
     if dataset.content_hash != dataset_hash:
         raise RuntimeError(f"model {cfg.model.name} was trained on dataset {dataset_hash}, "
                            f"but its data spec gives {dataset.content_hash}")
-    return coverage_metrics(dataset)
+    return coverage_metrics(dataset), training_histograms(dataset)
 
 
 def run_train(cfg: DictConfig) -> dict:
@@ -46,8 +47,12 @@ def run_train(cfg: DictConfig) -> dict:
     ids = {"run_id": f"train-{meta['config_hash']}", "task": "train", "model": model.name,
            "traj": "circle", "radius": float("nan"), "speed": float("nan"),
            "plant": str(cfg.plant.name), "seed": int(cfg.seed)}
-    metrics = {"train_seconds": meta["train_seconds"], **model.describe(),
-               **_coverage(cfg, meta["dataset_hash"])}
+    covered, histograms = _coverage(cfg, meta["dataset_hash"])
+    metrics = {"train_seconds": meta["train_seconds"], **model.describe(), **covered}
+    if histograms is not None:
+        histograms.insert(0, "model", model.name)
+        histograms.insert(1, "seed", int(cfg.seed))
+        write_parquet(histograms, out / "coverage.parquet")
     if "best_val_loss" in meta:
         metrics["best_val_loss"] = meta["best_val_loss"]
         hist = pd.DataFrame(meta["history"], columns=["epoch", "train_loss", "val_loss"])

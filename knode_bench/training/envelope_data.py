@@ -126,27 +126,55 @@ def _range(unit: str) -> Rule:
                 f"[lo, hi] with 0 < lo <= hi ({unit})")
 
 
+NO_SHAPE = "none"  # leave_out: every shape of spec.shapes is flown
+
+
+def leave_out_rule(node) -> str | None:
+    """Cross rule: ``leave_out`` is NO_SHAPE or the ``_target_`` of one of ``shapes``."""
+    shapes = node.get("shapes") or {}
+    allowed = [NO_SHAPE, *dict.fromkeys(str(s["_target_"]) for s in shapes.values())]
+    leave_out = str(node.get("leave_out", NO_SHAPE))
+    if leave_out not in allowed:
+        return f"leave_out={leave_out} is invalid; allowed: {', '.join(allowed)}"
+    return None
+
+
+def shape_flights(spec: DictConfig) -> list:
+    """The references of spec.shapes (name -> a trajectory config with its own radius and
+    speed), in the spec's order, but the one whose ``_target_`` is spec.leave_out: extra
+    training flights along evaluation families (the leave-one-family-out models, #14).
+    data=envelope has no shapes, so it instantiates no evaluation family."""
+    shapes = spec.get("shapes") or {}
+    leave_out = str(spec.get("leave_out", NO_SHAPE))
+    return [instantiate(node, _convert_="all") for node in shapes.values()
+            if str(node["_target_"]) != leave_out]
+
+
 @declare(flights=integer(1), validation_flights=integer(1), duration=flight_duration(),
          speeds=_range("m/s"), radii=_range("m"), dz=in_range(0.0, 5.0, "m"),
          harmonics=integer(1), max_acc=positive("m/s^2"),
          max_climb_deg=in_range(0.0, 60.0, "deg", lo_open=True), seed=integer(0))
 def generate(spec: DictConfig) -> pd.DataFrame:
     """Fly spec.flights random paths for training and spec.validation_flights to validate,
-    each for spec.duration s under nominal MPC on spec.plant; one row per 2 ms sample."""
+    then one training flight along each of spec.shapes but spec.leave_out, each for
+    spec.duration s under nominal MPC on spec.plant; one row per 2 ms sample."""
     vehicle = instantiate(spec.vehicle)
     plant = instantiate(spec.plant, _convert_="all")
+    flights = [("train", k, path) for k, path in enumerate(design(spec, "train", int(spec.flights)))]
+    flights += [("val", k, path) for k, path in
+                enumerate(design(spec, "val", int(spec.validation_flights)))]
+    flights += [("train", int(spec.flights) + k, path)
+                for k, path in enumerate(shape_flights(spec))]
     rows = []
-    for split, count in (("train", int(spec.flights)), ("val", int(spec.validation_flights))):
-        for k, path in enumerate(design(spec, split, count)):
-            mpc = instantiate(spec.mpc, _convert_="all")(model=NominalModel(vehicle),
-                                                         vehicle=vehicle)
-            log.info(f"flying {split} {path.name} {k}: size {path.radius:.2f} m, "
-                     f"{path.speed:.2f} m/s for {spec.duration} s")
-            t, x, u = record_flight(plant, mpc, path, float(spec.duration))
-            rows.append(flight_frame(f"{split}{k}_{path.name}_r{path.radius:.3g}"
-                                     f"_v{path.speed:.3g}", split, path.radius, path.speed,
-                                     t, x, u, plant))
+    for split, k, path in flights:
+        mpc = instantiate(spec.mpc, _convert_="all")(model=NominalModel(vehicle), vehicle=vehicle)
+        log.info(f"flying {split} {path.name} {k}: size {path.radius:.2f} m, "
+                 f"{path.speed:.2f} m/s for {spec.duration} s")
+        t, x, u = record_flight(plant, mpc, path, float(spec.duration))
+        rows.append(flight_frame(f"{split}{k}_{path.name}_r{path.radius:.3g}_v{path.speed:.3g}",
+                                 split, path.radius, path.speed, t, x, u, plant))
     return pd.concat(rows, ignore_index=True)
 
 
 generate.plant_interfaces = ("sampled",)  # type: ignore[attr-defined]
+generate.__config_cross__ = leave_out_rule  # type: ignore[attr-defined]

@@ -61,3 +61,19 @@ def test_a_component_the_data_never_moved_in_is_scaled_by_the_floor():
     assert env.scale[2] == FLOOR and env.scale[5] == FLOOR  # v_z, a_z: no spread in the data
     with pytest.raises(ValueError, match="need"):
         fit_envelope(np.zeros((5, 4)), np.zeros(5), np.arange(5.0))
+
+
+@pytest.mark.unit
+def test_histogram_frame_counts_every_sample_once_in_fixed_bins():
+    from knode_bench.evaluation.envelope import HIST_EDGES, histogram_frame
+
+    samples = np.array([[0.1, -0.1, 0.0, 3.0, 4.0, 0.0],  # |a| = 5: the last bin's edge
+                        [5.0, 0.1, -0.05, 0.0, 0.0, 0.1]])  # vx beyond the edges: end bin
+    frame = histogram_frame(samples)
+    assert set(frame.variable) == set(HIST_EDGES)
+    np.testing.assert_allclose(frame.groupby("variable").share.sum(), 1.0)
+    vx = frame[frame.variable == "vx"]
+    assert vx[(vx.lo <= 0.1) & (vx.hi > 0.1)].share.item() == 0.5
+    assert vx.iloc[-1].share == 0.5
+    acc = frame[frame.variable == "acc"]
+    assert acc.iloc[-1].share == 0.5 and acc.iloc[0].share == 0.5

@@ -49,7 +49,7 @@ def test_a_stateful_component_is_never_shared():
 @pytest.mark.integration
 def test_a_loaded_model_is_reused_until_its_file_changes(tmp_path, monkeypatch):
     monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "cache"))
-    cfg = compose_cfg(overrides=["model=knode", *TINY_KNODE])
+    cfg = compose_cfg(overrides=["model=knode_extended", *TINY_KNODE])
     a = build(cfg, "model")
     assert build(cfg, "model") is a
     meta_path = a.source_files[1]

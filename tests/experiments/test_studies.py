@@ -28,14 +28,14 @@ EXPERIMENT_TASK = {"train_models": "train", "open_loop_grid": "open_loop",
                    "physical_analog": "cascade", "sample_complexity_steps": "closed_loop",
                    "sample_complexity_draws": "closed_loop", "protocol_ablation": "closed_loop",
                    "protocol_ablation_open_loop": "open_loop", "generalisation": "closed_loop",
-                   "generalisation_open_loop": "open_loop"}
+                   "generalisation_open_loop": "open_loop", "generalisation_lofo": "closed_loop"}
 GRID_SIZE = {"train_models": 9, "open_loop_grid": 648, "closed_loop_grid": 864,
              "fig5_trajectories": 9, "sample_complexity": 30, "physical_models": 2,
              "physical_analog": 180, "sample_complexity_steps": 120,
              "sample_complexity_draws": 60, "protocol_ablation": 1458,
              "protocol_ablation_open_loop": 972, "generalisation": 864,
-             "generalisation_open_loop": 648}
-SEEDS = {"physical_analog": 15, "physical_models": 1}  # seeds in the grid (default 3)
+             "generalisation_open_loop": 648, "generalisation_lofo": 144}
+SEEDS = {"physical_analog": 15, "physical_models": 1, "generalisation_lofo": 1}  # seeds in the grid (default 3)
 TIMING = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "realtime_factor", "train_seconds"}
 
 
@@ -379,7 +379,7 @@ def test_quick_grids_share_the_overrides_of_conf_quick_yaml(tmp_path):
     from knode_bench.experiments.pipeline import StudySpec, command, quick_overrides
 
     shared = quick_overrides()
-    assert "+train_epochs=20" in shared
+    assert "+train_epochs=10" in shared
     spec = StudySpec("fig5_trajectories", "closed_loop", "paper", 40, "Fig. 5", ("seed=0",))
     quick = command(spec, tmp_path, quick=True)
     assert quick[-len(shared) - 1:] == [*shared, "seed=0"]
@@ -393,7 +393,8 @@ def test_train_epochs_replaces_every_knode_models_epochs_and_leaves_paper_hashes
 
     from tests.conftest import compose_cfg
 
-    for model, own in (("knode", 100), ("knode_paper", 200), ("knode_xu", 200)):
+    for model, own in (("knode", 30), ("knode_extended", 100), ("knode_paper", 200),
+                       ("knode_xu", 200)):
         paper = compose_cfg("train", [f"model={model}"])
         quick = compose_cfg("train", [f"model={model}", "+train_epochs=7"])
         assert paper.model.training.epochs == own and quick.model.training.epochs == 7

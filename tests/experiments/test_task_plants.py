@@ -21,7 +21,7 @@ PLANTS = sorted(p.stem for p in (CONF / "plant").glob("*.yaml"))
 TINY = {
     "closed_loop": ["duration=0.3"],
     "open_loop": ["duration=0.5", "model=nominal"],
-    "train": ["model.training.epochs=2", "model.architecture.hidden=[4]",
+    "train": ["model=knode_extended", "model.training.epochs=2", "model.architecture.hidden=[4]",
               "model.data.duration=1.0", "model.data.train=[{radius:3.0,speed:1.0}]",
               "model.data.validation=[{radius:4.0,speed:1.0}]"],
     "generate_data": ["data.duration=0.5", "data.train=[{radius:3.0,speed:1.0}]"],

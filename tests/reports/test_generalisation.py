@@ -21,34 +21,41 @@ RATIO = {"linear_quadratic": {"kp": {"circle": 0.4, "helix": 0.3},
                            "k": {"circle": 0.3, "helix": 0.45}}}
 
 
-def _closed() -> Study:
+def _job(drag: str, model: str, family: str, radius: float, speed: float, seed: int,
+         order: int) -> dict:
+    job = (f"drag={drag},model={model},radius={radius:g},seed={seed},speed={speed:g},"
+           f"traj={family}")
+    return {"job": job, "status": "ok", "model": model, "traj": family, "radius": radius,
+            "speed": speed, "seed": seed, "order": order, "overrides": job.replace(",", " "),
+            "label": model, "mpc_label": model, "colour": None,
+            "recipe": "paper" if model == "kp" else None, "differs": None, "protocol": "",
+            "drag": drag, "drag_params": ""}
+
+
+def _closed(ratio: dict = RATIO, name: str = "generalisation",
+            section: str = generalisation.SECTION, seeds: tuple = (0, 1, 2), **meta) -> Study:
+    """A closed-loop study whose model m flies ratio[drag][m][family] x (1 + 0.01 seed)
+    times nominal's DTW and RMSE in every cell."""
     jobs, rows = [], []
-    for drag, models in RATIO.items():
+    for drag, models in ratio.items():
         for family in ("circle", "helix"):
             for radius, speed in CELLS:
-                for model, seeds in (("nominal", (0,)), ("kp", (0, 1, 2)), ("k", (0, 1, 2))):
-                    for seed in seeds:
-                        job = (f"drag={drag},model={model},radius={radius:g},seed={seed},"
-                               f"speed={speed:g},traj={family}")
-                        jobs.append({"job": job, "status": "ok", "model": model, "traj": family,
-                                     "radius": radius, "speed": speed, "seed": seed,
-                                     "order": len(jobs), "overrides": job.replace(",", " "),
-                                     "label": model, "mpc_label": model, "colour": None,
-                                     "recipe": "paper" if model == "kp" else None,
-                                     "differs": None, "protocol": "", "drag": drag,
-                                     "drag_params": ""})
+                for model, seeds_of in (("nominal", (0,)), *((m, seeds) for m in models)):
+                    for seed in seeds_of:
+                        job = _job(drag, model, family, radius, speed, seed, len(jobs))
+                        jobs.append(job)
                         value = 1.0 if model == "nominal" else models[model][family]
                         value *= 1.0 + 0.01 * seed
-                        for metric in ("dtw_3d", "rmse"):
-                            rows.append({"job": job, "model": model, "job_model": model,
-                                         "traj": family, "radius": radius, "speed": speed,
-                                         "seed": seed, "data_fraction": 1.0, "metric": metric,
-                                         "value": value})
+                        cell = {"job": job["job"], "model": model, "job_model": model,
+                                "traj": family, "radius": radius, "speed": speed,
+                                "seed": seed, "data_fraction": 1.0}
+                        rows += [{**cell, "metric": metric, "value": value}
+                                 for metric in ("dtw_3d", "rmse")]
                         if model != "nominal":
-                            rows.append({**rows[-1], "metric": "out_of_envelope",
+                            rows.append({**cell, "metric": "out_of_envelope",
                                          "value": 0.0 if family == "circle" else 1.0})
-    meta = {"baseline": "nominal", "section": generalisation.SECTION}
-    return Study("generalisation", pd.DataFrame(jobs), pd.DataFrame(rows), meta=meta)
+    meta = {"baseline": "nominal", "section": section, **meta}
+    return Study(name, pd.DataFrame(jobs), pd.DataFrame(rows), meta=meta)
 
 
 def test_trust_table_per_family_and_drag(tmp_path):
@@ -80,3 +87,38 @@ def test_share_below_counts_cells_by_their_median_and_gives_an_interval():
     assert 0.0 <= e.lo <= e.value <= e.hi <= 100.0
     assert e.p_better == pytest.approx((2 / 3 + 1 / 3 + 1.0) / 3)
     assert not stats.share_below([[np.nan]]).finite
+
+
+def test_by_speed_rows_take_the_median_over_families_and_radii():
+    closed = generalisation.where_override(_closed(), "drag", "linear_quadratic")
+    values = generalisation.learned_cells(closed, True)
+    rows = generalisation.speed_rows(closed, True, values, display([closed]))
+    assert rows[0] == "| model | 0.5 | 1 | 1.75 |"
+    # k: circle 0.2 and helix 1.6 (x 1.01, the median seed) in two radii each -> 0.909
+    assert "| k | 0.91 / 0.91 | 0.91 / 0.91 | 0.91 / 0.91 |" in rows
+
+
+def test_leave_one_family_out_rows_give_what_seeing_a_shape_is_worth():
+    ratio = {"linear_quadratic": {"k": {"circle": 0.4, "helix": 0.8},
+                                  "kl": {"circle": 0.2, "helix": 0.4},
+                                  "ks": {"circle": 0.1, "helix": 0.4}}}
+    lofo = _closed(ratio, "generalisation_lofo", generalisation.LOFO_SECTION, (0,),
+                   rival="ks", primary="kl")
+    text = "\n".join(generalisation.lofo_section(lofo, display([lofo])))
+    assert "Seeds: 0 (one: the intervals are over cells only)" in text
+    # circle: ks 0.1 vs kl 0.2 -> 50 %; kl 0.2 vs k 0.4 -> 50 % (every cell alike: no spread)
+    assert "| circle | 0.40 / 0.40 | 0.20 / 0.20 | 0.10 / 0.10 | 50.0 % [50.0, 50.0] | " \
+           "50.0 % [50.0, 50.0] |" in text
+    assert "| helix | 0.80 / 0.80 | 0.40 / 0.40 | 0.40 / 0.40 | 0.0 % [0.0, 0.0] |" in text
+
+
+def test_coverage_counts_evaluation_samples_outside_the_training_bins():
+    from reports import coverage
+
+    edges = [(-1.0, 0.0), (0.0, 1.0), (1.0, 2.0)]
+    train = pd.DataFrame([{"model": "k", "variable": "vz", "lo": lo, "hi": hi, "share": s}
+                          for (lo, hi), s in zip(edges, (0.0, 1.0, 0.0))])
+    flights = pd.DataFrame([{"variable": "vz", "lo": lo, "hi": hi, "share": s}
+                            for (lo, hi), s in zip(edges, (0.25, 0.5, 0.25))])
+    gaps = coverage.uncovered(train, flights)
+    assert gaps.to_dict("records") == [{"model": "k", "variable": "vz", "uncovered": 50.0}]

@@ -17,7 +17,7 @@ import logging, sys
 logging.basicConfig(level=logging.INFO, stream=sys.stderr)
 from tests.conftest import compose_cfg
 from knode_bench.experiments.common import build
-cfg = compose_cfg("closed_loop", ["model=knode", "model.training.epochs=3",
+cfg = compose_cfg("closed_loop", ["model=knode_extended", "model.training.epochs=3",
     "model.architecture.hidden=[4]", "model.data.duration=1.5",
     "model.data.train=[{radius:3.0,speed:1.0}]"])
 model = build(cfg, "model")

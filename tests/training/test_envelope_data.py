@@ -107,8 +107,46 @@ def test_generate_data_flies_the_envelope_design(tmp_path, monkeypatch):
 
 
 @pytest.mark.unit
-def test_knode_envelope_is_knodes_network_on_the_envelope_data():
+def test_the_recommended_knode_is_the_planar_variants_network_on_the_envelope_data():
     ours = compose_cfg("closed_loop", ["model=knode"]).model
-    env = compose_cfg("closed_loop", ["model=knode_envelope"]).model
-    assert env.architecture == ours.architecture and env.training == ours.training
-    assert env.data.generator.endswith("envelope_data.generate") and env.name == "knode_envelope"
+    planar = compose_cfg("closed_loop", ["model=knode_extended"]).model
+    assert ours.architecture == planar.architecture and ours.name == "knode"
+    assert ours.data.generator.endswith("envelope_data.generate")
+    assert planar.data.generator.endswith("training.data.generate")
+
+
+@pytest.mark.unit
+def test_the_envelope_data_flies_no_shape_and_a_lofo_model_leaves_out_its_own_family():
+    from knode_bench.training.envelope_data import shape_flights
+
+    assert shape_flights(_spec()) == [] and not _spec().shapes  # no evaluation family
+    every = {type(p).__name__ for p in
+             shape_flights(compose_cfg("closed_loop", ["model=knode_shapes"]).model.data)}
+    assert every == {"Circle", "Lemniscate", "Helix", "WavyCircle", "TiltedLemniscate",
+                     "Trefoil"}
+    for traj, cls in (("helix", "Helix"), ("circle", "Circle")):
+        data = compose_cfg("closed_loop", ["model=knode_lofo", f"traj={traj}"]).model.data
+        flown = shape_flights(data)
+        assert {type(p).__name__ for p in flown} == every - {cls}
+        assert all((p.radius, p.speed) == (4.5, 1.25) for p in flown)  # not a grid cell
+
+
+@pytest.mark.integration
+def test_shape_flights_are_training_flights_after_the_envelope_design(tmp_path, monkeypatch):
+    monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "cache"))
+    from knode_bench.experiments.generate_data import run_generate_data
+
+    cfg = compose_cfg("generate_data", [
+        "data=envelope_shapes", "data.flights=1", "data.validation_flights=1",
+        "data.duration=1.0", "~data.shapes.wavy_circle", "~data.shapes.tilted_lemniscate",
+        "~data.shapes.trefoil", "~data.shapes.lemniscate",
+        "data.leave_out=knode_bench.trajectories.Helix", f"output_dir={tmp_path / 'd'}"])
+    run_generate_data(cfg)
+    import pandas as pd
+
+    frame = pd.read_parquet(tmp_path / "d" / "data.parquet")
+    ids = sorted(frame.traj_id.unique())  # the helix is left out
+    assert [i.rsplit("_r", 1)[0] for i in ids] == ["train0_random_smooth", "train1_circle",
+                                                  "val0_random_smooth"]
+    assert ids[1] == "train1_circle_r4.5_v1.25"
+    assert set(frame[frame.traj_id == ids[1]].split) == {"train"}

@@ -41,7 +41,7 @@ def cache(tmp_path, monkeypatch):
 
 @pytest.fixture
 def dataset(cache):
-    cfg = compose_cfg(overrides=["model=knode", *TINY_DATA])
+    cfg = compose_cfg(overrides=["model=knode_extended", *TINY_DATA])
     return load_or_generate(cfg.model.data), instantiate(cfg.vehicle), instantiate(cfg.plant, _convert_="all")
 
 
@@ -150,7 +150,7 @@ def test_bad_model_files_fail_clearly(dataset, tmp_path):
         load_model(tmp_path / "junk", vehicle)
 
 
-@pytest.mark.parametrize("model,tiny", [("knode", TINY_KNODE), ("gp", TINY_GP)])
+@pytest.mark.parametrize("model,tiny", [("knode_extended", TINY_KNODE), ("gp", TINY_GP)])
 def test_closed_loop_builds_then_reuses_the_model(cache, tmp_path, model, tiny, caplog):
     over = [f"model={model}", *tiny, "duration=0.5", "rrd=false", "progress=false"]
     with caplog.at_level("INFO"):
@@ -169,13 +169,18 @@ def test_closed_loop_builds_then_reuses_the_model(cache, tmp_path, model, tiny, 
 
 
 def test_train_task_and_checkpoint_override(cache, tmp_path):
-    res = run_train(compose_cfg("train", [f"output_dir={tmp_path / 't'}", "model=knode",
+    res = run_train(compose_cfg("train", [f"output_dir={tmp_path / 't'}", "model=knode_extended",
                                           "progress=false", *TINY_KNODE]))
     out = tmp_path / "t"
     assert (out / "model.npz").exists() and (out / "model.json").exists()
     assert (out / "history.parquet").exists() and res["metrics"]["train_seconds"] > 0
+    import pandas as pd
+
+    cover = pd.read_parquet(out / "coverage.parquet")  # what the training flights cover
+    assert set(cover.variable) == {"vx", "vy", "vz", "acc"} and set(cover.model) == {"knode_extended"}
+    np.testing.assert_allclose(cover.groupby("variable").share.sum(), 1.0)
     ckpt = out / "model.npz"
-    m = run_closed_loop(compose_cfg(overrides=[f"output_dir={tmp_path / 'c'}", "model=knode",
+    m = run_closed_loop(compose_cfg(overrides=[f"output_dir={tmp_path / 'c'}", "model=knode_extended",
                                                f"model.checkpoint={ckpt}", "duration=0.3",
                                                "rrd=false", "progress=false"]))
     assert np.isfinite(m["metrics"]["rmse"])
@@ -198,7 +203,7 @@ def test_a_regenerated_dataset_retrains_the_cached_model(cache, tmp_path, caplog
     import json
 
 
-    cfg = compose_cfg(overrides=["model=knode", *TINY_KNODE])
+    cfg = compose_cfg(overrides=["model=knode_extended", *TINY_KNODE])
     build(cfg, "model")
     (meta_path,) = (cache / "models").glob("*.json")
     meta = json.loads(meta_path.read_text())
