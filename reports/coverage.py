@@ -80,6 +80,22 @@ def flight_histograms(study: Study, hist: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["variable", "lo", "hi", "share"])
 
 
+def same_data(hist: pd.DataFrame) -> list[tuple[list[str], pd.DataFrame]]:
+    """The models grouped by identical histograms (the same training flights), in order:
+    (models, their histograms)."""
+    groups: list[tuple[list[str], pd.DataFrame]] = []
+    for model in dict.fromkeys(hist["model"]):
+        mine = hist[hist["model"] == model].sort_values(["variable", "lo"])
+        for models, frame in groups:
+            if len(frame) == len(mine) and np.allclose(frame["share"].to_numpy(float),
+                                                       mine["share"].to_numpy(float)):
+                models.append(model)
+                break
+        else:
+            groups.append(([model], mine))
+    return groups
+
+
 def uncovered(train: pd.DataFrame, flights: pd.DataFrame) -> pd.DataFrame:
     """Per model and variable: the share (%) of the evaluation samples in bins where the
     model's training data has none."""
@@ -104,11 +120,14 @@ def section(train: Study, closed: Study, fig_dir: Path, show: Display,
     if hist.empty:
         return []
     flights = flight_histograms(closed, hist)
-    series = {show.label(m): hist[hist["model"] == m] for m in dict.fromkeys(hist["model"])}
+    series, colours = {}, {}
+    for models, frame in same_data(hist):  # models trained on the same flights: one line
+        label = " = ".join(show.label(m) for m in models)
+        series[label], colours[label] = frame, show.colour(models[0])
     if not flights.empty:
         series[EVALUATION] = flights
     name = "coverage_histograms.png"
-    plot(series, VARIABLES, fig_dir / name, EVALUATION)
+    plot(series, VARIABLES, fig_dir / name, EVALUATION, colours)
     lines = ["### Training data against the evaluation flights", "",
              f"Histograms of the training flights of each model of `{train.name}` (its first "
              "seed; `coverage.parquet`) and of every nominal-MPC flight of "

@@ -208,9 +208,11 @@ def physical_bars(stats: pd.DataFrame, runs: pd.DataFrame, scenarios: Mapping[st
 
 
 def coverage_histograms(series: Mapping[str, pd.DataFrame], variables: Mapping[str, str],
-                        path: Path, filled: str) -> Path:
+                        path: Path, filled: str,
+                        colours: Mapping[str, str | None] | None = None) -> Path:
     """One panel per variable: each series' shares per bin (long form: variable, lo, hi,
-    share) as a step line, the series named ``filled`` as a filled histogram behind them."""
+    share) as a step line in its colour (``colours``), the series named ``filled`` as a
+    filled histogram behind them."""
     fig, axes = plt.subplots(1, len(variables), figsize=(4.2 * len(variables), 3.4),
                              squeeze=False, constrained_layout=True)
     for ax, (name, title) in zip(axes[0], variables.items()):
@@ -223,7 +225,8 @@ def coverage_histograms(series: Mapping[str, pd.DataFrame], variables: Mapping[s
             if label == filled:
                 ax.stairs(share, edges, fill=True, color="0.8", label=label)
             else:
-                ax.stairs(share, edges, lw=1.4, label=label)
+                ax.stairs(share, edges, lw=1.4, label=label,
+                          color=(colours or {}).get(label))
         ax.set_xlabel(title)
         ax.set_ylabel("share of samples [%]")
         ax.grid(alpha=0.3)

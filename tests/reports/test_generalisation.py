@@ -122,3 +122,14 @@ def test_coverage_counts_evaluation_samples_outside_the_training_bins():
                             for (lo, hi), s in zip(edges, (0.25, 0.5, 0.25))])
     gaps = coverage.uncovered(train, flights)
     assert gaps.to_dict("records") == [{"model": "k", "variable": "vz", "uncovered": 50.0}]
+
+
+def test_models_trained_on_the_same_flights_share_one_histogram():
+    from reports import coverage
+
+    one = [{"variable": "vz", "lo": 0.0, "hi": 1.0, "share": 1.0}]
+    other = [{"variable": "vz", "lo": 0.0, "hi": 1.0, "share": 0.0}]
+    hist = pd.DataFrame([{**r, "model": m} for m, rows in (("gp", one), ("k", other),
+                                                           ("kp", one)) for r in rows])
+    groups = coverage.same_data(hist)
+    assert [models for models, _ in groups] == [["gp", "kp"], ["k"]]
