@@ -160,9 +160,10 @@ def generate(spec: DictConfig) -> pd.DataFrame:
     spec.duration s under nominal MPC on spec.plant; one row per 2 ms sample."""
     vehicle = instantiate(spec.vehicle)
     plant = instantiate(spec.plant, _convert_="all")
-    flights = [("train", k, path) for k, path in enumerate(design(spec, "train", int(spec.flights)))]
-    flights += [("val", k, path) for k, path in
-                enumerate(design(spec, "val", int(spec.validation_flights)))]
+    flights = [("train", k, path)
+               for k, path in enumerate(design(spec, "train", int(spec.flights)))]
+    flights += [("val", k, path)
+                for k, path in enumerate(design(spec, "val", int(spec.validation_flights)))]
     flights += [("train", int(spec.flights) + k, path)
                 for k, path in enumerate(shape_flights(spec))]
     rows = []
