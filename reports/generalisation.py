@@ -44,6 +44,16 @@ def _envelope(study: Study, model: str, family: str) -> float:
     return float(sel["value"].median()) if len(sel) else float("nan")
 
 
+def _median(values: pd.Series) -> float:
+    """The median of the finite values (nan when there are none)."""
+    return float(np.nanmedian(values)) if len(values) else float("nan")
+
+
+def _pair(dtw: pd.Series, rmse: pd.Series) -> str:
+    """'median DTW / median RMSE' of a set of cells' ratios to nominal's."""
+    return f"{fmt(_median(dtw), 2)} / {fmt(_median(rmse), 2)}"
+
+
 def trust(study: Study, normalise: bool,
           dtw: dict[str, pd.DataFrame] | None = None) -> pd.DataFrame:
     """One row per (model, family): share (Estimate of the cells beating nominal in DTW),
@@ -60,8 +70,7 @@ def trust(study: Study, normalise: bool,
             theirs = theirs[theirs["traj"] == family]
             rows.append({"model": model, "family": family,
                          "share": stats.share_below(list(mine["values"])),
-                         "dtw": float(np.nanmedian(mine["value"])) if len(mine) else np.nan,
-                         "rmse": float(np.nanmedian(theirs["value"])) if len(theirs) else np.nan,
+                         "dtw": _median(mine["value"]), "rmse": _median(theirs["value"]),
                          "envelope": _envelope(study, model, family), "cells": len(mine)})
     return pd.DataFrame(rows)
 
@@ -97,8 +106,7 @@ def speed_rows(study: Study, normalise: bool, dtw: dict[str, pd.DataFrame],
         for v in speeds:
             a = cells[cells["speed"] == v]["value"]
             b = theirs[theirs["speed"] == v]["value"]
-            row.append(f"{fmt(float(np.nanmedian(a)) if len(a) else np.nan, 2)} / "
-                       f"{fmt(float(np.nanmedian(b)) if len(b) else np.nan, 2)}")
+            row.append(_pair(a, b))
         label = show.mpc_label(model) if normalise else show.label(model)
         lines.append(f"| {label} | " + " | ".join(row) + " |")
     return lines
@@ -132,8 +140,7 @@ def lofo_rows(study: Study, show: Display) -> list[str]:
             a = dtw[m][dtw[m]["traj"] == family]["value"]
             b = rmse.get(m, pd.DataFrame(columns=["traj", "value"]))
             b = b[b["traj"] == family]["value"]
-            row.append(f"{fmt(float(np.nanmedian(a)) if len(a) else np.nan, 2)} / "
-                       f"{fmt(float(np.nanmedian(b)) if len(b) else np.nan, 2)}")
+            row.append(_pair(a, b))
         gains = [stats.improvement(values(seen, family), values(unseen, family))]
         gains += [stats.improvement(values(unseen, family), values(m, family)) for m in plain]
         row += [f"{fmt(e.value)} % [{fmt(e.lo)}, {fmt(e.hi)}]" if e.finite else "n/a"
