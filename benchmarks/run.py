@@ -80,6 +80,49 @@ def bench_learned(duration: float) -> None:
           f"({'PASS' if g / nom <= 3.0 else 'FAIL'})")
 
 
+def bench_online(duration: float, repeats: int = 3) -> None:
+    """Online KNODE-MPC (#16) against the offline KNODE-MPC it starts from, both on the
+    payload event with the same runtime-weight kernel: the MPC's solve time (median over
+    the flights of each flight's median, interleaved) and one update's compute (the time
+    the learner needs before its weights can fly, against the configured delay)."""
+    from knode_bench.plants.events import EventPlant
+
+    def one(model: str) -> tuple[float, list[float], float]:
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+            cfg = compose(config_name="closed_loop",
+                          overrides=[f"model={model}", "event=payload"])
+        vehicle, learned = instantiate(cfg.vehicle), build(cfg, "model")
+        mpc = instantiate(cfg.mpc, _convert_="all")(model=learned, vehicle=vehicle)
+        plant = EventPlant(instantiate(cfg.plant, _convert_="all"), build(cfg, "event"))
+        make = getattr(learned, "adapter", None)
+        adapter = make(plant.sample_dt) if make is not None else None
+        flight = fly(plant, mpc, instantiate(cfg.traj, _convert_="all"), duration,
+                     adapter=adapter)
+        updates = [1e3 * r["compute_s"] for r in adapter.log] if adapter is not None else []
+        delay = float(cfg.model.online.delay) if adapter is not None else float("nan")
+        return float(np.median(1e3 * flight.solve_time)), updates, delay
+
+    runs: dict[str, list] = {"knode": [], "knode_online": []}
+    for _ in range(repeats):
+        for model in runs:
+            runs[model].append(one(model))
+    off = float(np.median([r[0] for r in runs["knode"]]))
+    on = float(np.median([r[0] for r in runs["knode_online"]]))
+    updates = np.concatenate([r[1] for r in runs["knode_online"]])
+    delay = runs["knode_online"][0][2]
+    print(f"\nonline KNODE-MPC (event=payload, {duration:.0f} s, {repeats} flights each)")
+    print(f"  solve median: offline {off:.3f} ms, online {on:.3f} ms ({on / off:.2f}x)")
+    print(f"  update: median {np.median(updates):.0f} ms, p99 {np.percentile(updates, 99):.0f} ms "
+          f"of compute, {len(updates) // repeats} per flight; weights fly {1e3 * delay:.0f} ms "
+          "after an update starts")
+    print("targets")
+    print(f"  online KNODE-MPC median solve <= 1.5x the offline one's: {on / off:.2f}x "
+          f"({'PASS' if on / off <= 1.5 else 'FAIL'})")
+    print(f"  an update's compute (p99) within its delay: "
+          f"{np.percentile(updates, 99):.0f} ms <= {1e3 * delay:.0f} ms "
+          f"({'PASS' if np.percentile(updates, 99) <= 1e3 * delay else 'FAIL'})")
+
+
 def bench_training(model: str, factor: int) -> None:
     """KNODE training time on a model's full dataset, and its validation loss against a
     run ``factor`` times longer (same everything else)."""
@@ -119,11 +162,15 @@ def main() -> None:
     parser.add_argument("--train-models", nargs="+", default=["knode_paper", "knode"],
                         help="models whose training is benchmarked")
     parser.add_argument("--only-training", action="store_true", help="only the training part")
+    parser.add_argument("--only-online", action="store_true", help="only the online-KNODE part")
     args = parser.parse_args()
     register_configs()
     print(f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}")
     print(f"case: nominal MPC, N=20, dt=0.05 s, 4 m circle at 1 m/s, drag plant, {args.duration:.0f} s\n")
     rows = {}
+    if args.only_online:
+        bench_online(args.duration)
+        return
     if args.only_training:
         for model in args.train_models:
             print(f"\nKNODE training (model={model}, its full dataset)")
@@ -152,6 +199,7 @@ def main() -> None:
               f"tracking given up by RTI: {100 * (fast['rmse'] / ref['rmse'] - 1):+.2f} % RMSE, "
               f"{100 * (fast['dtw'] / ref['dtw'] - 1):+.2f} % DTW")
     bench_learned(args.duration)
+    bench_online(args.duration)
     if not args.skip_training:
         for model in args.train_models:
             print(f"\nKNODE training (model={model}, its full dataset)")

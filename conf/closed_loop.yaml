@@ -7,6 +7,7 @@ defaults:
   - model: nominal
   - traj: circle
   - mpc: rti
+  - event: null   # event=payload | wind | motor_loss: the plant changes in flight
   - _self_
 
 task: closed_loop

@@ -235,3 +235,29 @@ def coverage_histograms(series: Mapping[str, pd.DataFrame], variables: Mapping[s
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def event_errors(curves: Mapping[str, Mapping[str, pd.DataFrame]], path: Path,
+                 labels: Mapping[str, str], colours: Mapping[str, str | None]) -> Path:
+    """One panel per event: each model's position error over the time since the event
+    (median line, interquartile band over runs; frames with tau, median, q25, q75)."""
+    fig, axes = plt.subplots(1, len(curves), figsize=(4.6 * len(curves), 3.5), squeeze=False,
+                             constrained_layout=True, sharey=True)
+    for ax, (event, models) in zip(axes[0], curves.items()):
+        for model, df in models.items():
+            colour = colours.get(model)
+            ax.plot(df["tau"], 100 * df["median"], lw=1.3, color=colour,
+                    label=labels.get(model, model))
+            ax.fill_between(df["tau"], 100 * df["q25"], 100 * df["q75"], color=colour,
+                            alpha=0.15, lw=0)
+        ax.axvline(0.0, color="0.3", lw=0.8, ls="--")
+        ax.set_yscale("log")
+        ax.set_title(event)
+        ax.set_xlabel("time since the event [s]")
+        ax.grid(alpha=0.3, which="both")
+    axes[0][0].set_ylabel("position error [cm]")
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle("Tracking error around an in-flight change of the plant (median, IQR)")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

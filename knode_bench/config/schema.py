@@ -138,6 +138,22 @@ class KNODEModelConf(LearnedModelConf):
     training: KNODETrainingConf = field(default_factory=KNODETrainingConf)
 
 
+OnlineSettingsConf = builds(P + "training.online.OnlineSettings")
+
+
+@dataclass
+class OnlineKNODEModelConf:
+    """An offline KNODE (``offline``: a model=knode-like node, trained or reused under its
+    own name) refined in flight by the learner of ``online`` (training.online)."""
+
+    _target_: str = "knode_bench.training.online.online_knode"
+    _recursive_: bool = False
+    name: str = "knode_online"
+    offline: Any = MISSING
+    online: Any = field(default_factory=OnlineSettingsConf)
+    display: Any = None
+
+
 @dataclass
 class GPModelConf(LearnedModelConf):
     _target_: str = "knode_bench.training.build.gp_model"
@@ -249,6 +265,31 @@ FLIGHT_RULES: Mapping[str, Rule] = {
     "window": optional(positive("s"))}
 
 
+SIMULATED_PLANT = P + "plants.sim.SimulatedPlant"
+
+
+def _event_rule(cfg: DictConfig) -> Optional[str]:
+    """An in-flight event (conf/event/) changes a simulated plant during a closed-loop flight,
+    at a control step inside the flight."""
+    target = _get(cfg, "event._target_")
+    if not target:
+        return None
+    name = getattr(get_object(target), "name", target)
+    if cfg.get("task") != "closed_loop":
+        return (f"event={name} is invalid for task={cfg.get('task')}; allowed: null (events "
+                "happen in tasks.closed_loop flights)")
+    plant = _get(cfg, "plant._target_")
+    if plant != SIMULATED_PLANT:
+        return (f"event={name} is invalid with plant={_get(cfg, 'plant.name')}; allowed: a "
+                "simulated plant (plant=sim_drag, sim_nodrag)")
+    time, mpc_dt, duration = _get(cfg, "event.time"), _get(cfg, "mpc.dt"), _get(cfg, "duration")
+    if (isinstance(time, (int, float)) and mpc_dt and duration
+            and not (_multiple(time, mpc_dt) and time < duration)):
+        return (f"event.time={time} is invalid; allowed: a multiple of mpc.dt={mpc_dt} "
+                f"below duration={duration} (s)")
+    return None
+
+
 @dataclass
 class ClosedLoopConf(TaskConf):
     rules: ClassVar[Mapping[str, Rule]] = {**TaskConf.rules, **FLIGHT_RULES}
@@ -260,7 +301,7 @@ class ClosedLoopConf(TaskConf):
         if mpc_dt and sample_dt and not _multiple(mpc_dt, sample_dt):
             return (f"mpc.dt={mpc_dt} is invalid; allowed: a multiple of "
                     f"plant.sample_dt={sample_dt}")
-        return None
+        return _event_rule(cfg)
 
     task: str = "closed_loop"
     radius: float = 4.0  # m
@@ -271,6 +312,7 @@ class ClosedLoopConf(TaskConf):
     model: Any = MISSING
     traj: Any = MISSING
     mpc: Any = MISSING
+    event: Any = None  # a change of the plant in flight (conf/event/, plants/events.py)
 
 
 @dataclass
@@ -356,6 +398,7 @@ def register_configs() -> None:
     cs.store(group="model", name="oracle_schema", node=OracleModelConf)
     cs.store(group="model", name="knode_schema", node=KNODEModelConf)
     cs.store(group="model", name="gp_schema", node=GPModelConf)
+    cs.store(group="model", name="knode_online_schema", node=OnlineKNODEModelConf)
     cs.store(group="data", name="data_schema", node=DataConf)
     cs.store(group="traj", name="traj_schema", node=TrajConf)
     for family, conf in TRAJ_FAMILY_CONFS.items():

@@ -78,6 +78,15 @@ class MPC:
         forces = np.repeat(self._hover_forces[None], self.horizon, axis=0)
         self._w, self._lam, self.failures = self.ocp.pack(xs, forces), None, 0
 
+    def set_residual_parameters(self, theta: np.ndarray) -> None:
+        """Fly another set of the learned residual's numbers (online learning): swapped into
+        the compiled step, no recompilation (solvers.RTISolver.set_parameters)."""
+        setter = getattr(self.solver, "set_parameters", None)
+        if setter is None:
+            raise ValueError(f"mpc.solver={type(self.solver).__name__} is invalid for an online "
+                             "model; allowed: RTISolver (mpc=rti)")
+        setter(theta)
+
     def step(self, x: np.ndarray, xref: np.ndarray,
              uref: Optional[np.ndarray] = None) -> MPCStep:
         """Solve at state x (nx,) for the reference xref (N+1, nx) and return the input.

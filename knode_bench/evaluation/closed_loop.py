@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Callable, Optional
+from typing import Callable, Optional, Protocol
 
 import numpy as np
 
@@ -41,6 +41,16 @@ class Flight:
     diverged: bool = False
 
 
+class Adapter(Protocol):
+    """Refines the MPC's model in flight (e.g. training.online.OnlineLearner)."""
+
+    def observe(self, t0: float, x0: np.ndarray, u: np.ndarray, seg) -> None:
+        """The plant went from x0 at t0 through seg (PlantSegment) with u held."""
+
+    def parameters_at(self, t: float) -> Optional[np.ndarray]:
+        """New residual numbers usable at t (MPC.set_residual_parameters), or None."""
+
+
 def hover_state(reference: Reference) -> np.ndarray:
     """Hover at the reference's start point: the initial state of every flight."""
     x0 = np.zeros(layout.NX)
@@ -51,8 +61,11 @@ def hover_state(reference: Reference) -> np.ndarray:
 def fly(plant: SimulatedPlant, mpc: MPC, reference: Reference, duration: float,
         x0: Optional[np.ndarray] = None,
         progress: Optional[Callable[[int, int], None]] = None,
-        divergence_m: float = 10.0) -> Flight:
+        divergence_m: float = 10.0, adapter: Optional[Adapter] = None) -> Flight:
     """Fly ``reference`` for ``duration`` s; the MPC sees the exact state at each update.
+
+    ``adapter``: sees every plant interval and may hand the MPC new residual numbers before
+    any step (online learning, on the simulated clock).
 
     A flight whose position error exceeds ``divergence_m``, or whose plant integration
     fails, is stopped and marked diverged (recorded, never raised).
@@ -77,6 +90,9 @@ def fly(plant: SimulatedPlant, mpc: MPC, reference: Reference, duration: float,
     for k in range(n_steps):
         t = k * mpc.dt
         xref = refs[k]
+        theta = adapter.parameters_at(t) if adapter is not None else None
+        if theta is not None:
+            mpc.set_residual_parameters(theta)
         step = mpc.step(x, xref)
         for key, val in (("t", t), ("x", x), ("xref", xref[0]), ("u", step.u),
                          ("solve_time", step.solve_time), ("iterations", step.iterations),
@@ -88,6 +104,8 @@ def fly(plant: SimulatedPlant, mpc: MPC, reference: Reference, duration: float,
         except RuntimeError:  # the plant blew up (e.g. a non-finite input): record, stop
             diverged = True
             break
+        if adapter is not None:
+            adapter.observe(t, x, step.u, seg)
         dense_t.append(seg.t)
         dense_x.append(seg.x)
         x = seg.x[-1]

@@ -115,3 +115,42 @@ def solver_metrics(solve_time: np.ndarray, success: np.ndarray) -> dict[str, flo
         "solve_ms_p99": float(np.percentile(ms, 99)),
         "failed_solves": float(np.sum(~np.asarray(success, dtype=bool))),
     }
+
+
+def event_metrics(t: np.ndarray, err: np.ndarray, t_event: float, pre_s: float = 3.0,
+                  window_s: float = 1.0, factor: float = 2.0) -> dict[str, float]:
+    """Tracking around an in-flight event (#16).
+
+    Args:
+        t: (K,) control-step times, s; err: (K,) position error norm there, m.
+        t_event: s, when the plant changed; pre_s: s of flight before it that set the
+            pre-event level; window_s: s of the trailing RMS that decides recovery;
+            factor: recovered = the trailing RMS back within ``factor`` x the pre-event RMS.
+    Returns:
+        pre_rmse, post_rmse (all of the flight after the event), peak_error (m);
+        recovery_s: s after the event from which the trailing RMS stays recovered to the end
+        of the flight (0: it never left; NaN: not recovered by the end); recovered (1/0);
+        event_time and after_s (s of flight after the event: the censoring time).
+    """
+    t, err = np.asarray(t, float), np.asarray(err, float)
+    before = (t >= t_event - pre_s) & (t < t_event)
+    after = t >= t_event
+    if not after.any():  # the flight ended before the event (e.g. it diverged)
+        return {k: float("nan") for k in ("pre_rmse", "post_rmse", "peak_error", "recovery_s",
+                                          "recovered", "after_s")} | {"event_time": float(t_event)}
+    pre = float(np.sqrt(np.mean(err[before] ** 2))) if before.any() else float("nan")
+    out = {"pre_rmse": pre, "post_rmse": float(np.sqrt(np.mean(err[after] ** 2))),
+           "peak_error": float(np.max(err[after])), "event_time": float(t_event),
+           "after_s": float(t[-1] - t_event)}
+    sq = np.concatenate([[0.0], np.cumsum(err ** 2)])
+    lo = np.searchsorted(t, t - window_s + 1e-9)  # the trailing window of each step
+    trailing = np.sqrt((sq[1:] - sq[lo]) / (np.arange(1, len(t) + 1) - lo))
+    idx = np.flatnonzero(after)
+    bad = idx[trailing[idx] > factor * pre]
+    if not len(bad):
+        out.update(recovery_s=0.0, recovered=1.0)
+    elif bad[-1] == len(t) - 1:
+        out.update(recovery_s=float("nan"), recovered=0.0)
+    else:
+        out.update(recovery_s=float(t[bad[-1] + 1] - t_event), recovered=1.0)
+    return out

@@ -5,20 +5,24 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
 from knode_bench.evaluation.closed_loop import Flight, fly
-from knode_bench.evaluation.metrics import solver_metrics, tracking_metrics
+from knode_bench.evaluation.metrics import event_metrics, solver_metrics, tracking_metrics
 from knode_bench.experiments.common import build, output_dir
 from knode_bench.experiments.envelope import envelope_metrics
 from knode_bench.records.progress import Progress
 from knode_bench.physics.layout import INPUT_NAMES, STATE_NAMES, VEL
+from knode_bench.plants.events import EventPlant
 from knode_bench.records.provenance import config_hash, write_provenance
 from knode_bench.records.rerun_log import save_flight_recording
 from knode_bench.records.tables import metrics_frame, write_parquet
 
 log = logging.getLogger(__name__)
+# one row per online update (training.online.OnlineLearner.log)
+UPDATE_COLUMNS = ["t", "pairs", "loss_before", "loss_after", "compute_s", "usable_at"]
 
 
 def steps_frame(flight: Flight, ids: dict) -> pd.DataFrame:
@@ -42,6 +46,8 @@ def run_closed_loop(cfg: DictConfig) -> dict:
     vehicle = build(cfg, "vehicle")
     reference = build(cfg, "traj")
     plant = build(cfg, "plant")
+    if cfg.get("event") is not None:  # the plant changes in flight (conf/event/)
+        plant = EventPlant(plant, build(cfg, "event"))
     model = build(cfg, "model")
     mpc = build(cfg, "mpc")(model=model, vehicle=vehicle)
     chash = config_hash(cfg)
@@ -49,14 +55,27 @@ def run_closed_loop(cfg: DictConfig) -> dict:
            "traj": reference.name, "radius": float(cfg.radius), "speed": float(cfg.speed),
            "plant": plant.name, "seed": int(cfg.seed)}
     label = f"{model.name}/{reference.name} r={cfg.radius} v={cfg.speed}"
+    # an online model refines itself in flight (training.online); others fly as built
+    make_adapter = getattr(model, "adapter", None)
+    adapter = make_adapter(plant.sample_dt) if make_adapter is not None else None
     flight = fly(plant, mpc, reference, float(cfg.duration),
-                 progress=Progress(label, bool(cfg.progress)))
+                 progress=Progress(label, bool(cfg.progress)), adapter=adapter)
     metrics = tracking_metrics(flight.t_dense, flight.x_dense[:, :3], flight.pos_ref_dense,
                                float(cfg.dtw_dt))
     metrics.update(solver_metrics(flight.solve_time, flight.success))
     metrics.update(fallback_steps=float(flight.fallback.sum()), diverged=float(flight.diverged),
                    realtime_factor=float(flight.t_dense[-1] / flight.wall_time))
     metrics.update(envelope_metrics(cfg, flight.t_dense, flight.x_dense[:, VEL]))
+    if isinstance(plant, EventPlant):
+        err = np.linalg.norm(flight.x[:, :3] - flight.xref[:, :3], axis=1)
+        metrics.update(event_metrics(flight.t, err, plant.event_time))
+    if adapter is not None:
+        updates = pd.DataFrame(adapter.log, columns=UPDATE_COLUMNS)
+        metrics.update(online_updates=float(len(updates)),
+                       update_ms_median=float(1e3 * updates["compute_s"].median())
+                       if len(updates) else float("nan"))
+        write_parquet(updates.assign(run_id=ids["run_id"], seed=ids["seed"]),
+                      out / "updates.parquet")
     if getattr(model, "train_seconds", None) is not None:
         metrics["train_seconds"] = float(model.train_seconds)  # s (Table I)
     write_parquet(steps_frame(flight, ids), out / "steps.parquet")

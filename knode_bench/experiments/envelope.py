@@ -58,7 +58,9 @@ def _envelope(directory: str, written_ns: int) -> Optional[Envelope]:
 def envelope_metrics(cfg: DictConfig, t: np.ndarray, vel: np.ndarray) -> dict[str, float]:
     """{'out_of_envelope': share in [0, 1]} of the flight with times t (K,) s and
     velocities vel (K, 3) m/s, against cfg.model's training data; {} without one."""
-    spec = OmegaConf.select(cfg, "model.data", default=None)
+    # the model's data spec, or that of the offline model an online model starts from
+    spec = (OmegaConf.select(cfg, "model.data", default=None)
+            or OmegaConf.select(cfg, "model.offline.data", default=None))
     if not isinstance(spec, DictConfig):
         return {}
     meta = dataset_meta_path(spec)

@@ -30,6 +30,7 @@ from knode_bench.training.build import FRACTION_KEYS
 log = logging.getLogger("knode_bench.jobs")
 
 RESULT_FILES = ("metrics.parquet", "steps.parquet", "history.parquet", "coverage.parquet",
+                "updates.parquet",
                 "run.rrd", "model.npz", "model.json", "config.yaml", "provenance.json")
 job_hash = config_hash  # the job's identity is its config's content hash (records.provenance)
 
@@ -69,6 +70,7 @@ def job_identity(cfg: DictConfig) -> dict:
         # how a fraction < 1 is drawn and trained (Table I); "" for models without one
         **{k: str(model.get(k) or "") if model is not None else "" for k in FRACTION_KEYS},
         "scenario": cfg.get("scenario") or "",
+        "event": choices.get("event") or "",  # an in-flight change of the plant (#16)
         "display": _container(model.get("display")) if model is not None else None,
         # the simulated plant's protocol and drag (choice names, and the sizes it flew)
         "protocol": choices.get("protocol") or "",

@@ -57,8 +57,8 @@ def drag_acceleration(x: Array, vehicle: VehicleParams, drag: DragParams,
                       ops: Optional[Ops] = None) -> Array:
     """World-frame drag acceleration (..., 3) in m/s^2 (paper Sec. IV-A).
 
-    The body-frame velocity is v_B = (R_B^W)^T rdot (the paper writes R_B^W rdot; the
-    transpose is the one that maps world to body). D^B = D_rotor^B + D_fuselage^B with
+    The body-frame velocity is v_B = (R_B^W)^T (rdot - wind) (the paper writes R_B^W rdot,
+    in still air; the transpose is the one that maps world to body). D^B = D_rotor^B + D_fuselage^B with
     D_fuselage^B = -C_D sign(v_B) v_B^2 / m = -C_D v_B |v_B| / m, and is rotated back to the
     world frame.
     """
@@ -66,7 +66,10 @@ def drag_acceleration(x: Array, vehicle: VehicleParams, drag: DragParams,
     xs = ops.split(x, layout.NX)
     phi, theta, psi = xs[layout.EULER]
     rot = rotation_body_to_world(ops, phi, theta, psi)
-    v_body = matTvec(rot, xs[layout.VEL])
+    vel = xs[layout.VEL]
+    if drag.has_wind:  # the air's velocity (world frame); still air: the velocity itself
+        vel = [vel[i] - drag.wind[i] for i in range(3)]
+    v_body = matTvec(rot, vel)
     d_body = [-drag.fuselage_cd * v * ops.abs(v) / vehicle.mass for v in v_body]
     if drag.rotor_form == "linear":
         rotor = [-drag.rotor_k * v_body[0] / vehicle.mass,

@@ -11,8 +11,8 @@ from typing import Optional
 
 import numpy as np
 
-from knode_bench.config.checks import (declare, enforce, field_value, is_number, non_negative,
-                                       number, one_of, positive)
+from knode_bench.config.checks import (declare, enforce, field_value, is_number, list_of,
+                                       non_negative, number, one_of, positive)
 
 ROTOR_FORMS = ("linear", "constant")
 
@@ -87,7 +87,8 @@ class VehicleParams:
 
 
 @declare(fuselage_cd=non_negative("kg/m"), rotor_form=one_of(*ROTOR_FORMS),
-         rotor_k=non_negative("kg/s"), rotor_cd=number("m/s^2"))
+         rotor_k=non_negative("kg/s"), rotor_cd=number("m/s^2"),
+         wind=list_of(number("m/s"), length=3))
 @dataclass(frozen=True)
 class DragParams:
     """Translational aerodynamic drag of the true plant (paper Sec. IV-A).
@@ -96,6 +97,8 @@ class DragParams:
     D_fuselage^B = -C_D * sign(v_B) * v_B^2 / m and, by ``rotor_form``:
       * "linear":   D_rotor^B = -k_rotor * [v_Bx, v_By, 0] / m  (Torrente et al. 2021)
       * "constant": D_rotor^B = [C_D_rotor, C_D_rotor, 0]       (as printed in the paper)
+    Both act on the velocity relative to the air, v_B = R^T (rdot - wind); ``wind`` (world
+    frame) is still air unless an event (plants.events.Wind) sets it.
     """
     reusable = True  # immutable: one object may serve many jobs (experiments.common.build_node)
 
@@ -103,6 +106,13 @@ class DragParams:
     rotor_form: str = "linear"  # "linear" | "constant"
     rotor_k: float = 0.0075  # kg/s, k_rotor (linear rotor drag, x/y body axes)
     rotor_cd: float = 0.0  # m/s^2, C_D,rotor (constant body-frame term, "constant" form)
+    wind: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m/s, world-frame air velocity
 
     def __post_init__(self) -> None:
         enforce(self, "drag")
+        object.__setattr__(self, "wind", tuple(float(w) for w in self.wind))  # hashable
+
+    @property
+    def has_wind(self) -> bool:
+        """Whether the air moves (still air keeps the drag's expressions as they were)."""
+        return any(w != 0.0 for w in self.wind)

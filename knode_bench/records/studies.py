@@ -23,7 +23,7 @@ from knode_bench.records.tables import write_parquet
 
 JOB_COLUMNS = ("study", "job", "status", "error", "reused", "config_hash", "git_commit",
                "task", "model", "traj", "radius", "speed", "seed", "data_fraction", "subsample",
-               "budget", "scenario",
+               "budget", "scenario", "event",
                "seconds", "overrides", "order", "label", "mpc_label", "colour", "note", "recipe",
                "differs", "protocol", "drag", "drag_params")
 DISPLAY = ("label", "mpc_label", "colour", "note", "recipe", "differs")  # a model's display block
@@ -42,7 +42,7 @@ def _sweep_info(sweep_dir: Path) -> dict:
 
 _OVERRIDE_KEYS = {"model": str, "traj": str, "radius": float, "speed": float, "seed": int,
                   "model.data_fraction": float, "model.subsample": str, "model.budget": str,
-                  "scenario": str}
+                  "scenario": str, "event": str}
 
 
 def _identity(overrides: list[str]) -> dict:

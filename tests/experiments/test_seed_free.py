@@ -67,10 +67,14 @@ def test_seed_free_jobs_do_not_depend_on_the_seed(tmp_path, study, selectors):
             cfg = compose_cfg(overrides=[f"+experiment={study}", *(f"{k}={v}" for k, v in
                                                                    cell.items()),
                                          f"seed={seed}", "duration=2.0", "rrd=false",
+                                         # an in-flight event inside the short flight
+                                         *(["event.time=1.0"] if "event" in grid else []),
                                          "progress=false", f"output_dir={tmp_path / seed}"])
             m = run_closed_loop(cfg)["metrics"]
             metrics.append({k: v for k, v in m.items() if k not in TIMING})
-        assert metrics[0] == metrics[1], (study, selector)
+        a, b = metrics
+        assert a.keys() == b.keys() and all(  # NaN (e.g. not recovered) equals NaN
+            a[k] == b[k] or (a[k] != a[k] and b[k] != b[k]) for k in a), (study, selector)
 
 
 @pytest.mark.unit

@@ -27,7 +27,7 @@ def random_states(rng, n):
 
 
 @pytest.mark.parametrize("drag_cfg", [DragParams(), DragParams(rotor_form="constant", rotor_cd=-0.1),
-                                      None])
+                                      DragParams(wind=(1.0, -0.5, 0.2)), None])
 def test_backends_agree(rng, vehicle, drag_cfg):
     x, u = random_states(rng, 1000)
     ref = plant_xdot(x, u, vehicle, drag_cfg)

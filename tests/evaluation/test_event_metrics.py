@@ -1,0 +1,29 @@
+"""Tracking around an in-flight event (evaluation.metrics.event_metrics) on hand-made errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from knode_bench.evaluation.metrics import event_metrics
+
+pytestmark = pytest.mark.unit
+T = np.arange(0.0, 20.0, 0.05)  # s, control steps
+
+
+def test_recovery_time_is_when_the_trailing_rms_stays_back():
+    err = np.where((T >= 8.0) & (T < 11.0), 0.10, 0.01)  # m: up for 3 s after the event
+    m = event_metrics(T, err, 8.0, window_s=1.0, factor=2.0)
+    assert m["pre_rmse"] == pytest.approx(0.01)
+    assert m["peak_error"] == pytest.approx(0.10)
+    # the 1 s trailing RMS is back within 0.02 m once (almost) all of the window is low again
+    assert 11.9 - 8.0 <= m["recovery_s"] <= 12.0 - 8.0 + 1e-9 and m["recovered"] == 1.0
+    assert m["event_time"] == 8.0 and m["after_s"] == pytest.approx(T[-1] - 8.0)
+
+
+def test_never_left_and_never_recovered():
+    flat = event_metrics(T, np.full_like(T, 0.01), 8.0)
+    assert flat["recovery_s"] == 0.0 and flat["recovered"] == 1.0
+    stuck = event_metrics(T, np.where(T >= 8.0, 0.05, 0.01), 8.0)
+    assert np.isnan(stuck["recovery_s"]) and stuck["recovered"] == 0.0
+    assert stuck["post_rmse"] == pytest.approx(0.05)

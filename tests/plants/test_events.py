@@ -1,0 +1,75 @@
+"""In-flight events (plants/events.py): what each changes, and the plant that switches."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from knode_bench.physics import layout
+from knode_bench.physics.dynamics import drag_acceleration
+from knode_bench.physics.params import DragParams, VehicleParams
+from knode_bench.plants.events import EventPlant, MotorLoss, Payload, Wind
+from knode_bench.plants.sim import SimulatedPlant
+
+pytestmark = pytest.mark.unit
+
+
+def hover(vehicle: VehicleParams) -> tuple[np.ndarray, np.ndarray]:
+    x = np.zeros(layout.NX)
+    x[layout.VEL] = [0.5, 0.0, 0.0]
+    return x, vehicle.hover_input
+
+
+def test_payload_adds_mass_only(vehicle, drag):
+    v, d, mix = Payload(time=1.0, mass=0.006).after(vehicle, drag)
+    assert v.mass == pytest.approx(vehicle.mass + 0.006) and v.Jxx == vehicle.Jxx
+    assert d is drag and mix is None
+
+
+def test_motor_loss_scales_one_motor(vehicle, drag):
+    _, _, mix = MotorLoss(time=1.0, motor=2, efficiency=0.9).after(vehicle, drag)
+    forces = np.array([0.07, 0.08, 0.075, 0.072])  # N
+    u = vehicle.mixing @ forces
+    out = np.linalg.solve(vehicle.mixing, mix @ u)
+    np.testing.assert_allclose(out, forces * [1, 1, 0.9, 1], rtol=1e-12)
+    _, _, same = MotorLoss(time=1.0, efficiency=1.0).after(vehicle, drag)
+    np.testing.assert_allclose(same, np.eye(4), atol=1e-12)
+
+
+def test_wind_drag_acts_on_the_air_speed(vehicle, drag):
+    _, windy, _ = Wind(time=1.0, velocity=[0.5, 0.0, 0.0]).after(vehicle, drag)
+    assert windy.wind == (0.5, 0.0, 0.0) and windy.fuselage_cd == drag.fuselage_cd
+    x, _ = hover(vehicle)  # flying with the air at 0.5 m/s: no drag
+    np.testing.assert_allclose(drag_acceleration(x, vehicle, windy), 0.0, atol=1e-15)
+    assert abs(drag_acceleration(x, vehicle, drag)[0]) > 0.05
+    still = dataclasses.replace(drag, wind=(0.0, 0.0, 0.0))
+    assert not still.has_wind and still == drag
+
+
+@pytest.mark.parametrize("event", [Payload(time=0.1), MotorLoss(time=0.1, efficiency=0.8),
+                                   Wind(time=0.1, velocity=[1.0, 0.0, 0.0])])
+def test_event_plant_switches_at_the_event(vehicle, drag, event):
+    base = SimulatedPlant(vehicle, drag)
+    plant = EventPlant(base, event)
+    x, u = hover(vehicle)
+    before = plant.advance(0.05, x, u, 0.05)
+    np.testing.assert_array_equal(before.x, base.advance(0.05, x, u, 0.05).x)
+    after = plant.advance(0.1, x, u, 0.05)
+    v, d, mix = event.after(vehicle, drag)
+    ref = SimulatedPlant(v, d).advance(0.1, x, u if mix is None else mix @ u, 0.05)
+    np.testing.assert_array_equal(after.x, ref.x)
+    assert not np.allclose(after.x, base.advance(0.1, x, u, 0.05).x)
+    with pytest.raises(ValueError, match="event.time=0.1 is invalid"):
+        plant.advance(0.08, x, u, 0.05)  # a segment across the event
+    assert plant.describe()["event"] == event.name
+
+
+def test_bad_event_values_are_refused():
+    with pytest.raises(ValueError, match="event.mass=-1 is invalid"):
+        Payload(mass=-1)
+    with pytest.raises(ValueError, match="event.efficiency=1.5 is invalid"):
+        MotorLoss(efficiency=1.5)
+    with pytest.raises(ValueError, match="event.velocity"):
+        Wind(velocity=[1.0, 2.0])
