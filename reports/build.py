@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from reports import ablation, figures, generalisation, online, physical
+from reports import ablation, figures, generalisation, online, physical, rotational
 from reports.headline import baseline as _baseline, headlines, learned_cells
 from reports.tables import (PAPER_TABLE1, Display, Study, baseline_cells, discover, display,
                             error_split, solve_times)
@@ -38,7 +38,8 @@ PAPER_SECTIONS = ("training", "open_loop_grid", "closed_loop_grid", "trajectorie
 ABLATION = (ablation.SECTION, ablation.OPEN_SECTION)  # drawn by reports/ablation.py
 GENERALISATION = (generalisation.SECTION, generalisation.OPEN_SECTION,  # reports/generalisation.py
                   generalisation.LOFO_SECTION)
-DRAWN = (*PAPER_SECTIONS, *ABLATION, *GENERALISATION, online.SECTION)  # the rest: summaries
+DRAWN = (*PAPER_SECTIONS, *ABLATION, *GENERALISATION, online.SECTION,  # the rest: summaries
+         rotational.SECTION)
 BUDGET_MS = 50.0  # ms per MPC step at 20 Hz: the real-time budget
 
 
@@ -157,6 +158,8 @@ def build(studies_dir: Path, out: Path) -> Path:
                                         figures.coverage_histograms)
     lines += online.section(_section(studies, online.SECTION), fig_dir, show,
                             figures.event_errors)
+    lines += rotational.section(_section(studies, rotational.SECTION), fig_dir, show,
+                                figures.level_heatmap)
     for st in studies.values():
         if st.section not in DRAWN:
             lines += summary_section(st, show)

@@ -261,3 +261,32 @@ def event_errors(curves: Mapping[str, Mapping[str, pd.DataFrame]], path: Path,
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def level_heatmap(table: pd.DataFrame, levels: Sequence[str], models: Sequence[str],
+                  metrics: Mapping[str, str], path: Path, labels: Mapping[str, str]) -> Path:
+    """One panel per metric: models x levels, each cell the median ratio to the baseline
+    (log colour scale around 1; long form: level, model and one column per metric)."""
+    from matplotlib.colors import LogNorm
+
+    fig, axes = plt.subplots(1, len(metrics), figsize=(3.2 + 1.1 * len(levels) * len(metrics),
+                                                       1.2 + 0.55 * len(models)),
+                             squeeze=False, constrained_layout=True)
+    for ax, (metric, title) in zip(axes[0], metrics.items()):
+        grid = np.full((len(models), len(levels)), np.nan)
+        for r in table.itertuples():
+            if r.model in models and r.level in levels:
+                grid[models.index(r.model), levels.index(r.level)] = getattr(r, metric)
+        im = ax.imshow(grid, cmap="RdYlGn_r", norm=LogNorm(vmin=0.01, vmax=10.0),
+                       aspect="auto")
+        for i in range(len(models)):
+            for j in range(len(levels)):
+                if np.isfinite(grid[i, j]):
+                    ax.text(j, i, f"{grid[i, j]:.2f}", ha="center", va="center", fontsize=8)
+        ax.set_xticks(range(len(levels)), levels, rotation=30, fontsize=8)
+        ax.set_yticks(range(len(models)), [labels.get(m, m) for m in models], fontsize=8)
+        ax.set_title(f"{title} / nominal's", fontsize=9)
+    fig.colorbar(im, ax=axes[0].tolist(), shrink=0.8)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -29,7 +29,10 @@ from knode_bench.config.structured import (budgeted, builds, make_importable,
 P = "knode_bench."
 VehicleConf = builds(P + "physics.params.VehicleParams")
 DragConf = builds(P + "physics.params.DragParams")
-PlantConf = builds(P + "plants.sim.SimulatedPlant", vehicle=(Any, "${vehicle}"), drag=(Any, None))
+RotationalMismatchConf = builds(P + "physics.params.RotationalMismatch")
+# plant.mismatch is typed: a rotational level (conf/rotational/) may set any of its keys
+PlantConf = builds(P + "plants.sim.SimulatedPlant", vehicle=(Any, "${vehicle}"), drag=(Any, None),
+                   mismatch=(Optional[RotationalMismatchConf], None))
 TrajConf = builds(P + "trajectories.base.PathReference", radius=(float, "${radius}"),
                   speed=(float, "${speed}"))
 

@@ -154,3 +154,19 @@ def event_metrics(t: np.ndarray, err: np.ndarray, t_event: float, pre_s: float =
     else:
         out.update(recovery_s=float(t[bad[-1] + 1] - t_event), recovered=1.0)
     return out
+
+
+def derivative_errors(model_xdot: np.ndarray, true_xdot: np.ndarray, vel: slice,
+                      omega: slice) -> dict[str, float]:
+    """A model's error in the state derivative along a flight's states and inputs (#16: the
+    open-loop error of one step, where the plant's true derivative is known).
+
+    Args:
+        model_xdot, true_xdot: (K, nx) the model's and the plant's derivative at the same
+            (x_k, u_k); vel, omega: the velocity and body-rate components.
+    Returns:
+        vel_dot_rmse (m/s^2) and omega_dot_rmse (rad/s^2): RMS over k of the error's norm.
+    """
+    err = np.asarray(model_xdot, float) - np.asarray(true_xdot, float)
+    return {"vel_dot_rmse": float(np.sqrt(np.mean(np.sum(err[:, vel] ** 2, axis=1)))),
+            "omega_dot_rmse": float(np.sqrt(np.mean(np.sum(err[:, omega] ** 2, axis=1))))}

@@ -10,11 +10,12 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from knode_bench.evaluation.closed_loop import Flight, fly
-from knode_bench.evaluation.metrics import event_metrics, solver_metrics, tracking_metrics
+from knode_bench.evaluation.metrics import (derivative_errors, event_metrics, solver_metrics,
+                                            tracking_metrics)
 from knode_bench.experiments.common import build, output_dir
 from knode_bench.experiments.envelope import envelope_metrics
 from knode_bench.records.progress import Progress
-from knode_bench.physics.layout import INPUT_NAMES, STATE_NAMES, VEL
+from knode_bench.physics.layout import INPUT_NAMES, OMEGA, STATE_NAMES, VEL
 from knode_bench.plants.events import EventPlant
 from knode_bench.records.provenance import config_hash, write_provenance
 from knode_bench.records.rerun_log import save_flight_recording
@@ -66,6 +67,11 @@ def run_closed_loop(cfg: DictConfig) -> dict:
     metrics.update(fallback_steps=float(flight.fallback.sum()), diverged=float(flight.diverged),
                    realtime_factor=float(flight.t_dense[-1] / flight.wall_time))
     metrics.update(envelope_metrics(cfg, flight.t_dense, flight.x_dense[:, VEL]))
+    true_xdot = getattr(plant, "xdot", None)  # a simulated plant knows its derivative
+    if true_xdot is not None and len(flight.u):
+        xs = flight.x[: len(flight.u)]
+        metrics.update(derivative_errors(model.xdot(xs, flight.u), true_xdot(xs, flight.u),
+                                         VEL, OMEGA))
     if isinstance(plant, EventPlant):
         err = np.linalg.norm(flight.x[:, :3] - flight.xref[:, :3], axis=1)
         metrics.update(event_metrics(flight.t, err, plant.event_time))

@@ -9,9 +9,11 @@ from __future__ import annotations
 
 from typing import Optional
 
+import numpy as np
+
 from knode_bench.physics import layout
 from knode_bench.physics.ops import Array, Ops, ops_for
-from knode_bench.physics.params import DragParams, VehicleParams
+from knode_bench.physics.params import DragParams, RotationalMismatch, VehicleParams
 from knode_bench.physics.rotations import (cross, euler_rates, matTvec, matvec,
                                            rotation_body_to_world)
 
@@ -81,9 +83,15 @@ def drag_acceleration(x: Array, vehicle: VehicleParams, drag: DragParams,
 
 
 def plant_xdot(x: Array, u: Array, vehicle: VehicleParams, drag: Optional[DragParams],
-               ops: Optional[Ops] = None) -> Array:
-    """True dynamics: nominal plus drag in the translational part only (Sec. IV-A)."""
+               ops: Optional[Ops] = None, *,
+               mismatch: Optional[RotationalMismatch] = None) -> Array:
+    """True dynamics: nominal plus drag in the translational part (Sec. IV-A), and with
+    ``mismatch`` (#16) the true vehicle's inertia and the commanded input as its motors and
+    centre of mass turn it into thrust and moments (u_true = M u: RotationalMismatch)."""
     ops = ops or ops_for(x)
+    if mismatch is not None and not mismatch.identity:
+        u = ops.linear(u, mismatch.input_map(vehicle), np.zeros(layout.NU))
+        vehicle = mismatch.true_vehicle(vehicle)
     xdot = nominal_xdot(x, u, vehicle, ops)
     if drag is None:
         return xdot

@@ -116,3 +116,53 @@ class DragParams:
     def has_wind(self) -> bool:
         """Whether the air moves (still air keeps the drag's expressions as they were)."""
         return any(w != 0.0 for w in self.wind)
+
+
+@declare(inertia_scale=positive("1"), com_x=number("m"), com_y=number("m"),
+         motor_gains=list_of(positive("1"), length=4))
+@dataclass(frozen=True)
+class RotationalMismatch:
+    """What the true vehicle has and the nominal model does not, in its rotational
+    dynamics (#16; the paper's simulated mismatch is translational only, Sec. IV-A).
+
+    ``inertia_scale``: J_true = inertia_scale * J on all three axes (Eq. 2); published
+    Crazyflie inertias span ~2x (1.43e-5 kg m^2 in Förster 2015 and the paper, 3.14e-5 in
+    RotorPy's crazyflie parameters). ``com_x``, ``com_y``: the centre of mass off the
+    rotors' centre in the body frame (a battery or deck mounted off-centre), so that the
+    thrust has a moment about it (Eq. 3 about the true centre). ``motor_gains``: each
+    motor's thrust and drag torque per commanded (motor spread, a worn propeller).
+    The identity (1, 0, 0, (1, 1, 1, 1)) is the nominal vehicle.
+    """
+    reusable = True
+
+    inertia_scale: float = 1.0  # 1
+    com_x: float = 0.0  # m
+    com_y: float = 0.0  # m
+    motor_gains: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)  # 1
+
+    def __post_init__(self) -> None:
+        enforce(self, "plant.mismatch")
+        object.__setattr__(self, "motor_gains", tuple(float(g) for g in self.motor_gains))
+
+    @property
+    def identity(self) -> bool:
+        return (self.inertia_scale == 1.0 and self.com_x == 0.0 and self.com_y == 0.0
+                and self.motor_gains == (1.0, 1.0, 1.0, 1.0))
+
+    def true_vehicle(self, vehicle: VehicleParams) -> VehicleParams:
+        """The vehicle with its true inertia."""
+        import dataclasses
+
+        k = self.inertia_scale
+        return dataclasses.replace(vehicle, Jxx=k * vehicle.Jxx, Jyy=k * vehicle.Jyy,
+                                   Jzz=k * vehicle.Jzz)
+
+    def input_map(self, vehicle: VehicleParams) -> np.ndarray:
+        """(4, 4) M with u_true = M u: the commanded input's motor forces F = A^-1 u, scaled
+        by the motor gains, mixed about the true centre of mass (roll = sum (y_i - y_c) F_i,
+        pitch = -sum (x_i - x_c) F_i, in Eq. 3's motor layout)."""
+        mix = vehicle.mixing
+        true_mix = mix.copy()
+        true_mix[1] -= self.com_y
+        true_mix[2] += self.com_x
+        return true_mix @ np.diag(self.motor_gains) @ np.linalg.inv(mix)

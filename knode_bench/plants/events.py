@@ -106,7 +106,7 @@ class EventPlant:
         self.before, self.event = plant, event
         vehicle, drag, self.input_map = event.after(plant.vehicle, plant.drag)
         self.after = SimulatedPlant(vehicle, drag, plant.sample_dt, plant.rtol, plant.atol,
-                                    plant.integrator, plant.name)
+                                    plant.integrator, plant.name, plant.mismatch)
         self.name, self.sample_dt = plant.name, plant.sample_dt
 
     @property

@@ -30,22 +30,26 @@ STARTS = ("offline", "zero")  # what the online model starts from
 
 
 @declare(period=positive("s"), window=positive("s"), stride=integer(1), steps=integer(1),
-         lr=positive("1"), delay=non_negative("s"), start=one_of(*STARTS),
+         lr=positive("1"), bias_lr_scale=positive("1"), delay=non_negative("s"),
+         start=one_of(*STARTS),
          weight_decay=non_negative("1"), threads=integer(1))
 @dataclass(frozen=True)
 class OnlineSettings:
-    """How the online learner refits (config ``model.online``).
+    """How the online learner refits (config ``model.online``). The defaults are the best of
+    a one-seed check of period, window, steps, learning rates and delay on the circle
+    (docs/findings.md); an update's compute must stay below ``delay`` (``make bench``).
 
     ``start``: ``offline`` flies the offline KNODE's weights first; ``zero`` the same network
     with its last layer zeroed (no residual until the first update).
     """
 
-    period: float = 0.5  # s between updates
+    period: float = 0.25  # s between updates
     window: float = 2.0  # s of recent flight each update fits
     stride: int = 5  # every k-th one-step pair of the window (plant samples)
     steps: int = 20  # Adam steps per update
     lr: float = 1e-2  # Adam step size
-    delay: float = 0.5  # s from an update's start until its weights fly
+    bias_lr_scale: float = 10.0  # the last layer's bias steps bias_lr_scale x lr
+    delay: float = 0.25  # s from an update's start until its weights fly (one period)
     start: str = "offline"
     weight_decay: float = 0.0
     threads: int = 1  # torch threads while updating (one: sweeps run a job per core)
@@ -81,8 +85,11 @@ class OnlineLearner:
         self.net = KNODEModel(model.vehicle, model.spec, list(zip(self.params[::2],
                                                                   self.params[1::2])),
                               model.act, model.name, model.base)
-        self.opt = torch.optim.Adam(self.params, lr=settings.lr,
-                                    weight_decay=settings.weight_decay)
+        # the last layer's bias, the network's constant offset, may take larger steps: a
+        # change of the plant shifts the residual by more than lr per step allows
+        groups = [{"params": self.params[:-1]},
+                  {"params": self.params[-1:], "lr": settings.lr * settings.bias_lr_scale}]
+        self.opt = torch.optim.Adam(groups, lr=settings.lr, weight_decay=settings.weight_decay)
         self._x: list[np.ndarray] = []  # per interval: samples (k+1, nx) incl. the start
         self._u: list[np.ndarray] = []
         self._t: list[float] = []  # the interval's end time

@@ -104,6 +104,8 @@ BAD = [
     ("closed_loop", ["event=payload", "event.time=7.99"], "event.time=7.99 is invalid; allowed: a multiple of mpc.dt=0.05 below duration=20.0 (s)"),
     ("closed_loop", ["event=payload", "event.time=30"], "event.time=30 is invalid; allowed: a multiple of mpc.dt=0.05 below duration=20.0 (s)"),
     ("closed_loop", ["event=payload", "plant=sim_nodrag", "drag.wind=[1,2,3,4]"], "drag.wind=[1.0, 2.0, 3.0, 4.0] is invalid; allowed: a list of 3 items"),
+    ("closed_loop", ["+rotational=com_1mm", "plant.mismatch.inertia_scale=0"], "plant.mismatch.inertia_scale=0.0 is invalid; allowed: a number > 0 (1)"),
+    ("closed_loop", ["+rotational=motor_94", "plant.mismatch.motor_gains=[1,1]"], "plant.mismatch.motor_gains=[1.0, 1.0] is invalid; allowed: a list of 4 items"),
     ("closed_loop", ["model=knode_online", "model.online.period=0"], "model.online.period=0.0 is invalid; allowed: a number > 0 (s)"),
     ("closed_loop", ["model=knode_online", "model.online.start=warm"], "model.online.start=warm is invalid; allowed: offline, zero"),
     ("closed_loop", ["model=knode_online", "model.offline.training.epochs=0"], "model.offline.training.epochs=0 is invalid; allowed: an integer >= 1"),

@@ -27,3 +27,14 @@ def test_never_left_and_never_recovered():
     stuck = event_metrics(T, np.where(T >= 8.0, 0.05, 0.01), 8.0)
     assert np.isnan(stuck["recovery_s"]) and stuck["recovered"] == 0.0
     assert stuck["post_rmse"] == pytest.approx(0.05)
+
+
+def test_derivative_errors():
+    from knode_bench.evaluation.metrics import derivative_errors
+
+    true = np.zeros((4, 12))
+    model = true.copy()
+    model[:, 3:6] = [0.3, 0.4, 0.0]  # |error| 0.5 m/s^2 in v-dot
+    model[:, 9:12] = [[2.0, 0, 0], [0, 2.0, 0], [0, 0, 2.0], [0, 0, 2.0]]
+    out = derivative_errors(model, true, slice(3, 6), slice(9, 12))
+    assert out == {"vel_dot_rmse": pytest.approx(0.5), "omega_dot_rmse": pytest.approx(2.0)}

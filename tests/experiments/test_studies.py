@@ -29,14 +29,15 @@ EXPERIMENT_TASK = {"train_models": "train", "open_loop_grid": "open_loop",
                    "sample_complexity_draws": "closed_loop", "protocol_ablation": "closed_loop",
                    "protocol_ablation_open_loop": "open_loop", "generalisation": "closed_loop",
                    "generalisation_open_loop": "open_loop", "generalisation_lofo": "closed_loop",
-                   "online_adaptation": "closed_loop"}
+                   "online_adaptation": "closed_loop",
+                   "rotational_uncertainty": "closed_loop"}
 GRID_SIZE = {"train_models": 9, "open_loop_grid": 648, "closed_loop_grid": 864,
              "fig5_trajectories": 9, "sample_complexity": 30, "physical_models": 2,
              "physical_analog": 180, "sample_complexity_steps": 120,
              "sample_complexity_draws": 60, "protocol_ablation": 1458,
              "protocol_ablation_open_loop": 972, "generalisation": 864,
              "generalisation_open_loop": 648, "generalisation_lofo": 144,
-             "online_adaptation": 72}
+             "online_adaptation": 72, "rotational_uncertainty": 144}
 SEEDS = {"physical_analog": 15, "physical_models": 1, "generalisation_lofo": 1}  # seeds in the grid (default 3)
 TIMING = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "realtime_factor", "train_seconds"}
 

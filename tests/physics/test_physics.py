@@ -10,7 +10,7 @@ import torch
 from knode_bench.physics import layout
 from knode_bench.physics.dynamics import drag_acceleration, nominal_xdot, plant_xdot
 from knode_bench.physics.ops import MATH, NUMPY
-from knode_bench.physics.params import DragParams, VehicleParams
+from knode_bench.physics.params import DragParams, RotationalMismatch, VehicleParams
 from knode_bench.physics.rotations import euler_rate_map, euler_rates, rotation_body_to_world
 
 pytestmark = pytest.mark.unit
@@ -139,3 +139,39 @@ def test_bad_parameters_name_the_key():
         VehicleParams(mass=-1.0)
     with pytest.raises(ValueError, match="drag.rotor_form"):
         DragParams(rotor_form="cubic")
+
+
+MISMATCH = RotationalMismatch(inertia_scale=1.5, com_x=0.004, com_y=-0.002,
+                              motor_gains=(1.05, 0.97, 1.0, 0.95))
+
+
+def test_rotational_mismatch_backends_agree(rng, vehicle, drag):
+    """The rotational mismatch (#16) is the same physics in numpy, torch, CasADi and math."""
+    x, u = random_states(rng, 500)
+    ref = plant_xdot(x, u, vehicle, drag, mismatch=MISMATCH)
+    got_torch = plant_xdot(torch.tensor(x), torch.tensor(u), vehicle, drag,
+                           mismatch=MISMATCH).numpy()
+    xs, us = ca.SX.sym("x", 12), ca.SX.sym("u", 4)
+    f_sx = ca.Function("f", [xs, us], [plant_xdot(xs, us, vehicle, drag, mismatch=MISMATCH)])
+    got_sx = np.array(f_sx.map(len(x))(x.T, u.T)).T
+    got_math = np.array([plant_xdot(xi, ui, vehicle, drag, MATH, mismatch=MISMATCH)
+                         for xi, ui in zip(x[:50], u[:50])])
+    scale = np.maximum(1.0, np.abs(ref))
+    for got in (got_torch, got_sx):
+        assert np.max(np.abs(got - ref) / scale) < 1e-9
+    assert np.max(np.abs(got_math - ref[:50]) / scale[:50]) < 1e-9
+    assert not np.allclose(ref, plant_xdot(x, u, vehicle, drag))
+    np.testing.assert_array_equal(plant_xdot(x, u, vehicle, drag, mismatch=RotationalMismatch()),
+                                  plant_xdot(x, u, vehicle, drag))
+
+
+def test_rotational_mismatch_moments(vehicle):
+    """A centre of mass off the rotors' centre: hover thrust has a moment about it (roll
+    -y_c T, pitch +x_c T); motor gains scale each motor's force."""
+    u = vehicle.hover_input
+    com = RotationalMismatch(com_x=0.004, com_y=0.002).input_map(vehicle) @ u
+    np.testing.assert_allclose(com, [u[0], -0.002 * u[0], 0.004 * u[0], 0.0], atol=1e-15)
+    gains = RotationalMismatch(motor_gains=(1.1, 1.0, 1.0, 1.0))
+    forces = np.linalg.solve(vehicle.mixing, gains.input_map(vehicle) @ u)
+    np.testing.assert_allclose(forces, u[0] / 4 * np.array([1.1, 1, 1, 1]), rtol=1e-12)
+    assert RotationalMismatch(inertia_scale=2.0).true_vehicle(vehicle).Jzz == 2 * vehicle.Jzz

@@ -73,3 +73,19 @@ def test_bad_event_values_are_refused():
         MotorLoss(efficiency=1.5)
     with pytest.raises(ValueError, match="event.velocity"):
         Wind(velocity=[1.0, 2.0])
+
+
+def test_mismatched_plant_compiled_equals_scipy(vehicle, drag):
+    """The rotational mismatch (#16) in the simulated plant: the compiled RK45 flies it as
+    solve_ivp does, and it differs from the plant without it."""
+    from knode_bench.physics.params import RotationalMismatch
+
+    mismatch = RotationalMismatch(inertia_scale=1.5, com_x=0.002, motor_gains=(0.94, 1, 1, 1))
+    x, u = hover(vehicle)
+    fast = SimulatedPlant(vehicle, drag, mismatch=mismatch).advance(0.0, x, u, 0.2)
+    ref = SimulatedPlant(vehicle, drag, integrator="scipy", mismatch=mismatch).advance(0.0, x, u, 0.2)
+    np.testing.assert_allclose(fast.x, ref.x, atol=1e-9)
+    plain = SimulatedPlant(vehicle, drag).advance(0.0, x, u, 0.2)
+    assert np.abs(fast.x[-1, layout.OMEGA] - plain.x[-1, layout.OMEGA]).max() > 0.1
+    assert EventPlant(SimulatedPlant(vehicle, drag, mismatch=mismatch),
+                      Payload(time=0.1)).after.mismatch == mismatch
