@@ -28,7 +28,7 @@ meta:                 # study metadata: the pipeline and the report read it (in 
   rival: "knode"      # the offline KNODE the online one starts from
   primary: "knode_online"
   description: "Closed-loop error after an in-flight change of the plant and the time to recover, offline vs online KNODE."
-  quick: ["seed=0", "traj=circle", "event=payload", "duration=10.0", "model=nominal,knode,knode_online"]
+  quick: ["seed=0", "traj=circle", "event=payload", "event.time=4.0", "duration=6.0", "model=nominal,knode,knode_online"]
 
 hydra:
   sweep:
