@@ -67,8 +67,9 @@ def run_closed_loop(cfg: DictConfig) -> dict:
     metrics.update(fallback_steps=float(flight.fallback.sum()), diverged=float(flight.diverged),
                    realtime_factor=float(flight.t_dense[-1] / flight.wall_time))
     metrics.update(envelope_metrics(cfg, flight.t_dense, flight.x_dense[:, VEL]))
-    true_xdot = getattr(plant, "xdot", None)  # a simulated plant knows its derivative
-    if true_xdot is not None and len(flight.u):
+    # a simulated plant knows its derivative; an online model's changes during the flight
+    true_xdot = getattr(plant, "xdot", None)
+    if true_xdot is not None and adapter is None and len(flight.u):
         xs = flight.x[: len(flight.u)]
         metrics.update(derivative_errors(model.xdot(xs, flight.u), true_xdot(xs, flight.u),
                                          VEL, OMEGA))

@@ -16,7 +16,8 @@ import yaml
 from tests.conftest import ROOT
 
 pytestmark = pytest.mark.integration
-TIMING = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "realtime_factor", "train_seconds"}
+TIMING = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "realtime_factor", "train_seconds",
+          "update_ms_median"}
 GRID = ["+experiment=fig5_trajectories", "model=gp", "seed=0", "radius=4,5",
         "duration=1.0", "rrd=false", "model.data.duration=1.5"]
 LAUNCHERS = {
