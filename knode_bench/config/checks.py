@@ -21,6 +21,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable, Mapping, Optional
 
+from hydra.utils import get_object
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 
@@ -193,3 +194,35 @@ def enforce(obj: Any, prefix: str, cls: Any = None) -> None:
     message = cross(obj) if cross is not None else None
     if message:
         raise ConfigError(f"{prefix}.{message}" if prefix else message)
+
+
+def is_multiple(a: float, b: float, tol: float = 1e-9) -> bool:
+    """a is a whole multiple (>= 1) of b."""
+    ratio = a / b
+    return round(ratio) >= 1 and abs(ratio - round(ratio)) <= tol * max(1.0, ratio)
+
+
+SIMULATED_PLANT = "knode_bench.plants.sim.SimulatedPlant"
+
+
+def event_rule(cfg: DictConfig) -> Optional[str]:
+    """An in-flight event (conf/event/) changes a simulated plant during a closed-loop flight,
+    at a control step inside the flight."""
+    target = OmegaConf.select(cfg, "event._target_")
+    if not target:
+        return None
+    name = getattr(get_object(target), "name", target)
+    if cfg.get("task") != "closed_loop":
+        return (f"event={name} is invalid for task={cfg.get('task')}; allowed: null (events "
+                "happen in tasks.closed_loop flights)")
+    plant = OmegaConf.select(cfg, "plant._target_")
+    if plant != SIMULATED_PLANT:
+        return (f"event={name} is invalid with plant={OmegaConf.select(cfg, 'plant.name')}; "
+                "allowed: a simulated plant (plant=sim_drag, sim_nodrag)")
+    time, mpc_dt, duration = (OmegaConf.select(cfg, key) for key in ("event.time", "mpc.dt",
+                                                                     "duration"))
+    if (isinstance(time, (int, float)) and mpc_dt and duration
+            and not (is_multiple(time, mpc_dt) and time < duration)):
+        return (f"event.time={time} is invalid; allowed: a multiple of mpc.dt={mpc_dt} "
+                f"below duration={duration} (s)")
+    return None

@@ -18,7 +18,8 @@ from hydra.core.config_store import ConfigStore
 from hydra.utils import get_object
 from omegaconf import MISSING, DictConfig, OmegaConf
 
-from knode_bench.config.checks import Rule, flight_duration, integer, optional, positive
+from knode_bench.config.checks import (Rule, event_rule as _event_rule, flight_duration, integer,
+                                       is_multiple as _multiple, optional, positive)
 from knode_bench.config.structured import (budgeted, builds, make_importable,
                                            signature_defaults)
 
@@ -227,11 +228,6 @@ def _get(cfg: DictConfig, key: str) -> Any:
     return OmegaConf.select(cfg, key, default=None)
 
 
-def _multiple(a: float, b: float, tol: float = 1e-9) -> bool:
-    """a is a whole multiple (>= 1) of b."""
-    ratio = a / b
-    return round(ratio) >= 1 and abs(ratio - round(ratio)) <= tol * max(1.0, ratio)
-
 
 @dataclass
 class TaskConf:
@@ -266,31 +262,6 @@ FLIGHT_RULES: Mapping[str, Rule] = {
     "radius": positive("m"), "speed": positive("m/s"),
     "duration": flight_duration(), "dtw_dt": positive("s"),
     "window": optional(positive("s"))}
-
-
-SIMULATED_PLANT = P + "plants.sim.SimulatedPlant"
-
-
-def _event_rule(cfg: DictConfig) -> Optional[str]:
-    """An in-flight event (conf/event/) changes a simulated plant during a closed-loop flight,
-    at a control step inside the flight."""
-    target = _get(cfg, "event._target_")
-    if not target:
-        return None
-    name = getattr(get_object(target), "name", target)
-    if cfg.get("task") != "closed_loop":
-        return (f"event={name} is invalid for task={cfg.get('task')}; allowed: null (events "
-                "happen in tasks.closed_loop flights)")
-    plant = _get(cfg, "plant._target_")
-    if plant != SIMULATED_PLANT:
-        return (f"event={name} is invalid with plant={_get(cfg, 'plant.name')}; allowed: a "
-                "simulated plant (plant=sim_drag, sim_nodrag)")
-    time, mpc_dt, duration = _get(cfg, "event.time"), _get(cfg, "mpc.dt"), _get(cfg, "duration")
-    if (isinstance(time, (int, float)) and mpc_dt and duration
-            and not (_multiple(time, mpc_dt) and time < duration)):
-        return (f"event.time={time} is invalid; allowed: a multiple of mpc.dt={mpc_dt} "
-                f"below duration={duration} (s)")
-    return None
 
 
 @dataclass
