@@ -9,9 +9,9 @@ models' training data are flown on the plant without it, and the controllers are
 * :class:`Payload`: a payload of ``mass`` kg is picked up (hooked at the centre of mass:
   the mass grows, the inertia is kept).
 * :class:`MotorLoss`: one motor gives ``efficiency`` times its commanded thrust (a chipped
-  propeller, a weak motor): the motor forces F = A^-1 u of Eq. 3 are scaled before the
-  plant, u' = A diag(e) A^-1 u, so the vehicle also gets a roll/pitch/yaw moment it did
-  not ask for.
+  propeller, a weak motor): its gain in the plant's rotational mismatch
+  (physics.params.RotationalMismatch.motor_gains, u_true = A diag(g) A^-1 u) drops, so the
+  vehicle also gets a roll/pitch/yaw moment it did not ask for.
 * :class:`Wind`: a steady wind of ``velocity`` m/s (world frame) starts: the drag acts on
   the velocity relative to the air (physics.dynamics.drag_acceleration).
 """
@@ -26,11 +26,13 @@ import numpy as np
 
 from knode_bench.config.checks import (declare, enforce, in_range, list_of, number, one_of,
                                        positive)
-from knode_bench.physics.params import DragParams, VehicleParams
+from knode_bench.physics.params import DragParams, RotationalMismatch, VehicleParams
 from knode_bench.plants.base import PlantSegment
 from knode_bench.plants.sim import SimulatedPlant
 
 EVENT_TIME = positive("s")
+# what an event makes of the plant: (vehicle, drag, rotational mismatch)
+After = tuple[VehicleParams, Optional[DragParams], Optional[RotationalMismatch]]
 
 
 @declare(time=EVENT_TIME, mass=positive("kg"))
@@ -45,10 +47,10 @@ class Payload:
     def __post_init__(self) -> None:
         enforce(self, "event")
 
-    def after(self, vehicle: VehicleParams, drag: Optional[DragParams]
-              ) -> tuple[VehicleParams, Optional[DragParams], Optional[np.ndarray]]:
-        """(vehicle, drag, input map (4, 4) or None) of the plant after the event."""
-        return dataclasses.replace(vehicle, mass=vehicle.mass + self.mass), drag, None
+    def after(self, vehicle: VehicleParams, drag: Optional[DragParams],
+              mismatch: Optional[RotationalMismatch]) -> After:
+        """(vehicle, drag, rotational mismatch) of the plant after the event."""
+        return dataclasses.replace(vehicle, mass=vehicle.mass + self.mass), drag, mismatch
 
 
 @declare(time=EVENT_TIME, motor=one_of(0, 1, 2, 3), efficiency=in_range(0, 1, "1", lo_open=True))
@@ -65,12 +67,12 @@ class MotorLoss:
     def __post_init__(self) -> None:
         enforce(self, "event")
 
-    def after(self, vehicle: VehicleParams, drag: Optional[DragParams]
-              ) -> tuple[VehicleParams, Optional[DragParams], Optional[np.ndarray]]:
-        gain = np.ones(4)
-        gain[self.motor] = self.efficiency
-        mix = vehicle.mixing
-        return vehicle, drag, mix @ np.diag(gain) @ np.linalg.inv(mix)
+    def after(self, vehicle: VehicleParams, drag: Optional[DragParams],
+              mismatch: Optional[RotationalMismatch]) -> After:
+        base = mismatch if mismatch is not None else RotationalMismatch()
+        gains = list(base.motor_gains)
+        gains[self.motor] *= self.efficiency
+        return vehicle, drag, dataclasses.replace(base, motor_gains=tuple(gains))
 
 
 @declare(time=EVENT_TIME, velocity=list_of(number("m/s"), length=3))
@@ -86,10 +88,10 @@ class Wind:
         enforce(self, "event")
         object.__setattr__(self, "velocity", tuple(float(v) for v in self.velocity))
 
-    def after(self, vehicle: VehicleParams, drag: Optional[DragParams]
-              ) -> tuple[VehicleParams, Optional[DragParams], Optional[np.ndarray]]:
+    def after(self, vehicle: VehicleParams, drag: Optional[DragParams],
+              mismatch: Optional[RotationalMismatch]) -> After:
         base = drag if drag is not None else DragParams()
-        return vehicle, dataclasses.replace(base, wind=self.velocity), None
+        return vehicle, dataclasses.replace(base, wind=self.velocity), mismatch
 
 
 class EventPlant:
@@ -104,9 +106,9 @@ class EventPlant:
             raise ValueError(f"event={event.name} is invalid with plant={plant.name}; allowed: "
                              "a simulated plant (plant=sim_drag, sim_nodrag)")
         self.before, self.event = plant, event
-        vehicle, drag, self.input_map = event.after(plant.vehicle, plant.drag)
+        vehicle, drag, mismatch = event.after(plant.vehicle, plant.drag, plant.mismatch)
         self.after = SimulatedPlant(vehicle, drag, plant.sample_dt, plant.rtol, plant.atol,
-                                    plant.integrator, plant.name, plant.mismatch)
+                                    plant.integrator, plant.name, mismatch)
         self.name, self.sample_dt = plant.name, plant.sample_dt
 
     @property
@@ -116,15 +118,13 @@ class EventPlant:
 
     def advance(self, t0: float, x0: np.ndarray, u: np.ndarray, duration: float) -> PlantSegment:
         """As SimulatedPlant.advance; a segment starting at or after the event time flies
-        the changed plant (the held input through the event's input map)."""
+        the changed plant."""
         if t0 + 1e-9 < self.event_time:
             if t0 + duration > self.event_time + 1e-9:
                 raise ValueError(f"event.time={self.event_time:g} is invalid; allowed: a "
                                  f"multiple of the control period ({duration:g} s)")
             return self.before.advance(t0, x0, u, duration)
-        u = np.asarray(u, dtype=float)
-        return self.after.advance(t0, x0, u if self.input_map is None else self.input_map @ u,
-                                  duration)
+        return self.after.advance(t0, x0, u, duration)
 
     def describe(self) -> dict:
         """The plant before the event, the event and its sizes, for the records."""

@@ -9,7 +9,7 @@ import pytest
 
 from knode_bench.physics import layout
 from knode_bench.physics.dynamics import drag_acceleration
-from knode_bench.physics.params import DragParams, VehicleParams
+from knode_bench.physics.params import DragParams, RotationalMismatch, VehicleParams
 from knode_bench.plants.events import EventPlant, MotorLoss, Payload, Wind
 from knode_bench.plants.sim import SimulatedPlant
 
@@ -23,23 +23,27 @@ def hover(vehicle: VehicleParams) -> tuple[np.ndarray, np.ndarray]:
 
 
 def test_payload_adds_mass_only(vehicle, drag):
-    v, d, mix = Payload(time=1.0, mass=0.006).after(vehicle, drag)
+    v, d, mis = Payload(time=1.0, mass=0.006).after(vehicle, drag, None)
     assert v.mass == pytest.approx(vehicle.mass + 0.006) and v.Jxx == vehicle.Jxx
-    assert d is drag and mix is None
+    assert d is drag and mis is None
 
 
 def test_motor_loss_scales_one_motor(vehicle, drag):
-    _, _, mix = MotorLoss(time=1.0, motor=2, efficiency=0.9).after(vehicle, drag)
+    _, _, mis = MotorLoss(time=1.0, motor=2, efficiency=0.9).after(vehicle, drag, None)
     forces = np.array([0.07, 0.08, 0.075, 0.072])  # N
     u = vehicle.mixing @ forces
-    out = np.linalg.solve(vehicle.mixing, mix @ u)
+    out = np.linalg.solve(vehicle.mixing, mis.input_map(vehicle) @ u)
     np.testing.assert_allclose(out, forces * [1, 1, 0.9, 1], rtol=1e-12)
-    _, _, same = MotorLoss(time=1.0, efficiency=1.0).after(vehicle, drag)
-    np.testing.assert_allclose(same, np.eye(4), atol=1e-12)
+    _, _, same = MotorLoss(time=1.0, efficiency=1.0).after(vehicle, drag, None)
+    assert same.identity
+    # on a plant that already has a weak motor, the gains multiply
+    worn = RotationalMismatch(motor_gains=(1.0, 1.0, 0.5, 1.0))
+    _, _, both = MotorLoss(time=1.0, motor=2, efficiency=0.9).after(vehicle, drag, worn)
+    assert both.motor_gains == (1.0, 1.0, 0.45, 1.0)
 
 
 def test_wind_drag_acts_on_the_air_speed(vehicle, drag):
-    _, windy, _ = Wind(time=1.0, velocity=[0.5, 0.0, 0.0]).after(vehicle, drag)
+    _, windy, _ = Wind(time=1.0, velocity=[0.5, 0.0, 0.0]).after(vehicle, drag, None)
     assert windy.wind == (0.5, 0.0, 0.0) and windy.fuselage_cd == drag.fuselage_cd
     x, _ = hover(vehicle)  # flying with the air at 0.5 m/s: no drag
     np.testing.assert_allclose(drag_acceleration(x, vehicle, windy), 0.0, atol=1e-15)
@@ -57,8 +61,8 @@ def test_event_plant_switches_at_the_event(vehicle, drag, event):
     before = plant.advance(0.05, x, u, 0.05)
     np.testing.assert_array_equal(before.x, base.advance(0.05, x, u, 0.05).x)
     after = plant.advance(0.1, x, u, 0.05)
-    v, d, mix = event.after(vehicle, drag)
-    ref = SimulatedPlant(v, d).advance(0.1, x, u if mix is None else mix @ u, 0.05)
+    v, d, mis = event.after(vehicle, drag, None)
+    ref = SimulatedPlant(v, d, mismatch=mis).advance(0.1, x, u, 0.05)
     np.testing.assert_array_equal(after.x, ref.x)
     assert not np.allclose(after.x, base.advance(0.1, x, u, 0.05).x)
     with pytest.raises(ValueError, match="event.time=0.1 is invalid"):
