@@ -19,8 +19,9 @@ from reports.tables import Display, Study, metrics_wide, override_value
 from reports.text import fmt
 
 SECTION = "online_adaptation"
-NAMES = ("pre_rmse", "post_rmse", "peak_error", "recovery_s", "recovered", "after_s",
-         "event_time", "update_ms_median", "online_updates")
+NAMES = ("pre_rmse", "post_rmse", "peak_error", "recovery_s", "recovered", "recovery_strict_s",
+         "recovered_strict", "after_s", "event_time", "update_ms_median", "online_updates",
+         "recovery_factor", "recovery_floor", "recovery_window_s")
 BEFORE_S, AFTER_S = 3.0, 12.0  # s around the event that the figure shows
 
 
@@ -38,6 +39,9 @@ def event_table(study: Study) -> pd.DataFrame:
             wide[name] = np.nan
     wide["censored"] = wide["recovered"] < 0.5
     wide["recovery_s"] = np.where(wide["censored"], wide["after_s"], wide["recovery_s"])
+    wide["censored_strict"] = wide["recovered_strict"] < 0.5
+    wide["recovery_strict_s"] = np.where(wide["censored_strict"], wide["after_s"],
+                                         wide["recovery_strict_s"])
     return wide
 
 
@@ -60,7 +64,8 @@ def _recovery(df: pd.DataFrame) -> str:
 def model_rows(table: pd.DataFrame, models: list[str], show: Display) -> list[str]:
     """Per event and model: pre/post RMSE, peak, recovered share and recovery time."""
     lines = ["| event | MPC | RMSE before [cm] | RMSE after [cm] | peak after [cm] | "
-             "recovered | recovery [s] |", "|---|---|---|---|---|---|---|"]
+             "recovered | recovery [s] | recovered, 2x pre only |",
+             "|---|---|---|---|---|---|---|---|"]
     for event, ev in table.groupby("event", sort=False):
         for model in models:
             sel = ev[ev["model"] == model]
@@ -70,14 +75,26 @@ def model_rows(table: pd.DataFrame, models: list[str], show: Display) -> list[st
                 f"| {event} | {show.mpc_label(model)} | {fmt(100 * sel['pre_rmse'].median(), 2)} "
                 f"| {fmt(100 * sel['post_rmse'].median(), 2)} | "
                 f"{fmt(100 * sel['peak_error'].median(), 1)} | "
-                f"{int((~sel['censored']).sum())}/{len(sel)} | {_recovery(sel)} |")
+                f"{int((~sel['censored']).sum())}/{len(sel)} | {_recovery(sel)} | "
+                f"{int((~sel['censored_strict']).sum())}/{len(sel)} |")
     return lines
+
+
+def pairs(study: Study) -> list[tuple[str, str]]:
+    """(online, offline) model pairs to compare: meta ``pairs``, else (primary, rival)."""
+    given = study.meta.get("pairs")  # a list (from parquet: an array of arrays)
+    if given is not None and len(given):
+        return [(str(a), str(b)) for a, b in given]
+    return [(str(study.meta.get("primary") or "knode_online"),
+             str(study.meta.get("rival") or "knode"))]
 
 
 def comparison(table: pd.DataFrame, primary: str, rival: str) -> pd.DataFrame:
     """Per event, ``primary`` (online) against ``rival`` (offline): the reduction of the
     post-event RMSE and of the recovery time, % with 95 % bootstrap intervals over cells
-    and seeds (reports.stats), and whether the primary recovers faster."""
+    and seeds (reports.stats), and whether the primary recovers faster: "yes" when the
+    recovery-time reduction's interval lies above 0, "median only" when only its median
+    does, else "no"."""
     rows = []
     for event, ev in table.groupby("event", sort=False):
         if not ({primary, rival} <= set(ev["model"])):
@@ -86,8 +103,12 @@ def comparison(table: pd.DataFrame, primary: str, rival: str) -> pd.DataFrame:
         rec = stats.improvement(_samples(ev, primary, "recovery_s"),
                                 _samples(ev, rival, "recovery_s"))
         a, b = ev[ev["model"] == primary], ev[ev["model"] == rival]
-        faster = float(np.median(a["recovery_s"])) < float(np.median(b["recovery_s"]))
-        rows.append({"event": event, "rmse_gain": err.value, "rmse_lo": err.lo,
+        # faster: the recovery-time reduction's interval lies above 0; a lower median alone
+        # (interval reaching 0) is "median only"
+        median_faster = float(np.median(a["recovery_s"])) < float(np.median(b["recovery_s"]))
+        faster = "yes" if rec.lo > 0 else ("median only" if median_faster else "no")
+        rows.append({"event": event, "primary": primary, "rival": rival,
+                     "rmse_gain": err.value, "rmse_lo": err.lo,
                      "rmse_hi": err.hi, "rmse_p": err.p_better, "recovery_gain": rec.value,
                      "recovery_lo": rec.lo, "recovery_hi": rec.hi,
                      "recovered": int((~a["censored"]).sum()), "runs": len(a),
@@ -130,10 +151,11 @@ def section(study: Study, fig_dir, show: Display,
     table = event_table(study)
     if table.empty:
         return []
-    primary = str(study.meta.get("primary") or "knode_online")
-    rival = str(study.meta.get("rival") or "knode")
+    compared = pairs(study)
     models = [m for m in study.models() if m in set(table["model"])]
     seeds = sorted(int(s) for s in table["seed"].unique())
+    factor, floor = table["recovery_factor"].median(), table["recovery_floor"].median()
+    window = table["recovery_window_s"].median()
     lines = ["", f"## {study.meta.get('title') or 'Online adaptation'}", "",
              f"Each event changes the plant {fmt(table['event_time'].median(), 0)} s into the "
              f"flight (conf/event/); the flights go on for {fmt(table['after_s'].median(), 0)} s "
@@ -141,32 +163,39 @@ def section(study: Study, fig_dir, show: Display,
              f"{fmt(table['speed'].median(), 2)} m/s, seeds {', '.join(map(str, seeds))} (the "
              "learned models' training seeds). The models were trained before the event, on "
              "the plant without it. RMSE of the position error at the control steps, median "
-             "over trajectories and seeds; recovered: the runs whose 1 s trailing RMS came "
-             "back within 2x their own pre-event RMS and stayed there to the end; recovery: "
-             "the median time until then (a run that never recovered counts as recovering at "
-             "the end of the flight: '>=', a lower bound).", ""]
+             f"over trajectories and seeds; recovered: the runs whose {fmt(window, 0)} s "
+             f"trailing RMS came back within {fmt(factor, 0)}x their own pre-event RMS or "
+             f"{fmt(100 * floor, 1)} cm, whichever is larger, and stayed there to the end "
+             f"(last column: within {fmt(factor, 0)}x the pre-event RMS alone, which for a "
+             "model flying sub-millimetre before the event is a band of a millimetre or two); "
+             "recovery: the median time until then (a run that never recovered counts as "
+             "recovering at the end of the flight: '>=', a lower bound).", ""]
     lines += model_rows(table, models, show)
-    comp = comparison(table, primary, rival)
+    comp = pd.concat([comparison(table, a, b) for a, b in compared], ignore_index=True)
     if len(comp):
-        lines += ["", f"{show.mpc_label(primary)} against {show.mpc_label(rival)}, the model "
-                  "it starts from (reduction of the post-event RMSE and of the recovery time, "
-                  "% [95 % bootstrap interval over trajectories and seeds]; P: the probability "
-                  "that a run of the online model has the lower post-event RMSE):", "",
-                  "| event | RMSE after: reduction | P | recovery time: reduction | "
-                  "recovered (online / offline) | online recovers faster |",
-                  "|---|---|---|---|---|---|"]
+        lines += ["", "Each online model against the offline model it starts from (reduction "
+                  "of the post-event RMSE and of the recovery time, % [95 % bootstrap interval "
+                  "over trajectories and seeds]; P: the probability that a run of the online "
+                  "model has the lower post-event RMSE; recovers faster: yes when the "
+                  "recovery-time reduction's interval lies above 0, median only when just its "
+                  "median does):", "",
+                  "| event | online MPC | offline MPC | RMSE after: reduction | P | "
+                  "recovery time: reduction | recovered (online / offline) | "
+                  "online recovers faster |", "|---|---|---|---|---|---|---|---|"]
         for r in comp.itertuples():
             lines.append(
-                f"| {r.event} | {fmt(r.rmse_gain)} % [{fmt(r.rmse_lo)}, {fmt(r.rmse_hi)}] | "
+                f"| {r.event} | {show.mpc_label(r.primary)} | {show.mpc_label(r.rival)} | "
+                f"{fmt(r.rmse_gain)} % [{fmt(r.rmse_lo)}, {fmt(r.rmse_hi)}] | "
                 f"{fmt(r.rmse_p, 2)} | {fmt(r.recovery_gain)} % [{fmt(r.recovery_lo)}, "
                 f"{fmt(r.recovery_hi)}] | {r.recovered}/{r.runs} / {r.rival_recovered}/{r.runs}"
-                f" | {'yes' if r.faster else 'no'} |")
-    online = table[table["model"] == primary]
-    if len(online) and online["update_ms_median"].notna().any():
-        lines += ["", f"{show.mpc_label(primary)}: {fmt(online['online_updates'].median(), 0)} "
-                  f"updates per flight, each "
-                  f"{fmt(online['update_ms_median'].median(), 0)} ms of compute (median, "
-                  "measured inside the sweep; `make bench` times one on a quiet machine)."]
+                f" | {r.faster} |")
+    for primary, _ in compared:
+        online = table[table["model"] == primary]
+        if len(online) and online["update_ms_median"].notna().any():
+            lines += ["", f"{show.mpc_label(primary)}: "
+                      f"{fmt(online['online_updates'].median(), 0)} updates per flight, each "
+                      f"{fmt(online['update_ms_median'].median(), 0)} ms of compute (median, "
+                      "measured inside the sweep; `make bench` times one on a quiet machine)."]
     data = curves(study, table)
     if plot is not None and data:
         path = fig_dir / "online_adaptation.png"

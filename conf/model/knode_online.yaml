@@ -2,7 +2,7 @@
 # name) flies first, and a learner refits its MLP in flight on the last `window` s of observed
 # states every `period` s; the new weights reach the running MPC `delay` s later (simulated
 # clock) without recompiling. The learner's settings (model.online.*: period, window,
-# stride, steps, lr, bias_lr_scale, delay, start) and their defaults are
+# stride, steps, lr, bias_lr_scale, delay, start, rule, anchor, layers) and their defaults are
 # training/online.py's OnlineSettings; online.start=zero flies the same network with no
 # residual until the first update.
 defaults:

@@ -118,41 +118,57 @@ def solver_metrics(solve_time: np.ndarray, success: np.ndarray) -> dict[str, flo
 
 
 def event_metrics(t: np.ndarray, err: np.ndarray, t_event: float, pre_s: float = 3.0,
-                  window_s: float = 1.0, factor: float = 2.0) -> dict[str, float]:
+                  window_s: float = 1.0, factor: float = 2.0,
+                  floor: float = 0.005) -> dict[str, float]:
     """Tracking around an in-flight event (#16).
 
     Args:
         t: (K,) control-step times, s; err: (K,) position error norm there, m.
         t_event: s, when the plant changed; pre_s: s of flight before it that set the
             pre-event level; window_s: s of the trailing RMS that decides recovery;
-            factor: recovered = the trailing RMS back within ``factor`` x the pre-event RMS.
+            factor: recovered = the trailing RMS back within ``factor`` x the pre-event RMS,
+            or within ``floor`` m where that is larger; floor: m, the band's least width.
+            A learned model can fly sub-millimetre before the event, and then 2x its own
+            level is a band of a millimetre or two, narrower than the run-to-run wobble of
+            an online learner's refits and far below what the paper's figures resolve; the
+            floor keeps the rule from rewarding a worse pre-event level with a wider band.
     Returns:
         pre_rmse, post_rmse (all of the flight after the event), peak_error (m);
-        recovery_s: s after the event from which the trailing RMS stays recovered to the end
-        of the flight (0: it never left; NaN: not recovered by the end); recovered (1/0);
-        event_time and after_s (s of flight after the event: the censoring time).
+        recovery_s: s after the event from which the trailing RMS stays inside the band to
+        the end of the flight (0: it never left; NaN: not recovered by the end); recovered
+        (1/0); the same without the floor (band = factor x pre only): recovery_strict_s,
+        recovered_strict; event_time and after_s (s of flight after the event: the
+        censoring time); the rule itself: recovery_factor, recovery_floor (m),
+        recovery_window_s (s), for the report to state.
     """
     t, err = np.asarray(t, float), np.asarray(err, float)
     before = (t >= t_event - pre_s) & (t < t_event)
     after = t >= t_event
     if not after.any():  # the flight ended before the event (e.g. it diverged)
         return {k: float("nan") for k in ("pre_rmse", "post_rmse", "peak_error", "recovery_s",
-                                          "recovered", "after_s")} | {"event_time": float(t_event)}
+                                          "recovered", "recovery_strict_s", "recovered_strict",
+                                          "after_s")} | {"event_time": float(t_event),
+                                                         "recovery_factor": float(factor),
+                                                         "recovery_floor": float(floor),
+                                                         "recovery_window_s": float(window_s)}
     pre = float(np.sqrt(np.mean(err[before] ** 2))) if before.any() else float("nan")
     out = {"pre_rmse": pre, "post_rmse": float(np.sqrt(np.mean(err[after] ** 2))),
            "peak_error": float(np.max(err[after])), "event_time": float(t_event),
-           "after_s": float(t[-1] - t_event)}
+           "after_s": float(t[-1] - t_event), "recovery_factor": float(factor),
+           "recovery_floor": float(floor), "recovery_window_s": float(window_s)}
     sq = np.concatenate([[0.0], np.cumsum(err ** 2)])
     lo = np.searchsorted(t, t - window_s + 1e-9)  # the trailing window of each step
     trailing = np.sqrt((sq[1:] - sq[lo]) / (np.arange(1, len(t) + 1) - lo))
     idx = np.flatnonzero(after)
-    bad = idx[trailing[idx] > factor * pre]
-    if not len(bad):
-        out.update(recovery_s=0.0, recovered=1.0)
-    elif bad[-1] == len(t) - 1:
-        out.update(recovery_s=float("nan"), recovered=0.0)
-    else:
-        out.update(recovery_s=float(t[bad[-1] + 1] - t_event), recovered=1.0)
+    for suffix, band in (("", max(factor * pre, floor)), ("_strict", factor * pre)):
+        bad = idx[trailing[idx] > band]
+        if not len(bad):
+            time_s, ok = 0.0, 1.0
+        elif bad[-1] == len(t) - 1:
+            time_s, ok = float("nan"), 0.0
+        else:
+            time_s, ok = float(t[bad[-1] + 1] - t_event), 1.0
+        out[f"recovery{suffix}_s"], out[f"recovered{suffix}"] = time_s, ok
     return out
 
 

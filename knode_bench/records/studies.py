@@ -29,7 +29,8 @@ JOB_COLUMNS = ("study", "job", "status", "error", "reused", "config_hash", "git_
 DISPLAY = ("label", "mpc_label", "colour", "note", "recipe", "differs")  # a model's display block
 STUDY_COLUMNS = ("study", "task", "title", "scope", "section", "order", "baseline", "rival",
                  "primary", "training", "metric", "description",
-                 "factorial")  # the gap analysis's second-stage levels (reports/ablation.py)
+                 "factorial",  # the gap analysis's second-stage levels (reports/ablation.py)
+                 "pairs")  # (online, offline) models to compare (reports/online.py)
 IDENTITY = ("study", "job", "config_hash", "data_fraction", "subsample", "budget")
 
 

@@ -29,6 +29,16 @@ def test_never_left_and_never_recovered():
     assert stuck["post_rmse"] == pytest.approx(0.05)
 
 
+def test_the_band_has_a_floor_and_the_strict_rule_has_none():
+    # 1 mm before the event, 4 mm after it: inside the 5 mm floor, outside 2 x 1 mm
+    err = np.where(T >= 12.0, 0.004, np.where(T >= 8.0, 0.05, 0.001))
+    m = event_metrics(T, err, 8.0, factor=2.0, floor=0.005)
+    assert m["recovered"] == 1.0 and 4.0 <= m["recovery_s"] <= 5.0
+    assert m["recovered_strict"] == 0.0 and np.isnan(m["recovery_strict_s"])
+    wide = event_metrics(T, np.where(T >= 12.0, 0.015, np.where(T >= 8.0, 0.1, 0.01)), 8.0)
+    assert wide["recovery_s"] == wide["recovery_strict_s"]  # 2 x 1 cm is above the floor
+
+
 def test_derivative_errors():
     from knode_bench.evaluation.metrics import derivative_errors
 

@@ -37,7 +37,7 @@ GRID_SIZE = {"train_models": 9, "open_loop_grid": 648, "closed_loop_grid": 864,
              "sample_complexity_draws": 60, "protocol_ablation": 1458,
              "protocol_ablation_open_loop": 972, "generalisation": 864,
              "generalisation_open_loop": 648, "generalisation_lofo": 144,
-             "online_adaptation": 72, "rotational_uncertainty": 144}
+             "online_adaptation": 108, "rotational_uncertainty": 144}
 SEEDS = {"physical_analog": 15, "physical_models": 1, "generalisation_lofo": 1}  # seeds in the grid (default 3)
 TIMING = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "realtime_factor", "train_seconds",
           "update_ms_median"}

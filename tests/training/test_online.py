@@ -107,3 +107,74 @@ def test_task_with_an_online_model_and_an_event(tmp_path):
     assert m["online_updates"] == 4 and np.isfinite(m["update_ms_median"])
     assert {"pre_rmse", "post_rmse", "recovery_s", "recovered", "event_time"} <= set(m)
     assert m["event_time"] == 0.5
+
+
+@pytest.mark.unit
+def test_floored_outputs_keep_the_function(rng):
+    from dataclasses import replace
+
+    from knode_bench.training.online import OUTPUT_FLOORS, floored_outputs
+
+    model = online(rng)
+    tiny = replace(model.spec, out_scale=np.full(len(model.spec.outputs), 1e-3))
+    before = OnlineKNODEModel(model.vehicle, tiny, model.layers, model.act)
+    spec, layers = floored_outputs(tiny, model.layers)
+    after = OnlineKNODEModel(model.vehicle, spec, layers, model.act)
+    assert list(spec.out_scale) == [OUTPUT_FLOORS[n] for n in spec.outputs]
+    x = rng.normal(size=(16, 12)) * 0.3
+    u = np.tile(model.vehicle.hover_input, (16, 1))
+    np.testing.assert_allclose(after.xdot(x, u), before.xdot(x, u), rtol=1e-12, atol=1e-12)
+
+
+def _hover_residual(model, layers):
+    m = OnlineKNODEModel(model.vehicle, model.spec, layers, model.act)
+    return np.stack(m.residual(np.zeros(12), model.vehicle.hover_input), axis=-1)
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize("rule", ["derivative", "rk4"])
+def test_each_rule_learns_a_payload(rng, rule):
+    """From no residual, 0.8 s of updates on a plant carrying the payload from 0.05 s move
+    the residual's vz at hover to the payload's: the thrust T over the heavier vehicle less
+    T / m, -T dm / (m (m + dm)), between -g dm / (m + dm) (T = m g) and -g dm / m (T holding
+    the heavier vehicle)."""
+    from knode_bench.training.online import floored_outputs
+
+    base = online(rng)
+    spec, layers = floored_outputs(base.spec, zeroed(base))
+    settings = OnlineSettings(period=0.1, window=0.2, stride=2, steps=30, delay=0.0, rule=rule)
+    model = OnlineKNODEModel(base.vehicle, spec, layers, base.act, online=settings)
+    payload = Payload(time=0.05)
+    _, learner = flight(model, duration=0.85, event=payload)
+    v = model.vehicle
+    light, heavy = (-9.81 * payload.mass / (v.mass + payload.mass),
+                    -9.81 * payload.mass / v.mass)  # m/s^2
+    learned = learner.model.__class__(v, spec, [(W.detach().numpy(), b.detach().numpy())
+                                                for W, b in zip(learner.params[::2],
+                                                                learner.params[1::2])], base.act)
+    vz = _hover_residual(learned, learned.layers)[spec.outputs.index("vz")]
+    assert 1.1 * heavy < vz < 0.5 * light  # more than half of the way, not past it
+
+
+@pytest.mark.unit
+def test_last_layer_only_and_the_anchor(rng):
+    model = online(rng)
+    x = np.cumsum(rng.normal(size=(26, 12)) * 1e-3, axis=0)
+    seg = PlantSegment(t=0.002 * np.arange(1, 26), x=x[1:])
+
+    def fitted(**kw):
+        learner = OnlineLearner(model, OnlineSettings(period=0.05, window=1.0, stride=1,
+                                                      steps=20, lr=1e-2, **kw), 0.002)
+        learner.observe(0.0, x[0], model.vehicle.hover_input, seg)
+        assert len(learner.log) == 1
+        return [p.detach().numpy() for p in learner.params]
+
+    start = [np.asarray(a, float) for wb in model.layers for a in wb]
+    last = fitted(layers="last", anchor=0.0)
+    for p, p0 in zip(last[:-2], start[:-2]):
+        np.testing.assert_array_equal(p, p0)  # the hidden layers stay
+    assert not np.array_equal(last[-1], start[-1])
+    free, pulled = fitted(anchor=0.0), fitted(anchor=1e4)
+    dist = [sum(float(np.sum((p - p0) ** 2)) for p, p0 in zip(ps[:-1], start[:-1]))
+            for ps in (free, pulled)]
+    assert dist[1] < 0.5 * dist[0]
