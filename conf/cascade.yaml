@@ -3,7 +3,7 @@
 defaults:
   - cascade_schema
   - vehicle: crazyflie
-  - plant: rotorpy
+  - plant: rotorpy_se3
   - mocap: vicon
   - model: cf_nominal
   - traj: circle

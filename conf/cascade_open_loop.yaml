@@ -3,7 +3,7 @@
 defaults:
   - cascade_open_loop_schema
   - vehicle: crazyflie
-  - plant: rotorpy
+  - plant: rotorpy_se3
   - mocap: vicon
   - model: cf_knode
   - traj: circle

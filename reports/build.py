@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from reports import ablation, figures, generalisation, online, physical, rotational
+from reports import (ablation, cross_plant, figures, generalisation, online, physical,
+                     rotational)
 from reports.headline import baseline as _baseline, headlines, learned_cells
 from reports.tables import (PAPER_TABLE1, Display, Study, baseline_cells, discover, display,
                             error_split, solve_times)
@@ -39,7 +40,7 @@ ABLATION = (ablation.SECTION, ablation.OPEN_SECTION)  # drawn by reports/ablatio
 GENERALISATION = (generalisation.SECTION, generalisation.OPEN_SECTION,  # reports/generalisation.py
                   generalisation.LOFO_SECTION)
 DRAWN = (*PAPER_SECTIONS, *ABLATION, *GENERALISATION, online.SECTION,  # the rest: summaries
-         rotational.SECTION)
+         rotational.SECTION, cross_plant.SECTION, cross_plant.LAG_SECTION)
 BUDGET_MS = 50.0  # ms per MPC step at 20 Hz: the real-time budget
 
 
@@ -160,6 +161,8 @@ def build(studies_dir: Path, out: Path) -> Path:
                             figures.event_errors)
     lines += rotational.section(_section(studies, rotational.SECTION), fig_dir, show,
                                 figures.level_heatmap)
+    lines += cross_plant.section(_section(studies, cross_plant.SECTION),
+                                 _section(studies, cross_plant.LAG_SECTION), show)
     for st in studies.values():
         if st.section not in DRAWN:
             lines += summary_section(st, show)

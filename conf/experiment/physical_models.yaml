@@ -3,7 +3,7 @@
 # flight logs; run one after the other so that the second reuses the first's dataset.
 #   python -m tasks.train -m +experiment=physical_models
 defaults:
-  - override /plant: rotorpy
+  - override /plant: rotorpy_se3
   - override /hydra/sweeper: skipping   # done jobs left out before launch
 
 study: physical_models

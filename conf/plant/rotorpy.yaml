@@ -1,13 +1,15 @@
-# RotorPy's Crazyflie 2.0 (rotorpy.vehicles.crazyflie_params) with its aerodynamics on, flown
-# by RotorPy's SE(3) geometric controller at 490 Hz (5 inner periods per mocap frame).
-# The vehicle carries its motion-capture markers: 32 g (paper Sec. IV-A), while the
-# on-board controller keeps the file's 30 g.
+# RotorPy's Crazyflie 2.0 (rotorpy.vehicles.crazyflie_params) flown directly by the 12-D MPC
+# (#15, cross-plant): the MPC's [thrust, moments] become motor-speed commands through
+# RotorPy's own allocation (x layout, its k_m), RotorPy's first-order motors (tau_m) and
+# aerodynamics (rotor drag, induced inflow) on, RK4 every 2 ms (plants/rotorpy_motors.py).
+# A plant nobody here wrote: tasks.closed_loop, tasks.open_loop and the simulated training
+# data fly it like plant=sim_drag. The cascade's RotorPy (with its on-board SE(3)
+# controller) is plant=rotorpy_se3.
 defaults:
-  - rotorpy_schema
+  - rotorpy_motors_schema
   - _self_
-_target_: knode_bench.plants.rotorpy.RotorPyPlant
+_target_: knode_bench.plants.rotorpy_motors.RotorPyMotorPlant
 name: rotorpy
-inner_rate_hz: 490.0
 aero: true
-param_overrides:
-  mass: 0.032   # kg (RotorPy file: 0.030)
+sample_dt: 0.002   # s (paper Sec. IV-A: 2 ms samples)
+param_overrides: {}  # entries of RotorPy's quad_params (e.g. +plant.param_overrides.tau_m=0.03)

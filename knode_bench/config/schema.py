@@ -73,6 +73,7 @@ _KNODE_TRAINING = P + "training.knode.KNODETraining"
 KNODETrainingConf = builds(_KNODE_TRAINING, epochs=(int, budgeted(
     "train_epochs", signature_defaults(get_object(_KNODE_TRAINING))["epochs"])))
 RotorPyPlantConf = builds(P + "plants.rotorpy.RotorPyPlant")
+RotorPyMotorPlantConf = builds(P + "plants.rotorpy_motors.RotorPyMotorPlant")
 RecordedPlantConf = builds(P + "plants.recorded.RecordedPlant")
 MocapConf = builds(P + "sensors.mocap.MotionCapture")
 TranslationalWeightsConf = builds(P + "control.ocp.TranslationalWeights")
@@ -360,6 +361,7 @@ def register_configs() -> None:
     for task, schema in TASK_SCHEMAS.items():
         cs.store(name=f"{task}_schema", node=schema)
     cs.store(group="plant", name="rotorpy_schema", node=RotorPyPlantConf)
+    cs.store(group="plant", name="rotorpy_motors_schema", node=RotorPyMotorPlantConf)
     cs.store(group="plant", name="recorded_schema", node=RecordedPlantConf)
     cs.store(group="mocap", name="mocap_schema", node=MocapConf)
     cs.store(group="mpc", name="cascade_mpc_schema", node=CascadeMPCConf)

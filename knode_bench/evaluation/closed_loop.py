@@ -93,7 +93,11 @@ def fly(plant: SimulatedPlant, mpc: MPC, reference: Reference, duration: float,
         theta = adapter.parameters_at(t) if adapter is not None else None
         if theta is not None:
             mpc.set_residual_parameters(theta)
-        step = mpc.step(x, xref)
+        try:
+            step = mpc.step(x, xref)
+        except RuntimeError:  # the solver failed on the state (e.g. the vehicle flipped)
+            diverged = True
+            break
         for key, val in (("t", t), ("x", x), ("xref", xref[0]), ("u", step.u),
                          ("solve_time", step.solve_time), ("iterations", step.iterations),
                          ("status", step.status), ("success", step.success),

@@ -12,7 +12,7 @@ One row per motion-capture frame as the base station handled it:
     ax_cmd, ay_cmd,   m/s^2    yes       acceleration command sent at t (world frame,
     az_cmd                               gravity excluded), held until the next row
 
-Other columns are kept but ignored (logs from ``plant=rotorpy`` add ``true_*`` columns
+Other columns are kept but ignored (logs from ``plant=rotorpy_se3`` add ``true_*`` columns
 with the simulator's state). Reading validates the file and raises :class:`FlightLogError`
 with one line naming the file and the column: missing columns, non-numeric values, NaNs,
 non-monotonic or duplicated time, and values whose size suggests other units.

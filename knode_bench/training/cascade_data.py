@@ -1,6 +1,6 @@
 """Training data of the cascade from flight logs (paper Sec. IV-A, physical experiments).
 
-The logs come from the configured plant: ``plant=rotorpy`` flies the data spec's circles
+The logs come from the configured plant: ``plant=rotorpy_se3`` flies the data spec's circles
 with the nominal MPC; ``plant=recorded`` reads the listed parquet logs. Either way the
 dataset is built alike: velocity from the positions by central differences (or the
 logged velocity, ``velocity: logged``), low-pass filtered with a zero-phase fifth-order

@@ -20,7 +20,7 @@ pytestmark = pytest.mark.integration
 
 GROUPS = ["vehicle", "drag", "plant", "model", "traj", "mpc", "mocap"]
 # options that belong to the cascade (physical-experiment analog): composed in conf/cascade.yaml
-CASCADE = {("plant", "rotorpy"), ("plant", "recorded"), ("model", "cf_nominal"),
+CASCADE = {("plant", "rotorpy_se3"), ("plant", "recorded"), ("model", "cf_nominal"),
            ("model", "cf_knode"), ("model", "cf_gp"), ("mpc", "cascade")}
 
 
@@ -81,7 +81,7 @@ def test_cascade_model_on_a_simulated_plant_is_refused():
 
     cfg = compose_cfg("train", ["model=cf_knode", *TINY_LEARNED])  # plant: sim_drag
     with pytest.raises(ConfigError, match=re.escape("plant=sim_drag is invalid for the training "
-                                                    "data (model.data); allowed: recorded, rotorpy")):
+                                                    "data (model.data); allowed: recorded, rotorpy_se3")):
         validate(cfg)
 
 

@@ -251,14 +251,14 @@ def test_closed_loop_refuses_a_recorded_plant(tmp_path):
     cfg = compose_cfg("cascade", ["plant=recorded", f"plant.flights=[{{path:{paths[0]},split:test}}]",
                                   f"output_dir={tmp_path / 'o'}"])
     with pytest.raises(ConfigError, match="plant=recorded is invalid for tasks.cascade; allowed: "
-                                          "rotorpy"):
+                                          "rotorpy_se3"):
         validate(cfg)
 
 
 BAD_CASCADE = [
     (["scenario=foo"], "scenario=foo is not an option; allowed: large_circle, slow_circle, "
                        "small_circle, training_circle"),
-    (["plant=recorded"], "plant=recorded is invalid for tasks.cascade; allowed: rotorpy"),
+    (["plant=recorded"], "plant=recorded is invalid for tasks.cascade; allowed: rotorpy_se3"),
     (["plant.inner_rate_hz=500"], "plant.inner_rate_hz=500.0 is invalid; allowed: a multiple of "
                                   "mocap.rate_hz=98.0"),
     (["mpc.dt=0.02"], "mpc.dt=0.02 is invalid; allowed: 1/mocap.rate_hz"),

@@ -30,15 +30,18 @@ EXPERIMENT_TASK = {"train_models": "train", "open_loop_grid": "open_loop",
                    "protocol_ablation_open_loop": "open_loop", "generalisation": "closed_loop",
                    "generalisation_open_loop": "open_loop", "generalisation_lofo": "closed_loop",
                    "online_adaptation": "closed_loop",
-                   "rotational_uncertainty": "closed_loop"}
+                   "rotational_uncertainty": "closed_loop", "cross_plant": "closed_loop",
+                   "rotorpy_lag": "closed_loop"}
 GRID_SIZE = {"train_models": 9, "open_loop_grid": 648, "closed_loop_grid": 864,
              "fig5_trajectories": 9, "sample_complexity": 30, "physical_models": 2,
              "physical_analog": 180, "sample_complexity_steps": 120,
              "sample_complexity_draws": 60, "protocol_ablation": 1458,
              "protocol_ablation_open_loop": 972, "generalisation": 864,
              "generalisation_open_loop": 648, "generalisation_lofo": 144,
-             "online_adaptation": 108, "rotational_uncertainty": 144}
-SEEDS = {"physical_analog": 15, "physical_models": 1, "generalisation_lofo": 1}  # seeds in the grid (default 3)
+             "online_adaptation": 108, "rotational_uncertainty": 144, "cross_plant": 36,
+             "rotorpy_lag": 7}
+SEEDS = {"physical_analog": 15, "physical_models": 1, "generalisation_lofo": 1,
+         "rotorpy_lag": 1}  # seeds in the grid (default 3)
 TIMING = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "realtime_factor", "train_seconds",
           "update_ms_median"}
 
@@ -229,7 +232,7 @@ def _fake_physical(root: Path) -> None:
                                       ("failed_solves", 0.0)):
                     metrics.append({"run_id": job, "task": "cascade", "model": model,
                                     "traj": "circle", "radius": 0.5, "speed": 0.5,
-                                    "plant": "rotorpy", "seed": seed, "metric": metric,
+                                    "plant": "rotorpy_se3", "seed": seed, "metric": metric,
                                     "value": value, "scenario": scen, "job_model": f"cf_{model}",
                                     "study": "physical_analog", "job": job, "config_hash": job,
                                     "data_fraction": 1.0})

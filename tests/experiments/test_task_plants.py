@@ -31,7 +31,7 @@ TINY = {
 
 
 def test_every_task_and_plant_is_covered():
-    assert set(TINY) == set(TASKS) and {"sim_drag", "rotorpy", "recorded"} <= set(PLANTS)
+    assert set(TINY) == set(TASKS) and {"sim_drag", "rotorpy", "rotorpy_se3", "recorded"} <= set(PLANTS)
 
 
 def _recorded(tmp: Path) -> list[str]:
@@ -69,5 +69,5 @@ def test_task_plant_pair_runs_or_is_refused_in_one_line(task, plant, tmp_path, m
 
 
 def test_plant_options_follow_the_declared_interfaces():
-    assert plant_options(("sampled",)) == ["sim_drag", "sim_nodrag"]
-    assert plant_options(("setpoint", "logs")) == ["recorded", "rotorpy"]
+    assert plant_options(("sampled",)) == ["rotorpy", "sim_drag", "sim_nodrag"]
+    assert plant_options(("setpoint", "logs")) == ["recorded", "rotorpy_se3"]
