@@ -114,6 +114,19 @@ def motor_command(controller, vehicle, s: ca.SX, sp: ca.SX) -> ca.SX:
     return ca.fmin(ca.fmax(speeds, vehicle.rotor_speed_min), vehicle.rotor_speed_max)
 
 
+def held_step(vehicle, s: ca.SX, cmd: ca.SX, h: float) -> ca.SX:
+    """RotorPy's state (20,) after one classical RK4 step of h s with the motor-speed command
+    cmd (4,) rad/s held, the quaternion renormalised (as RotorPy's ``step``)."""
+    f = lambda y: state_derivative(vehicle, y, cmd)  # noqa: E731
+    k1 = f(s)
+    k2 = f(s + 0.5 * h * k1)
+    k3 = f(s + 0.5 * h * k2)
+    k4 = f(s + h * k3)
+    nxt = s + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    q = nxt[6:10] / ca.sqrt(ca.sumsqr(nxt[6:10]))
+    return ca.vertcat(nxt[0:6], q, nxt[10:20])
+
+
 def inner_step(vehicle, controller, h: float):
     """(s (20,), setpoint (10,)) -> [s after one inner period h (s)]: command, RK4,
     renormalise. Compiled once per content (vehicle, controller, h) into the code cache and
@@ -124,15 +137,7 @@ def inner_step(vehicle, controller, h: float):
 def inner_function(vehicle, controller, h: float) -> ca.Function:
     """The symbolic form of :func:`inner_step`."""
     s, sp = ca.SX.sym("s", STATE), ca.SX.sym("sp", SETPOINT)
-    cmd = motor_command(controller, vehicle, s, sp)
-    f = lambda y: state_derivative(vehicle, y, cmd)  # noqa: E731
-    k1 = f(s)
-    k2 = f(s + 0.5 * h * k1)
-    k3 = f(s + 0.5 * h * k2)
-    k4 = f(s + h * k3)
-    nxt = s + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-    q = nxt[6:10] / ca.sqrt(ca.sumsqr(nxt[6:10]))
-    nxt = ca.vertcat(nxt[0:6], q, nxt[10:20])
+    nxt = held_step(vehicle, s, motor_command(controller, vehicle, s, sp), h)
     probe = ca.Function("probe", [s, sp], [nxt])
     tag = hashlib.sha256(str(probe).encode() + repr(probe.serialize()).encode()).hexdigest()[:10]
     return ca.Function(f"rotorpy_inner_{tag}", [s, sp], [nxt])

@@ -58,17 +58,10 @@ def euler_from_quat(q: np.ndarray) -> np.ndarray:
 def steps_function(vehicle, h: float, n: int):
     """(s (20,), cmd (4,) rad/s) -> [states (20, n)]: n RK4 steps of h s of RotorPy's state
     derivative with cmd held, the quaternion renormalised after each (as RotorPy's step)."""
-    from knode_bench.plants.rotorpy_compiled import STATE, state_derivative
+    from knode_bench.plants.rotorpy_compiled import STATE, held_step
 
     s, cmd = ca.SX.sym("s", STATE), ca.SX.sym("cmd", 4)
-    f = lambda y: state_derivative(vehicle, y, cmd)  # noqa: E731
-    k1 = f(s)
-    k2 = f(s + 0.5 * h * k1)
-    k3 = f(s + 0.5 * h * k2)
-    k4 = f(s + h * k3)
-    nxt = s + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-    q = nxt[6:10] / ca.sqrt(ca.sumsqr(nxt[6:10]))
-    one = ca.Function("rotorpy_motor_step", [s, cmd], [ca.vertcat(nxt[0:6], q, nxt[10:20])])
+    one = ca.Function("rotorpy_motor_step", [s, cmd], [held_step(vehicle, s, cmd, h)])
     S, C = ca.MX.sym("s", STATE), ca.MX.sym("cmd", 4)
     states, x = [], S
     for _ in range(n):
