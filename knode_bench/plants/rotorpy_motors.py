@@ -19,6 +19,7 @@ speeds (motors settled). So the plant is stateful: one object per flight (not re
 from __future__ import annotations
 
 import copy
+import hashlib
 import json
 from typing import ClassVar, Optional
 
@@ -67,8 +68,6 @@ def steps_function(vehicle, h: float, n: int):
     for _ in range(n):
         x = one(x, C)
         states.append(x)
-    import hashlib
-
     tag = hashlib.sha256(repr(one.serialize()).encode()).hexdigest()[:10]
     return native(ca.Function(f"rotorpy_motors_{tag}_x{n}", [S, C], [ca.horzcat(*states)]))
 
