@@ -4,8 +4,7 @@ defaults:
   - data_schema
   - /mpc@mpc: rti
   - _self_
-train:
-  - {radius: 3.0, speed: 1.0}
-  - {radius: 6.0, speed: 1.0}
+# (a gap-analysis level may fly other flights: paper_recipe.train, conf/ablation/data_*.yaml)
+train: "${oc.create:${oc.select:paper_recipe.train,[{radius: 3.0, speed: 1.0, phase: 0.0, duration: null}, {radius: 6.0, speed: 1.0, phase: 0.0, duration: null}]}}"
 validation:
   - {radius: 4.0, speed: 1.0}

@@ -47,7 +47,7 @@ hydra:
     # the level varies slowest: each level's models are trained by its first jobs and the
     # rest reuse them; model and seed fastest (see closed_loop_grid)
     params:
-      ablation: base,drag_linear,rotor_cd_pos,rotor_cd_mid,rotor_cd_large,fuselage_double,rotor_cd_large_fuselage_double,dtw_coarse,mpc_unit
+      ablation: base,drag_linear,rotor_cd_pos,rotor_cd_mid,rotor_cd_large,fuselage_double,rotor_cd_large_fuselage_double,dtw_coarse,mpc_unit,data_phases,data_laps,inputs_velocity
       traj: circle,lemniscate
       radius: 2,4,7
       speed: 0.5,1.0,1.75

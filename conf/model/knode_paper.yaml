@@ -8,13 +8,15 @@ defaults:
 _target_: knode_bench.training.build.knode_model
 name: knode_paper
 architecture:
-  inputs: [x, y, z, vx, vy, vz, phi, theta, psi, p, q, r, thrust, mx, my, mz]
+  # (a gap-analysis level may give it others: paper_recipe.inputs, ablation=inputs_velocity)
+  inputs: ${oc.create:${oc.select:paper_recipe.inputs,[x, y, z, vx, vy, vz, phi, theta, psi, p, q, r, thrust, mx, my, mz]}}
   outputs: [x, y, z, vx, vy, vz, phi, theta, psi, p, q, r]
   hidden: [64, 16]
   activation: tanh
 training:
   # 8000 samples (make bench compares a 10x longer run); +train_epochs=N: N epochs (quick runs)
-  epochs: ${oc.select:train_epochs,200}
+  # paper_recipe.epochs: a data-coverage level's epochs for the same gradient steps
+  epochs: ${oc.select:train_epochs,${oc.select:paper_recipe.epochs,200}}
   batch_size: 500
 display:             # the report's label and colour (no effect on any result)
   label: "KNODE, paper recipe"

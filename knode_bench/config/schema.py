@@ -257,6 +257,14 @@ class TaskConf:
     vehicle: Any = MISSING
     drag: Any = MISSING
     plant: Any = MISSING
+    # changes to the paper's recipe for the gap analysis's levels (conf/ablation/data_*.yaml,
+    # inputs_velocity.yaml): keys of PAPER_RECIPE_KEYS, read by conf/data/paper.yaml and
+    # conf/model/knode_paper.yaml; null = the recipe as printed
+    paper_recipe: Any = None
+
+
+# what a gap-analysis level may change in the paper's recipe (TaskConf.paper_recipe)
+PAPER_RECIPE_KEYS = ("train", "inputs", "epochs")
 
 
 FLIGHT_RULES: Mapping[str, Rule] = {

@@ -8,6 +8,9 @@ A study may also name, in ``hydra.sweeper.seed_free``, the jobs whose results ca
 depend on the seed (e.g. ``model=nominal`` on the noise-free simulated plant: no training,
 no random draw): each such job runs for the sweep's first seed only (:func:`drop_seed_repeats`),
 and the report takes one value per cell for it (the median over its runs) as it always has.
+
+Jobs are launched in the order :func:`leaders_first` gives (``hydra.sweeper.cell_keys``):
+the first job of each group of jobs that share their trained models, then the rest.
 """
 
 from __future__ import annotations
@@ -44,6 +47,25 @@ def drop_seed_repeats(jobs: Sequence[Sequence[str]],
             continue
         out.append(list(job))
     return out
+
+
+def leaders_first(jobs: Sequence[Sequence[str]],
+                  cell_keys: Sequence[str] = ()) -> list[list[str]]:
+    """The jobs in launch order: the first job of every group, then the others, each part
+    in the given (grid) order. A group is the jobs whose overrides agree but for the
+    ``cell_keys`` (the keys that only pick where a model is evaluated: trajectory, radius,
+    speed...), so its jobs share their trained models and the group's first job trains
+    them. Launched first, those trainings run side by side on the workers; in grid order,
+    a worker would often reach a job whose model another worker is still training, and wait
+    on the model cache's lock. Which job runs when changes no result (each job builds or
+    loads what its config names; tests/experiments/test_launchers.py)."""
+    cells = set(cell_keys)
+    seen, leaders, followers = set(), [], []
+    for job in jobs:
+        group = tuple(sorted(o for o in job if o.lstrip("+~").partition("=")[0] not in cells))
+        (followers if group in seen else leaders).append(list(job))
+        seen.add(group)
+    return leaders + followers
 
 
 def sweep_jobs(params: Mapping[str, object] | None, overrides: Sequence[str],

@@ -119,6 +119,19 @@ def validate(cfg: DictConfig, task_rules: Any = None) -> None:
         message = cross(node) if cross is not None else None
         if message:
             raise ConfigError(f"{key}.{message}" if key else message)
-    message = schema.cross(cfg) if schema is not None else None
+    message = (_recipe_rule(cfg) or schema.cross(cfg)) if schema is not None else None
     if message:
         raise ConfigError(message)
+
+
+def _recipe_rule(cfg: DictConfig) -> str | None:
+    """paper_recipe (a gap-analysis level's change to the paper's recipe) names only keys
+    the recipe reads (schema.PAPER_RECIPE_KEYS)."""
+    from knode_bench.config.schema import PAPER_RECIPE_KEYS
+
+    recipe = cfg.get("paper_recipe")
+    unknown = sorted(set(recipe.keys()) - set(PAPER_RECIPE_KEYS)) if recipe is not None else []
+    if unknown:
+        return (f"paper_recipe.{unknown[0]}={recipe[unknown[0]]} is invalid; allowed: "
+                f"{', '.join(PAPER_RECIPE_KEYS)}")
+    return None

@@ -22,6 +22,10 @@ Third, jobs named in ``seed_free`` run for the sweep's first seed only
 (:func:`knode_bench.config.sweep.drop_seed_repeats`; the pipeline's pending count and
 sweep.json use the same expansion).
 
+Fourth, the jobs are launched with the first job of each group that shares trained models
+first (:func:`knode_bench.config.sweep.leaders_first`, groups by ``cell_keys``), so that
+the workers train distinct models side by side instead of waiting on each other's lock.
+
 Only sweeps whose job directories are named by their overrides (``subdir:
 ${hydra.job.override_dirname}``, as every study's) can be filtered: with the job number in
 the name, dropping a job would rename the others, so such sweeps run as with the basic sweeper.
@@ -45,7 +49,7 @@ import yaml
 
 from knode_bench.config import CONF_DIR
 from knode_bench.config.loader import memo_context
-from knode_bench.config.sweep import drop_seed_repeats
+from knode_bench.config.sweep import drop_seed_repeats, leaders_first
 from knode_bench.records.cache import spec_hash
 from knode_bench.records.markers import read_marker
 
@@ -169,13 +173,19 @@ class SkippingSweeper(BasicSweeper):
     ``seed_free`` (``hydra.sweeper.seed_free`` in a study's YAML): jobs whose results do
     not depend on the seed run for the sweep's first seed only
     (:func:`knode_bench.config.sweep.drop_seed_repeats`).
+    ``cell_keys``: the overrides that only choose where a job evaluates (jobs differing
+    only in them share their trained models); the launch order is
+    :func:`~knode_bench.config.sweep.leaders_first`'s.
     """
 
     def __init__(self, max_batch_size: Optional[int] = None,
                  params: Optional[Dict[str, str]] = None,
-                 seed_free: Sequence[str] = ()) -> None:
+                 seed_free: Sequence[str] = (),
+                 cell_keys: Sequence[str] = ("traj", "radius", "speed", "scenario",
+                                             "event")) -> None:
         super().__init__(max_batch_size=max_batch_size, params=params)
         self.seed_free = [str(s) for s in (seed_free or ())]
+        self.cell_keys = [str(k) for k in (cell_keys or ())]
 
     def setup(self, *, hydra_context: HydraContext, task_function: TaskFunction,
               config: DictConfig) -> None:
@@ -204,6 +214,7 @@ class SkippingSweeper(BasicSweeper):
             search = [str(s) for s in self.config.hydra.searchpath]
             batches = [pending(b, sweep_dir, name, list(od.exclude_keys), search)
                        for b in batches]
+        batches = [leaders_first(b, self.cell_keys) for b in batches]
         todo = sum(len(b) for b in batches)
         if todo < total:
             log.info(f"{total - todo} of {total} jobs already done for the same sources: "

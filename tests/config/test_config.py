@@ -7,7 +7,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
+from omegaconf import OmegaConf
 from hydra.utils import instantiate
 
 from knode_bench.experiments.common import build
@@ -171,6 +173,57 @@ def test_the_paper_protocol_and_each_ablation_level_change_only_their_factor():
     both = level("rotor_cd_large_fuselage_double").drag  # the factorial's fourth corner
     assert (both.rotor_cd, both.fuselage_cd) == (level("rotor_cd_large").drag.rotor_cd,
                                                  level("fuselage_double").drag.fuselage_cd)
+
+
+
+def test_recipe_levels_change_only_the_paper_recipe():
+    """data_phases, data_laps and inputs_velocity change what the paper's recipe reads
+    (paper_recipe): the learned models' flights, inputs and epochs (the data levels at the
+    centre's gradient steps), not the plant, the MPC or nominal MPC's job; with no level the
+    recipe is the printed one (the flights and inputs the models were always keyed by)."""
+    from knode_bench.training.build import model_key
+    from knode_bench.training.data import dataset_key
+
+    def level(name, model="knode_paper"):
+        return compose_cfg("closed_loop", ["+experiment=protocol_ablation", f"model={model}",
+                                           f"ablation={name}"])
+
+    base, gp_base = level("base"), level("base", "gp")
+    flights = OmegaConf.to_container(base.model.data.train, resolve=True)  # as printed
+    assert flights == [{"radius": 3.0, "speed": 1.0, "phase": 0.0, "duration": None},
+                       {"radius": 6.0, "speed": 1.0, "phase": 0.0, "duration": None}]
+    assert len(base.model.architecture.inputs) == 16 and base.model.training.epochs == 200
+    batches = lambda cfg: sum(round((f["duration"] or cfg.model.data.duration) / 0.002)  # noqa: E731
+                              for f in OmegaConf.to_container(cfg.model.data.train,
+                                                              resolve=True)) / 500
+    steps = batches(base) * base.model.training.epochs
+    for name in ("data_phases", "data_laps"):
+        cfg, gp = level(name), level(name, "gp")
+        assert cfg.drag == base.drag and cfg.mpc == base.mpc
+        assert abs(batches(cfg) * cfg.model.training.epochs / steps - 1) < 0.01, name
+        assert dataset_key(cfg.model.data) != dataset_key(base.model.data)
+        assert dataset_key(gp.model.data) == dataset_key(cfg.model.data)  # GP: the same data
+        assert model_key("GPModel", gp.model) != model_key("GPModel", gp_base.model)
+    phases = OmegaConf.to_container(level("data_phases").model.data.train, resolve=True)
+    assert sorted({f["phase"] for f in phases}) == [0.0, np.pi]
+    vel = level("inputs_velocity")
+    assert list(vel.model.architecture.inputs) == ["vx", "vy", "vz"]
+    assert dataset_key(vel.model.data) == dataset_key(base.model.data)
+    assert model_key("GPModel", level("inputs_velocity", "gp").model) == model_key(
+        "GPModel", gp_base.model)  # the GP of the centre
+    nominal = [level(n, "nominal") for n in ("base", "data_laps", "inputs_velocity")]
+    assert all(OmegaConf.select(c, "model") == nominal[0].model for c in nominal)
+
+
+def test_an_unknown_paper_recipe_key_is_one_line(tmp_path):
+    from tests.conftest import ROOT
+
+    proc = subprocess.run([sys.executable, "-m", "tasks.closed_loop", "paper_recipe={inputz: [vx]}",
+                           f"hydra.run.dir={tmp_path}/run"], cwd=ROOT, capture_output=True,
+                          text=True)
+    assert proc.returncode == 2 and not (tmp_path / "run").exists()
+    assert proc.stderr.strip().splitlines()[-1] == (
+        "error: paper_recipe.inputz=['vx'] is invalid; allowed: train, inputs, epochs")
 
 
 def test_the_paper_scope_simulation_studies_fly_the_paper_protocol():

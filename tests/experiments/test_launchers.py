@@ -29,16 +29,17 @@ LAUNCHERS = {
 }
 
 
-def sweep(tmp: Path, launcher: str, cache: Path | None = None) -> pd.DataFrame:
+def sweep(tmp: Path, launcher: str, cache: Path | None = None,
+          extra: tuple[str, ...] = (), n_jobs: int = 2) -> pd.DataFrame:
     root = tmp / launcher
     env = {**os.environ, "KNODE_BENCH_CACHE": str(cache or root / "cache"),
            "RAY_USAGE_STATS_ENABLED": "0"}
-    proc = subprocess.run([sys.executable, "-m", "tasks.closed_loop", "-m", *GRID,
+    proc = subprocess.run([sys.executable, "-m", "tasks.closed_loop", "-m", *GRID, *extra,
                            f"study_root={root}", *LAUNCHERS[launcher]], cwd=ROOT, env=env,
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     jobs = pd.read_parquet(root / "fig5_trajectories" / "jobs.parquet")
-    assert len(jobs) == 2 and (jobs["status"] == "ok").all()
+    assert len(jobs) == n_jobs and (jobs["status"] == "ok").all()
     m = pd.read_parquet(root / "fig5_trajectories" / "metrics.parquet")
     m = m[~m["metric"].isin(TIMING)]
     return m.sort_values(["job", "metric"]).reset_index(drop=True)
@@ -88,6 +89,43 @@ def test_identical_tables_on_every_launcher(launcher, reference, tmp_path):
     pytest.importorskip({"submitit_local": "hydra_plugins.hydra_submitit_launcher",
                          "ray": "hydra_plugins.hydra_ray_launcher"}[launcher])
     pd.testing.assert_frame_equal(sweep(tmp_path, launcher), reference)
+
+
+def test_launch_order_changes_no_result(tmp_path):
+    """Jobs launched leaders first (the sweeper's default: here seed 1 at r=4 before seed 0
+    at r=5) and in grid order (no cell keys) write the same tables."""
+    two = ("seed=0,1",)  # radius varies fastest: the two orders differ
+    first = sweep(tmp_path / "leaders", "joblib", extra=two, n_jobs=4)
+    grid = sweep(tmp_path / "grid", "joblib", cache=tmp_path / "leaders" / "joblib" / "cache",
+                 extra=(*two, "hydra.sweeper.cell_keys=[]"), n_jobs=4)
+    pd.testing.assert_frame_equal(first, grid)
+    nums = [yaml.safe_load(next((tmp_path / d / "joblib" / "fig5_trajectories").glob(
+        "*radius=4*seed=1*/.hydra/hydra.yaml")).read_text())["hydra"]["job"]["num"]
+        for d in ("leaders", "grid")]
+    assert nums == [1, 2]  # launched second, as a leader; third in grid order
+
+
+@pytest.mark.unit
+def test_leaders_first_puts_each_groups_first_job_first():
+    from knode_bench.config.sweep import leaders_first, sweep_jobs
+
+    jobs = sweep_jobs({"model": "a,b", "radius": "2,3", "seed": "0,1"}, [])
+    out = leaders_first(jobs, ["radius"])
+    assert out[:4] == [j for j in jobs if "radius=2" in j]  # one per (model, seed)
+    assert out[4:] == [j for j in jobs if "radius=3" in j]
+    assert leaders_first(jobs, []) == jobs and leaders_first(jobs, ["traj"]) == jobs
+    assert leaders_first(jobs, ["seed", "radius"])[:2] == [jobs[0], jobs[4]]  # one per model
+    assert leaders_first([["+traj=x", "m=1"], ["traj=y", "m=1"]], ["traj"])[1] == ["traj=y", "m=1"]
+    # a study grid: the same jobs, one leader per (level, model, seed)
+    node = OmegaConf.load(ROOT / "conf" / "experiment" / "protocol_ablation.yaml")
+    grid = sweep_jobs(OmegaConf.to_container(node.hydra.sweeper.params), [],
+                      list(node.hydra.sweeper.seed_free))
+    cells = OmegaConf.load(ROOT / "conf" / "hydra" / "sweeper" / "skipping.yaml").cell_keys
+    ordered = leaders_first(grid, list(cells))
+    assert sorted(map(tuple, ordered)) == sorted(map(tuple, grid))
+    levels = len(str(node.hydra.sweeper.params.ablation).split(","))
+    assert ordered[:levels * 7] == [j for j in ordered[:levels * 7]
+                                    if "traj=circle" in j and "radius=2" in j and "speed=0.5" in j]
 
 
 @pytest.mark.unit
