@@ -150,3 +150,115 @@ def share_below(a: Sequence[Sequence[float]], threshold: float = 1.0,
     lo, hi = np.percentile(reps, [tail, 100.0 - tail])
     below = [float(np.mean(va[i, :na[i]] < threshold)) for i in range(len(na))]
     return Estimate(point, float(lo), float(hi), float(np.mean(below)), int(len(na)))
+
+
+# --- paired runs (the physical analog: runs of two frameworks with the same run seed) -------
+
+@dataclass(frozen=True)
+class Ratio:
+    """An error ratio A / B with its bootstrap interval; ``n``: the runs (pairs) it rests on."""
+
+    value: float
+    lo: float
+    hi: float
+    n: int
+
+    @property
+    def improvement(self) -> tuple[float, float, float]:
+        """100 (1 - ratio) %, with the interval's ends swapped into (value, lo, hi) order."""
+        return 100.0 * (1 - self.value), 100.0 * (1 - self.hi), 100.0 * (1 - self.lo)
+
+
+NO_RATIO = Ratio(np.nan, np.nan, np.nan, 0)
+
+
+def _finite_pairs(a: Sequence[float], b: Sequence[float],
+                  clusters: Optional[Sequence[int]] = None
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    c = np.zeros(len(x), dtype=int) if clusters is None else np.asarray(clusters)
+    if x.shape != y.shape or len(c) != len(x):
+        raise ValueError(f"paired samples need one value each: {x.shape} vs {y.shape}"
+                         f" ({len(c)} cluster labels)")
+    ok = np.isfinite(x) & np.isfinite(y) & (y > 0)
+    return x[ok], y[ok], c[ok]
+
+
+def _interval(point: float, reps: np.ndarray, n: int, level: float) -> Ratio:
+    tail = 100.0 * (1.0 - level) / 2.0
+    lo, hi = np.percentile(reps, [tail, 100.0 - tail])
+    return Ratio(float(point), float(lo), float(hi), int(n))
+
+
+def _draw_medians(r: np.ndarray, c: np.ndarray, replicates: int,
+                  gen: np.random.Generator) -> np.ndarray:
+    """Replicates of median(r): with one cluster, the pairs drawn with replacement; with
+    several (e.g. training seeds), the clusters drawn first, then the pairs inside each
+    drawn cluster (two stages, as reports.stats draws cells, then seeds)."""
+    labels = np.unique(c)
+    if len(labels) == 1:
+        return np.median(r[gen.integers(0, len(r), size=(replicates, len(r)))], axis=1)
+    members = [r[c == k] for k in labels]
+    out = np.empty(replicates)
+    for i, pick in enumerate(gen.integers(0, len(labels), size=(replicates, len(labels)))):
+        out[i] = np.median(np.concatenate([m[gen.integers(0, len(m), size=len(m))]
+                                           for m in (members[k] for k in pick)]))
+    return out
+
+
+def paired_ratio(a: Sequence[float], b: Sequence[float], replicates: int = REPLICATES,
+                 level: float = LEVEL, seed: int = SEED,
+                 clusters: Optional[Sequence[int]] = None) -> Ratio:
+    """The median over pairs of a_i / b_i (pair i: the same run seed, so the same noise and
+    gust draws), with the percentile interval of the pairs drawn with replacement; with
+    ``clusters`` (a label per pair, e.g. the learned model's training seed), of the clusters
+    drawn first and then the pairs in each. Pairs with a non-finite value (a failed run)
+    are left out."""
+    x, y, c = _finite_pairs(a, b, clusters)
+    if not len(x):
+        return NO_RATIO
+    r = x / y
+    gen = np.random.default_rng(seed)
+    return _interval(float(np.median(r)), _draw_medians(r, c, int(replicates), gen), len(r),
+                     level)
+
+
+def geometric_mean_ratio(groups: Sequence[tuple], replicates: int = REPLICATES,
+                         level: float = LEVEL, seed: int = SEED) -> Ratio:
+    """exp(mean over groups of log(median paired ratio)) for groups (a, b) or (a, b,
+    clusters): each group (scenario) weighs the same whatever its error scale, unlike a
+    median over the pooled runs. Interval: every group redrawn as :func:`paired_ratio`
+    draws it (stratified by group; the groups are the designed scenarios, not a sample of
+    them). Groups without a finite pair are left out."""
+    packed = [(x / y, c) for x, y, c in (_finite_pairs(*g) for g in groups) if len(x)]
+    if not packed:
+        return NO_RATIO
+    gen = np.random.default_rng(seed)
+    point = np.exp(np.mean([np.log(np.median(r)) for r, _ in packed]))
+    logs = np.zeros(int(replicates))
+    for r, c in packed:
+        logs += np.log(_draw_medians(r, c, int(replicates), gen))
+    return _interval(float(point), np.exp(logs / len(packed)), sum(len(r) for r, _ in packed),
+                     level)
+
+
+def pooled_ratio(groups_a: Sequence[Sequence[float]], groups_b: Sequence[Sequence[float]],
+                 replicates: int = REPLICATES, level: float = LEVEL,
+                 seed: int = SEED) -> Ratio:
+    """median(A's runs of every group pooled) / median(B's, pooled): the paper's "combined
+    median" (Sec. IV-C) and, with one group, its improvement of medians. Interval: each
+    group's runs of A and of B drawn with replacement (stratified by group, the two
+    frameworks independently). Non-finite runs are left out."""
+    clean = lambda gs: [g[np.isfinite(g)] for g in (np.asarray(v, float) for v in gs)]  # noqa: E731
+    ga, gb = clean(groups_a), clean(groups_b)
+    if not sum(map(len, ga)) or not sum(map(len, gb)):
+        return NO_RATIO
+    gen = np.random.default_rng(seed)
+
+    def draw(gs: list[np.ndarray]) -> np.ndarray:
+        return np.concatenate([g[gen.integers(0, len(g), size=(int(replicates), len(g)))]
+                               for g in gs if len(g)], axis=1)
+
+    point = np.median(np.concatenate(ga)) / np.median(np.concatenate(gb))
+    reps = np.median(draw(ga), axis=1) / np.median(draw(gb), axis=1)
+    return _interval(float(point), reps, sum(map(len, ga)), level)

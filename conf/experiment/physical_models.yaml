@@ -15,8 +15,8 @@ meta:                 # study metadata: the pipeline and the report read it (in 
   section: "training"
   order: 60
   task: "train"
-  description: "KNODE and GP of the physical-experiment analog, trained on RotorPy flight logs."
-  quick: []   # make reproduce-quick: both models (KNODE on the epochs of conf/quick.yaml)
+  description: "KNODE (state and command; velocity only) and GP of the physical-experiment analog, 3 training seeds each, trained on RotorPy flight logs."
+  quick: ["seed=0"]   # make reproduce-quick: each model once (KNODE on the epochs of conf/quick.yaml)
 
 hydra:
   sweep:
@@ -27,5 +27,6 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
-    params:
-      model: cf_knode,cf_gp
+    params:            # three training seeds each (physical_analog flies each five times)
+      model: cf_knode,cf_knode_vel,cf_gp
+      seed: 0,1,2

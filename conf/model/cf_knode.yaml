@@ -1,9 +1,8 @@
 # KNODE of the physical experiments (Sec. IV-A): one hidden layer of 32 tanh units on top of
-# the translational nominal model; the residual reads the velocity and adds to the velocity
-# derivative (as model=knode in simulation). Reading the acceleration command too
-# (model.architecture.inputs=[vx,vy,vz,ax,ay,az]) fits the logs better but flies worse:
-# on circles the command is nearly a rotated copy of the velocity, and the fit trades one
-# for the other (docs/physical_analog.md).
+# the translational nominal model; as the paper's, the residual Delta_theta(x, u) reads the
+# state and the command (position, velocity and the 3-D acceleration command, as cf_gp) and
+# adds to the velocity derivative. model=cf_knode_vel reads the velocity only (an ablation:
+# on circles the command is nearly a rotated copy of the velocity; docs/physical_analog.md).
 defaults:
   - knode_schema
   - /data@data: crazyflie
@@ -14,7 +13,7 @@ seed: ${oc.select:model_seed,${seed}}  # one model for all noise seeds in the ca
 base:
   _target_: knode_bench.models.TranslationalModel
 architecture:
-  inputs: [vx, vy, vz]
+  inputs: [x, y, z, vx, vy, vz, ax, ay, az]
   outputs: [vx, vy, vz]
   hidden: [32]
   activation: tanh

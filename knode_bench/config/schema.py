@@ -335,6 +335,7 @@ class CascadeConf(ClosedLoopConf):
     task: str = "cascade"
     scenario: str = "training_circle"  # label of the test scenario (conf/scenario/)
     model_seed: int = 0  # training seed of the learned model (seed only sets the run's noise)
+    # (the physical analog: ${mod:${seed},3}, its three trained models five runs each)
     radius: float = 0.5  # m
     speed: float = 0.5  # m/s
     drag: Any = None
@@ -363,8 +364,16 @@ TASK_SCHEMAS: Mapping[str, type] = {
     "cascade_open_loop": CascadeOpenLoopConf}
 
 
+def _mod(value: Any, modulus: Any) -> int:
+    """``${mod:a,b}``: a mod b, for integers (e.g. the physical analog's model seed cycling
+    through its trained models as the run seed counts up)."""
+    return int(value) % int(modulus)
+
+
 def register_configs() -> None:
-    """Register every schema; idempotent (the store keys are fixed)."""
+    """Register every schema and the ``mod`` resolver; idempotent (the keys are fixed)."""
+    if not OmegaConf.has_resolver("mod"):
+        OmegaConf.register_new_resolver("mod", _mod)
     cs = ConfigStore.instance()
     for task, schema in TASK_SCHEMAS.items():
         cs.store(name=f"{task}_schema", node=schema)

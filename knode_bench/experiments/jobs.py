@@ -53,6 +53,12 @@ def _drag_params(drag: Any) -> str:
                       sort_keys=True)
 
 
+def _model_seed(cfg: DictConfig, model) -> int:
+    if model is None or model.get("seed") is None:
+        return -1
+    return int(model.get("seed"))
+
+
 def job_identity(cfg: DictConfig) -> dict:
     """Study, component choices and grid coordinates of a job (no instantiation needed)."""
     hc = _hydra()
@@ -66,6 +72,9 @@ def job_identity(cfg: DictConfig) -> dict:
         "radius": float(cfg.get("radius", float("nan"))),
         "speed": float(cfg.get("speed", float("nan"))),
         "seed": int(cfg.seed),
+        # the learned model's training seed (model.seed: the run's seed, or in the cascade
+        # its model_seed); -1 for a job without a learned model
+        "model_seed": _model_seed(cfg, model),
         "data_fraction": float(model.get("data_fraction", 1.0)) if model is not None else 1.0,
         # how a fraction < 1 is drawn and trained (Table I); "" for models without one
         **{k: str(model.get(k) or "") if model is not None else "" for k in FRACTION_KEYS},

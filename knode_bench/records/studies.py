@@ -22,7 +22,7 @@ from knode_bench.records.markers import MARKER, SWEEP_INFO, read_marker
 from knode_bench.records.tables import write_parquet
 
 JOB_COLUMNS = ("study", "job", "status", "error", "reused", "config_hash", "git_commit",
-               "task", "model", "traj", "radius", "speed", "seed", "data_fraction", "subsample",
+               "task", "model", "traj", "radius", "speed", "seed", "model_seed", "data_fraction", "subsample",
                "budget", "scenario", "event",
                "seconds", "overrides", "order", "label", "mpc_label", "colour", "note", "recipe",
                "differs", "protocol", "drag", "drag_params")

@@ -23,7 +23,8 @@ pytestmark = pytest.mark.integration
 GROUPS = ["vehicle", "drag", "plant", "model", "traj", "mpc", "mocap"]
 # options that belong to the cascade (physical-experiment analog): composed in conf/cascade.yaml
 CASCADE = {("plant", "rotorpy_se3"), ("plant", "recorded"), ("model", "cf_nominal"),
-           ("model", "cf_knode"), ("model", "cf_gp"), ("mpc", "cascade")}
+           ("model", "cf_knode"), ("model", "cf_knode_vel"), ("model", "cf_gp"),
+           ("mpc", "cascade")}
 
 
 def options(group: str) -> list[str]:
@@ -252,3 +253,25 @@ def test_the_paper_scope_simulation_studies_fly_the_paper_protocol():
     closest = compose_cfg("closed_loop", ["+experiment=protocol_ablation", "model=knode_paper",
                                           "ablation=rotor_cd_mid"])
     assert model_key("KNODEModel", closest.model) == model_key("KNODEModel", grid.model)
+
+
+def test_the_physical_analog_flies_each_trained_model_five_times():
+    """model_seed = seed mod 3 (the mod resolver): the 15 run seeds of a cell fly the three
+    models physical_models trains, five runs each; the run seed stays the noise seed."""
+    from collections import Counter
+
+    seeds = []
+    for seed in range(15):
+        cfg = compose_cfg("cascade", ["+experiment=physical_analog", "model=cf_knode",
+                                      f"seed={seed}"])
+        assert cfg.seed == seed and cfg.model.seed == cfg.model_seed == seed % 3
+        seeds.append(cfg.model.seed)
+    assert Counter(seeds) == {0: 5, 1: 5, 2: 5}
+    node = OmegaConf.load(ROOT / "conf" / "experiment" / "physical_models.yaml")
+    assert str(node.hydra.sweeper.params.seed) == "0,1,2"
+    vel = compose_cfg("cascade", ["+experiment=physical_analog", "model=cf_knode_vel"])
+    full = compose_cfg("cascade", ["+experiment=physical_analog", "model=cf_knode"])
+    assert list(vel.model.architecture.inputs) == ["vx", "vy", "vz"]
+    assert list(full.model.architecture.inputs) == ["x", "y", "z", "vx", "vy", "vz",
+                                                    "ax", "ay", "az"]
+    assert vel.model.data == full.model.data  # the same logs

@@ -33,14 +33,14 @@ EXPERIMENT_TASK = {"train_models": "train", "open_loop_grid": "open_loop",
                    "rotational_uncertainty": "closed_loop", "cross_plant": "closed_loop",
                    "rotorpy_lag": "closed_loop"}
 GRID_SIZE = {"train_models": 9, "open_loop_grid": 648, "closed_loop_grid": 864,
-             "fig5_trajectories": 9, "sample_complexity": 30, "physical_models": 2,
-             "physical_analog": 180, "sample_complexity_steps": 120,
+             "fig5_trajectories": 9, "sample_complexity": 30, "physical_models": 9,
+             "physical_analog": 240, "sample_complexity_steps": 120,
              "sample_complexity_draws": 60, "protocol_ablation": 1944,
              "protocol_ablation_open_loop": 1296, "generalisation": 864,
              "generalisation_open_loop": 648, "generalisation_lofo": 144,
              "online_adaptation": 108, "rotational_uncertainty": 144, "cross_plant": 36,
              "rotorpy_lag": 7}
-SEEDS = {"physical_analog": 15, "physical_models": 1, "generalisation_lofo": 1,
+SEEDS = {"physical_analog": 15, "generalisation_lofo": 1,
          "rotorpy_lag": 1}  # seeds in the grid (default 3)
 TIMING = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "realtime_factor", "train_seconds",
           "update_ms_median"}
@@ -248,7 +248,9 @@ def test_physical_section_from_the_study_tables(tmp_path):
     _fake_physical(tmp_path)
     study = load_study(tmp_path, "physical_analog")
     table = runs(study)
-    heads = {k: v for k, _, _, v in headlines(table, roles(study))}
+    heads = {k: v for k, _, _, v, _ in headlines(table, roles(study))}
+    ratios = {k: r for k, _, _, _, r in headlines(table, roles(study))}
+    assert np.isclose(100 * (1 - ratios["train_vs_nominal"].value), heads["train_vs_nominal"])
     # medians over seeds 0-3: factor 1.15; knode 0.06 vs nominal 0.10 -> 40 %
     assert np.isclose(heads["train_vs_nominal"], 40.0)
     assert np.isclose(heads["train_vs_gp"], 25.0)
@@ -256,7 +258,12 @@ def test_physical_section_from_the_study_tables(tmp_path):
     assert np.isclose(heads["gen_vs_gp"], 100 * (1 - 0.06 * 1.15 / (0.08 * 1.1)))
     np.testing.assert_allclose(paired_ratios(table, "large_circle", "cf_knode", "cf_nominal"), 0.6)
     report = build(tmp_path, tmp_path / "report").read_text()
-    assert "| training circle, KNODE-MPC vs nominal MPC | 34.1 | 40.0 |" in report
+    assert "| training circle, KNODE-MPC vs nominal MPC | 34.1 | 40.0 [" in report
+    # the geometric mean of the paired ratios (one generalisation scenario: its 0.6)
+    assert "geometric mean of the 1 scenarios' paired ratios (ours) | | 40.0 [40.0, 40.0] |" in report
+    assert "medians differ by up to 1.0x between scenarios; its ratio to nominal MPC, 0.600, is close to one scenario's, `large_circle` (0.600; the others: )" in report
+    # planar DTW, 3-D DTW (equal here) and RMSE (not recorded) per scenario
+    assert "| 4 m circle" not in report and "| 0.600 [0.600, 0.600] | 1.000 [1.000, 1.000] | n/a |" in report
     assert "| 0.5 m circle at 0.5 m/s (training) | 0.1150 [" in report  # nominal MPC's median
     assert "0.600 [0.600, 0.600]" in report and "| 4/3/4 |" in report
     assert "physical_analog | `model=cf_gp,scenario=large_circle,seed=3` | diverged" in report

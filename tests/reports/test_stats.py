@@ -104,3 +104,56 @@ def test_cell_values_carry_the_seeds_for_the_bootstrap(tmp_path):
     dtw = cell_values(st, "m", [("circle", 2.0, 1.0)])
     rmse = cell_values(st, "m", [("circle", 2.0, 1.0)], metric_name="rmse")
     assert dtw.iloc[0]["values"] == (0.2, 0.4) and rmse.iloc[0]["values"] == (0.3, 0.5)
+
+
+@pytest.mark.unit
+def test_paired_ratio_median_of_pairs_and_failed_runs_left_out():
+    from reports.stats import paired_ratio
+
+    r = paired_ratio([1.0, 2.0, 3.0, np.nan], [2.0, 4.0, 6.0, 1.0])
+    assert (r.value, r.lo, r.hi, r.n) == (0.5, 0.5, 0.5, 3)
+    assert r.improvement == (50.0, 50.0, 50.0)
+    noisy = paired_ratio([1.0, 1.2, 0.9, 1.1, 1.4], [2.0, 2.0, 2.0, 2.0, 2.0])
+    assert noisy.lo <= noisy.value <= noisy.hi and noisy.lo < noisy.hi
+    assert noisy == paired_ratio([1.0, 1.2, 0.9, 1.1, 1.4], [2.0] * 5)  # seeded: repeatable
+    assert np.isnan(paired_ratio([np.nan], [1.0]).value)
+    with pytest.raises(ValueError, match="paired"):
+        paired_ratio([1.0, 2.0], [1.0])
+
+
+@pytest.mark.unit
+def test_geometric_mean_weighs_scenarios_alike_and_the_pooled_median_does_not():
+    """Two scenarios whose baseline errors differ 10x: the method halves the error in the
+    small one and doubles it in the large one. The geometric mean of the paired ratios is
+    1 (no net effect); the paper's pooled median follows the large scenario's runs."""
+    from reports.stats import geometric_mean_ratio, pooled_ratio
+
+    base_small, base_large = np.array([1.0, 1.1, 1.2]), np.array([10.0, 11.0, 12.0, 13.0])
+    groups = [(0.5 * base_small, base_small), (2.0 * base_large, base_large)]
+    g = geometric_mean_ratio(groups)
+    assert np.isclose(g.value, 1.0) and g.n == 7 and g.lo <= 1.0 <= g.hi + 1e-12
+    pooled = pooled_ratio([a for a, _ in groups], [b for _, b in groups])
+    both_a, both_b = np.concatenate([a for a, _ in groups]), np.concatenate([b for _, b in groups])
+    assert np.isclose(pooled.value, np.median(both_a) / np.median(both_b))
+    assert pooled.value > 1.5  # the large scenario's doubling dominates the pool
+    one = pooled_ratio([[1.0, 2.0, 3.0]], [[2.0, 2.0, 2.0]])
+    assert np.isclose(one.value, 1.0) and one.lo <= 1.0 <= one.hi
+    assert np.isnan(geometric_mean_ratio([([np.nan], [1.0])]).value)
+    assert np.isnan(pooled_ratio([[np.nan]], [[1.0]]).value)
+
+
+@pytest.mark.unit
+def test_paired_ratio_draws_training_seeds_first():
+    """Three trained models, 30 runs each: runs of one model agree closely, the models
+    differ. Drawn as runs, the median stays inside the middle model's runs; drawing the
+    models first gives an interval as wide as their spread."""
+    from reports.stats import paired_ratio
+
+    gen = np.random.default_rng(3)
+    per_model = np.repeat([0.6, 0.8, 1.0], 30) + 0.001 * gen.normal(size=90)
+    clusters = np.repeat([0, 1, 2], 30)
+    runs = paired_ratio(per_model, np.ones(90))
+    models = paired_ratio(per_model, np.ones(90), clusters=clusters)
+    assert runs.value == models.value and models.n == 90
+    assert 0.79 < runs.lo and runs.hi < 0.81
+    assert models.lo < 0.65 and models.hi > 0.95  # a draw of one model alone can happen
