@@ -3,4 +3,4 @@
 # knode_bench.experiments.pipeline; not a Hydra config. The quick run trains its own small
 # models (their own training-setup hashes; the paper studies' models are not touched).
 overrides:
-  - +train_epochs=5             # every KNODE model: 5 epochs (30-200 in the paper studies)
+  - +train_epochs=2             # every KNODE model: 2 epochs (30-200 in the paper studies)

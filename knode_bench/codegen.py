@@ -13,7 +13,9 @@ compiled into the same library, first with vectorised libm (glibc's libmvec:
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
+import functools
 import hashlib
 import os
 import platform
@@ -98,6 +100,56 @@ def _compile(compiler: str, name: str, sources: list[bytes], variants, targets) 
     warnings.warn(f"compiling {name} failed ({last_error}); using CasADi's virtual machine "
                   "instead", RuntimeWarning)
     return None
+
+
+# Flush-to-zero (MXCSR bit 15) and denormals-are-zero (bit 6) of the SSE/AVX unit, set and
+# restored around a compiled solver call. A GP with a short length scale (the physical
+# analog's GP fits ~0.03 in normalised units for some seeds) drives the MPC's sensitivities
+# into subnormal numbers, on which x86 arithmetic is ~100x slower (its solves: 0.8 -> 40-80
+# ms, measured). Flushed, they change no sum they enter (a subnormal is below half an ulp of
+# any number above ~1e-292); without subnormals nothing changes, bit for bit (tested).
+_FPENV_SOURCE = r"""
+#if defined(__x86_64__) || defined(__i386__)
+#include <xmmintrin.h>
+unsigned int knode_fp_enter(void) {
+  unsigned int old = _mm_getcsr();
+  _mm_setcsr(old | 0x8040u);
+  return old;
+}
+void knode_fp_leave(unsigned int old) { _mm_setcsr(old); }
+#else
+unsigned int knode_fp_enter(void) { return 0u; }
+void knode_fp_leave(unsigned int old) { (void) old; }
+#endif
+"""
+
+
+@functools.lru_cache(maxsize=1)
+def _fpenv() -> tuple | None:
+    target = _build("knode_fpenv", [_FPENV_SOURCE.encode()], False)
+    if target is None:
+        return None
+    lib = ctypes.CDLL(str(target))
+    enter, leave = lib.knode_fp_enter, lib.knode_fp_leave
+    enter.restype, enter.argtypes = ctypes.c_uint, []
+    leave.restype, leave.argtypes = None, [ctypes.c_uint]
+    return lib, enter, leave
+
+
+@contextlib.contextmanager
+def subnormals_flushed():
+    """Run the block with subnormal numbers flushed to zero (inputs and results) by the
+    CPU's vector unit, then restore its mode (see _FPENV_SOURCE). Without a compiler or off
+    x86: no change."""
+    env = None if _compiler() is None else _fpenv()
+    if env is None:
+        yield
+        return
+    old = env[1]()
+    try:
+        yield
+    finally:
+        env[2](old)
 
 
 def can_compile() -> bool:

@@ -31,7 +31,9 @@ meta:                 # study metadata: the pipeline and the report read it (in 
   rival: "gp"
   primary: "knode_paper"
   description: "Closed-loop DTW and RMSE over nominal MPC's, per ablation level around the paper protocol."
-  quick: ["seed=0", "traj=circle", "radius=4", "speed=1.0", "ablation=base,drag_linear"]
+  # make reproduce-quick; its MPCs uncompiled (CasADi VM): each GP flies once, so compiling
+  # its MPC (~9 s of gcc) costs more than the flight in the VM (~2 s)
+  quick: ["mpc.solver.jit=false", "seed=0", "traj=circle", "radius=4", "speed=1.0", "ablation=base,drag_linear"]
   # second stage: the 2 x 2 factorial's corners besides base (factor A, factor B, both)
   factorial: ["rotor_cd_large", "fuselage_double", "rotor_cd_large_fuselage_double"]
 

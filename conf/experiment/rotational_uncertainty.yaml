@@ -30,7 +30,8 @@ meta:                 # study metadata: the pipeline and the report read it (in 
   rival: "knode"
   primary: "knode_rot"
   description: "Closed-loop RMSE and the models' v-dot / omega-dot error over nominal's, per rotational mismatch."
-  quick: ["seed=0", "traj=circle", "speed=1.5", "rotational=com_2mm", "model=nominal,knode_rot"]
+  # make reproduce-quick; MPCs uncompiled (CasADi VM): knode_rot's one flight costs less than its build
+  quick: ["mpc.solver.jit=false", "seed=0", "traj=circle", "speed=1.5", "rotational=com_2mm", "model=nominal,knode_rot"]
 
 hydra:
   sweep:

@@ -14,7 +14,8 @@ import casadi as ca
 import numpy as np
 
 from knode_bench.config.checks import Rule, boolean, declare, enforce, integer, one_of
-from knode_bench.codegen import BuildMemo, compiled, external_library, native
+from knode_bench.codegen import (BuildMemo, compiled, external_library, native,
+                                 subnormals_flushed)
 from knode_bench.control.ocp import OCP
 from knode_bench.control.riccati import riccati_key, riccati_step_function
 
@@ -164,7 +165,8 @@ class RTISolver:
         success, status, iters = True, "ok", 0
         for _ in range(self.iterations):
             if self._riccati is not None:
-                dw, viol = self._riccati(w, p, *self._theta)
+                with subnormals_flushed():  # a GP far from its data underflows (codegen)
+                    dw, viol = self._riccati(w, p, *self._theta)
                 dw = np.asarray(dw).ravel()
                 if float(np.asarray(viol).ravel()[0]) <= 1e-9 and np.all(np.isfinite(dw)):
                     w, iters, lam = w + dw, iters + 1, None
@@ -174,13 +176,15 @@ class RTISolver:
                     t0 = time.perf_counter()
                     self._general_qp()
                     self.build_seconds += time.perf_counter() - t0
-            grad, g, jac, hess = self._data(w, p)
+            with subnormals_flushed():
+                grad, g, jac, hess = self._data(w, p)
             g = np.asarray(g).ravel()
             args = dict(h=hess, g=grad, a=jac, lba=ocp.lbg - g, uba=ocp.ubg - g,
                         lbx=ocp.lbw - w, ubx=ocp.ubw - w)
             if lam is not None:
                 args["lam_a0"] = lam
-            sol = self._qp(**args)
+            with subnormals_flushed():
+                sol = self._qp(**args)
             stats = self._qp.stats()
             iters += int(stats.get("iter_count", 1))
             dw = np.asarray(sol["x"]).ravel()

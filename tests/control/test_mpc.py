@@ -154,3 +154,27 @@ def test_riccati_memo_keys_cover_the_ocp():
     keys = {riccati_key(o, True, False) for o in variants}
     assert len(keys) == len(variants) and riccati_key(base, True, False) not in keys
     assert riccati_key(base, False, False) != riccati_key(base, True, False)
+
+
+@pytest.mark.unit
+def test_subnormals_flushed_inside_the_block_only():
+    """The solver's compiled calls run with subnormals flushed to zero (a GP far from its
+    data underflows, and x86 arithmetic on subnormals is ~100x slower); the CPU's mode is
+    restored after the block, so nothing else (numpy, torch) sees a change."""
+    import platform
+
+    import numpy as np
+
+    from knode_bench.codegen import can_compile, subnormals_flushed
+
+    if not can_compile() or platform.machine() not in ("x86_64", "AMD64", "i386", "i686"):
+        pytest.skip("flush-to-zero is set on x86 with a C compiler only")
+    tiny = np.array([1e-310, 3e-300])
+    with subnormals_flushed():
+        inside = tiny * 1.0
+    assert inside[0] == 0.0 and inside[1] == 3e-300  # a normal number is untouched
+    assert (tiny * 1.0)[0] == 1e-310  # restored
+    with pytest.raises(ZeroDivisionError):
+        with subnormals_flushed():
+            1 / 0
+    assert (tiny * 1.0)[0] == 1e-310  # restored after an exception too

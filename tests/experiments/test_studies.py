@@ -393,7 +393,7 @@ def test_quick_grids_share_the_overrides_of_conf_quick_yaml(tmp_path):
     from knode_bench.experiments.pipeline import StudySpec, command, quick_overrides
 
     shared = quick_overrides()
-    assert "+train_epochs=5" in shared
+    assert any(o.startswith("+train_epochs=") for o in shared)
     spec = StudySpec("fig5_trajectories", "closed_loop", "paper", 40, "Fig. 5", ("seed=0",))
     quick = command(spec, tmp_path, quick=True)
     assert quick[-len(shared) - 1:] == [*shared, "seed=0"]
