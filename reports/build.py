@@ -146,7 +146,8 @@ def build(studies_dir: Path, out: Path) -> Path:
     lines += _breakdown(ol, cl, show)
     lines += _figures(ol, cl, _section(studies, "trajectories_3d"), fig_dir, show)
     lines += physical.section(_section(studies, physical.SECTION), fig_dir,
-                              figures.physical_bars, show)
+                              figures.physical_bars, show,
+                              [st for st in studies.values() if st.section == "training"])
     if any(st.section in ABLATION for st in studies.values()):
         lines += ablation.section(_section(studies, ablation.OPEN_SECTION),
                                   _section(studies, ablation.SECTION), show)

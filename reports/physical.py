@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 import pandas as pd
@@ -188,9 +189,41 @@ def _f(v: float, digits: int = 1) -> str:
     return "n/a" if not np.isfinite(v) else f"{v:.{digits}f}"
 
 
-def section(study: Study, fig_dir: Path, bars, show: Display) -> list[str]:
+def fit_against_flight(trained: Sequence[Study], table: pd.DataFrame, who: Roles,
+                       frameworks: Sequence[str], show: Display) -> list[str]:
+    """Each learned framework's validation loss (from the training study that trained the
+    section's frameworks, median over training seeds) beside its planar DTW over the
+    baseline's on the training circle: whether the better fit to the logs is the better MPC
+    (computed; [] without the tables)."""
+    ours = [st for st in trained if st.ran and "job_model" in st.metrics
+            and set(frameworks) & set(st.metrics["job_model"])]
+    m = ours[0].metrics if ours else pd.DataFrame()
+    if m.empty:
+        return []
+    loss = m[m["metric"] == "best_val_loss"].groupby("job_model")["value"].median()
+    rows = [(f, float(loss[f]), paired(table, who.training, f, who.baseline).value)
+            for f in frameworks if f in loss.index]
+    rows = [r for r in rows if np.isfinite(r[2])]
+    if len(rows) < 2:
+        return []
+    out = ["", "Fit against flight, learned models with a validation loss (one-step loss on "
+           "the held-out log, median over training seeds) and their planar DTW over "
+           f"{show.mpc_label(who.baseline)}'s on the training circle (median paired ratio):",
+           ""] + [f"- {show.mpc_label(f)}: validation loss {v:.4g}, DTW ratio {r:.3f}"
+                  for f, v, r in rows]
+    best_fit, best_flight = min(rows, key=lambda r: r[1]), min(rows, key=lambda r: r[2])
+    if best_fit[0] != best_flight[0]:
+        out += ["", f"The better fit to the logs ({show.mpc_label(best_fit[0])}) is not the "
+                f"better MPC ({show.mpc_label(best_flight[0])}): a low one-step loss on the "
+                "training circles does not say how the MPC uses the residual."]
+    return out
+
+
+def section(study: Study, fig_dir: Path, bars, show: Display,
+            trained: Sequence[Study] = ()) -> list[str]:
     """Markdown of the section (figures drawn by ``bars(stats, table, scenarios, frameworks,
-    labels, colours, title, path)``)."""
+    labels, colours, title, path)``); ``trained``: the training studies (the one that
+    trained the section's frameworks gives their validation losses)."""
     lines = [f"## {study.meta.get('title') or 'Physical-experiment analog'} (Sec. IV-C)", ""]
     if not study.ran:
         return lines + [f"Not run (`python -m tasks.cascade -m +experiment={study.name}`).", ""]
@@ -203,7 +236,7 @@ def section(study: Study, fig_dir: Path, bars, show: Display) -> list[str]:
     colours = {m: show.colour(m) for m in frameworks}
     seeds = int(table.groupby(["scenario", "model"]).size().max()) if len(table) else 0
     learned = table[table["model_seed"] >= 0]
-    trained = int(learned.groupby("model")["model_seed"].nunique().max()) if len(learned) else 0
+    n_trained = int(learned.groupby("model")["model_seed"].nunique().max()) if len(learned) else 0
     gen = [s for s in scen if s != who.training and s in set(table["scenario"])]
     lines += ["RotorPy's Crazyflie (aerodynamics on, 32 g with markers) flown by an MPC that "
               "sends 3-D acceleration commands at the mocap rate (98 Hz) to RotorPy's SE(3) "
@@ -212,8 +245,8 @@ def section(study: Study, fig_dir: Path, bars, show: Display) -> list[str]:
               "logs of the 0.5 m and 1 m circles at 0.5 m/s, velocities Butterworth-filtered "
               "(docs/physical_analog.md). Planar DTW of the true path against "
               f"the reference; up to {seeds} noise seed(s) per framework and scenario"
-              + (f", the learned frameworks' runs spread over {trained} training seeds "
-                 "(intervals draw the training seeds first, then the runs)" if trained > 1
+              + (f", the learned frameworks' runs spread over {n_trained} training seeds "
+                 "(intervals draw the training seeds first, then the runs)" if n_trained > 1
                  else "") + "; "
               f"generalisation = the {len(gen)} scenario(s) {', '.join(gen) or 'none'} combined.",
               "", "| paper number | paper [%] | measured [%] [95 % CI] |", "|---|---|---|"]
@@ -245,6 +278,7 @@ def section(study: Study, fig_dir: Path, bars, show: Display) -> list[str]:
         counts = "/".join(str(int(r["n"].iloc[0])) if len(r) else "0" for r in row.values())
         lines.append(f"| {label} | " + " | ".join(cell.values()) + f" | {rtxt} "
                      f"| {_f(imp)} | {counts} |")
+    lines += fit_against_flight(trained, table, who, frameworks, show)
     lines += ["", f"{labels.get(who.method, who.method)} over {labels.get(who.baseline)} in "
               "each metric (median paired ratio [95 % CI]; below 1: the method's error is "
               "lower). Planar DTW is the paper's; 3-D DTW and RMSE also see the height error, "

@@ -17,7 +17,8 @@ import pytest
 from knode_bench.config.cli import _jobs, preflight
 from knode_bench.records.tables import write_parquet
 from reports.build import build
-from reports.tables import MissingCell, cell_lookup, cell_values, load_study, nominal_dtw
+from reports.tables import (Display, MissingCell, cell_lookup, cell_values, load_study,
+                            nominal_dtw)
 from tests.conftest import CONF, ROOT, compose_cfg
 
 pytestmark = pytest.mark.integration
@@ -269,6 +270,40 @@ def test_physical_section_from_the_study_tables(tmp_path):
     assert "physical_analog | `model=cf_gp,scenario=large_circle,seed=3` | diverged" in report
     for fig in ("fig6_physical_training", "fig7_physical_generalisation"):
         assert (tmp_path / "report" / "figures" / f"{fig}.png").stat().st_size > 0
+
+
+def test_physical_fit_against_flight_from_hand_made_tables():
+    """The learned frameworks' validation losses (their training study) beside their DTW
+    ratios on the training circle; the sentence appears only when the better fit flies
+    worse."""
+    from reports.physical import Roles, fit_against_flight
+    from reports.tables import Study
+
+    who = Roles("cf_knode", "cf_nominal", "cf_gp", "training_circle")
+    runs = pd.DataFrame([{"scenario": "training_circle", "model": m, "seed": s,
+                          "model_seed": s % 3 if m != "cf_nominal" else -1,
+                          "dtw_planar": d * (1 + 0.01 * s), "ok": True}
+                         for m, d in (("cf_nominal", 1.0), ("cf_knode", 3.0),
+                                      ("cf_knode_vel", 0.5)) for s in range(6)])
+    losses = {"cf_knode": [0.02, 0.021, 0.022], "cf_knode_vel": [0.05, 0.04, 0.06]}
+    metrics = pd.DataFrame([{"job_model": m, "metric": "best_val_loss", "value": v, "seed": k}
+                            for m, vals in losses.items() for k, v in enumerate(vals)])
+    jobs = pd.DataFrame({"status": ["ok"] * 6, "model": [m for m in losses for _ in range(3)],
+                         "seed": [0, 1, 2] * 2})
+    trained = Study("physical_models", jobs, metrics, meta={"section": "training"})
+    other = Study("train_models", jobs.assign(model="knode"),
+                  metrics.assign(job_model="knode"), meta={"section": "training"})
+    lines = fit_against_flight([other, trained], runs, who, ["cf_knode", "cf_knode_vel"],
+                               Display({}, {}, {}))
+    assert "- cf_knode: validation loss 0.021, DTW ratio 3.000" in lines
+    assert "- cf_knode_vel: validation loss 0.05, DTW ratio 0.500" in lines
+    assert any(line.startswith("The better fit to the logs (cf_knode) is not the better MPC")
+               for line in lines)
+    swapped = runs.assign(dtw_planar=lambda d: d["dtw_planar"].where(
+        d["model"] != "cf_knode", 0.2))
+    assert not any(line.startswith("The better fit") for line in fit_against_flight(
+        [trained], swapped, who, ["cf_knode", "cf_knode_vel"], Display({}, {}, {})))
+    assert fit_against_flight([other], runs, who, ["cf_knode"], Display({}, {}, {})) == []
 
 
 @pytest.mark.slow
