@@ -18,6 +18,7 @@ from hydra.core.config_store import ConfigStore
 from hydra.utils import get_object
 from omegaconf import MISSING, DictConfig, OmegaConf
 
+from knode_bench.config.resolvers import register_resolvers
 from knode_bench.config.checks import (Rule, event_rule as _event_rule, flight_duration, integer,
                                        is_multiple as _multiple, optional, positive)
 from knode_bench.config.structured import (budgeted, builds, make_importable,
@@ -364,16 +365,9 @@ TASK_SCHEMAS: Mapping[str, type] = {
     "cascade_open_loop": CascadeOpenLoopConf}
 
 
-def _mod(value: Any, modulus: Any) -> int:
-    """``${mod:a,b}``: a mod b, for integers (e.g. the physical analog's model seed cycling
-    through its trained models as the run seed counts up)."""
-    return int(value) % int(modulus)
-
-
 def register_configs() -> None:
-    """Register every schema and the ``mod`` resolver; idempotent (the keys are fixed)."""
-    if not OmegaConf.has_resolver("mod"):
-        OmegaConf.register_new_resolver("mod", _mod)
+    """Register every schema and the config resolvers; idempotent (the keys are fixed)."""
+    register_resolvers()
     cs = ConfigStore.instance()
     for task, schema in TASK_SCHEMAS.items():
         cs.store(name=f"{task}_schema", node=schema)
