@@ -251,8 +251,9 @@ def section(study: Study, fig_dir: Path, bars, show: Display,
               f"generalisation = the {len(gen)} scenario(s) {', '.join(gen) or 'none'} combined.",
               "", "| paper number | paper [%] | measured [%] [95 % CI] |", "|---|---|---|"]
     for _, note, paper, measured, ratio in headlines(table, who, show):
-        lines.append(f"| {note} | {paper:.1f} | {_f(measured)} [{_pct(ratio).partition('[')[2]} |"
-                     if np.isfinite(ratio.value) else f"| {note} | {paper:.1f} | {_f(measured)} |")
+        _, lo, hi = ratio.improvement
+        interval = f" [{lo:.1f}, {hi:.1f}]" if np.isfinite(ratio.value) else ""
+        lines.append(f"| {note} | {paper:.1f} | {_f(measured)}{interval} |")
     lines += _reading(table, who, gen, show)
     lines += ["", f"{labels.get(who.method, who.method)} against {labels.get(who.baseline)} in "
               "each scenario (planar DTW, median [25th, 75th percentile] over runs; ratios: the "
@@ -309,7 +310,7 @@ def _reading(table: pd.DataFrame, who: Roles, gen: list, show: Display) -> list[
     if not gen:
         return []
     out = []
-    for against, key in ((who.baseline, "nominal"), (who.rival, "gp")):
+    for against in (who.baseline, who.rival):
         g = geometric(table, gen, who.method, against)
         out.append(f"| generalisation, {show.mpc_label(who.method)} vs "
                    f"{show.mpc_label(against)}: geometric mean of the {len(gen)} scenarios' "
