@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from reports import (ablation, cross_plant, figures, generalisation, online, physical,
-                     rotational)
+from reports import (ablation, calibration, cross_plant, figures, generalisation, online,
+                     physical, rotational)
 from reports.headline import baseline as _baseline, headlines, learned_cells
 from reports.tables import (PAPER_TABLE1, Display, Study, baseline_cells, discover, display,
                             error_split, solve_times)
@@ -145,9 +145,10 @@ def build(studies_dir: Path, out: Path) -> Path:
     lines += ["", f"- **Training time (Table I)**: {DIFFERENCES['train_s'].format(**known)}", ""]
     lines += _breakdown(ol, cl, show)
     lines += _figures(ol, cl, _section(studies, "trajectories_3d"), fig_dir, show)
+    trained = [st for st in studies.values() if st.section == "training"]
     lines += physical.section(_section(studies, physical.SECTION), fig_dir,
-                              figures.physical_bars, show,
-                              [st for st in studies.values() if st.section == "training"])
+                              figures.physical_bars, show, trained)
+    lines += calibration.section(_section(studies, physical.SECTION), show, trained)
     if any(st.section in ABLATION for st in studies.values()):
         lines += ablation.section(_section(studies, ablation.OPEN_SECTION),
                                   _section(studies, ablation.SECTION), show)

@@ -27,8 +27,9 @@ from reports.tables import Display, Study
 
 SECTION = "physical_analog"
 # (metric, label): the paper's planar DTW first, then 3-D DTW and time-aligned RMSE
-METRICS = ("dtw_planar", "dtw_3d", "rmse")
-METRIC_LABELS = {"dtw_planar": "planar DTW", "dtw_3d": "3-D DTW", "rmse": "RMSE"}
+METRICS = ("dtw_planar", "dtw_3d", "rmse", "rmse_planar")
+METRIC_LABELS = {"dtw_planar": "planar DTW", "dtw_3d": "3-D DTW", "rmse": "RMSE",
+                 "rmse_planar": "planar RMSE"}
 # (key, description with {method}/{baseline}/{rival} labels, paper %) from Sec. IV-C
 PAPER = (("train_vs_nominal", "training circle, {method} vs {baseline}", 34.1),
          ("train_vs_gp", "training circle, {method} vs {rival}", 12.4),
@@ -240,8 +241,11 @@ def section(study: Study, fig_dir: Path, bars, show: Display,
     gen = [s for s in scen if s != who.training and s in set(table["scenario"])]
     lines += ["RotorPy's Crazyflie (aerodynamics on, 32 g with markers) flown by an MPC that "
               "sends 3-D acceleration commands at the mocap rate (98 Hz) to RotorPy's SE(3) "
-              "geometric controller running at 490 Hz; poses from an emulated Vicon (noise, "
-              "one frame of latency), velocity estimated from positions; models trained on "
+              "geometric controller running at 490 Hz, in the calibrated lab "
+              "(conf/plant/lab/crazyflie.yaml: trim bias, per-motor thrust spread, battery "
+              "level and sag, room airflow and gusts, motor noise, a radio link with jitter, "
+              "the on-board controller on the estimated state); poses from an emulated Vicon "
+              "(noise, one frame of latency), velocity estimated from positions; models trained on "
               "logs of the 0.5 m and 1 m circles at 0.5 m/s, velocities Butterworth-filtered "
               "(docs/physical_analog.md). Planar DTW of the true path against "
               f"the reference; up to {seeds} noise seed(s) per framework and scenario"
@@ -333,3 +337,4 @@ def _reading(table: pd.DataFrame, who: Roles, gen: list, show: Display) -> list[
             "the same: read it for \"does the method generalise\"; the pooled median is there "
             "to compare with the paper."]
     return out
+

@@ -1,7 +1,8 @@
 # @package _global_
-# Paper Sec. IV-C, Figs. 6-7 (physical experiments), rebuilt on RotorPy: nominal MPC,
-# GP-MPC and KNODE-MPC (and the velocity-only KNODE, an ablation) over the geometric
-# controller, 15 runs (mocap-noise seeds 0-14) in each of four scenarios: the 0.5 m training
+# Paper Sec. IV-C, Figs. 6-7 (physical experiments), rebuilt on RotorPy in the calibrated lab
+# (plant/lab=crazyflie): nominal MPC, GP-MPC and KNODE-MPC (and the velocity-only KNODE, an
+# ablation, and the clean-data reference KNODE of the calibration) over the geometric
+# controller, 15 runs (seeds 0-14: mocap noise and run conditions) in each of four scenarios: the 0.5 m training
 # circle, 0.3 m and 1.25 m circles at 0.5 m/s, and the 0.5 m circle at 0.3 m/s. Three trained
 # models per learned framework (model_seed), five runs each.
 #   python -m tasks.cascade -m +experiment=physical_analog
@@ -26,7 +27,8 @@ meta:                 # study metadata: the pipeline and the report read it (in 
   rival: "cf_gp"
   primary: "cf_knode"
   training: "training_circle"   # the scenario the models were trained on
-  description: "MPC over RotorPy's SE(3) controller, 15 mocap-noise seeds per scenario, 3 training seeds."
+  reference: "cf_knode_ref"     # the calibration's clean-data reference (reports/calibration.py)
+  description: "MPC over RotorPy's SE(3) controller in the calibrated lab, 15 run seeds per scenario, 3 training seeds."
   # make reproduce-quick; its MPCs uncompiled (CasADi VM): 6 short flights cost less than 3 builds
   quick: ["mpc.solver.jit=false", "seed=0", "duration=8", "scenario=training_circle,large_circle"]
 
@@ -42,4 +44,4 @@ hydra:
     params:           # first key varies slowest; model fastest (see closed_loop_grid)
       scenario: training_circle,small_circle,large_circle,slow_circle
       seed: range(15)
-      model: cf_nominal,cf_gp,cf_knode,cf_knode_vel
+      model: cf_nominal,cf_gp,cf_knode,cf_knode_vel,cf_knode_ref

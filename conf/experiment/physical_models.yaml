@@ -15,7 +15,7 @@ meta:                 # study metadata: the pipeline and the report read it (in 
   section: "training"
   order: 60
   task: "train"
-  description: "KNODE (state and command; velocity only) and GP of the physical-experiment analog, 3 training seeds each, trained on RotorPy flight logs."
+  description: "KNODE (state and command; velocity only), GP and the clean-data reference KNODE of the physical-experiment analog, 3 training seeds each, trained on RotorPy flight logs in the calibrated lab."
   quick: ["seed=0"]   # make reproduce-quick: each model once (KNODE on the epochs of conf/quick.yaml)
 
 hydra:
@@ -28,5 +28,5 @@ hydra:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
     params:            # three training seeds each (physical_analog flies each five times)
-      model: cf_knode,cf_knode_vel,cf_gp
+      model: cf_knode,cf_knode_vel,cf_gp,cf_knode_ref
       seed: 0,1,2

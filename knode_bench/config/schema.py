@@ -74,6 +74,7 @@ _KNODE_TRAINING = P + "training.knode.KNODETraining"
 KNODETrainingConf = builds(_KNODE_TRAINING, epochs=(int, budgeted(
     "train_epochs", signature_defaults(get_object(_KNODE_TRAINING))["epochs"])))
 RotorPyPlantConf = builds(P + "plants.rotorpy.RotorPyPlant")
+LabConf = builds(P + "plants.lab.Lab")
 RotorPyMotorPlantConf = builds(P + "plants.rotorpy_motors.RotorPyMotorPlant")
 RecordedPlantConf = builds(P + "plants.recorded.RecordedPlant")
 MocapConf = builds(P + "sensors.mocap.MotionCapture")
@@ -193,6 +194,7 @@ class CascadeDataConf:
     seed: int = 1000  # noise seed of the first data flight (flight k uses seed + k)
     velocity: str = "from_positions"  # from_positions | logged
     latency_frames: int = 0  # mocap frames between pose capture and command (log alignment)
+    conditions: str = "drawn"  # a lab's run conditions: drawn per flight | mean (no noise)
     filter: FilterConf = field(default_factory=FilterConf)
     traj: DataTrajConf = field(default_factory=DataTrajConf)
     plant: Any = "${plant}"
@@ -372,6 +374,7 @@ def register_configs() -> None:
     for task, schema in TASK_SCHEMAS.items():
         cs.store(name=f"{task}_schema", node=schema)
     cs.store(group="plant", name="rotorpy_schema", node=RotorPyPlantConf)
+    cs.store(group="plant/lab", name="lab_schema", node=LabConf)
     cs.store(group="plant", name="rotorpy_motors_schema", node=RotorPyMotorPlantConf)
     cs.store(group="plant", name="recorded_schema", node=RecordedPlantConf)
     cs.store(group="mocap", name="mocap_schema", node=MocapConf)

@@ -8,6 +8,10 @@ Per motion-capture frame (period T = 1 / mocap.rate_hz):
   3. on board, for T / plant.sample_dt inner periods, the geometric controller tracks the
      plan's position/velocity (interpolated between its first two nodes) with a as the
      feed-forward acceleration, and the plant integrates (``plants.base.step_periods``).
+With a lab on the plant (``plants/lab.py``), each frame's plan, command and pose reach the
+vehicle over a radio link after the plant's ``radio_delay()``; until then the vehicle follows
+the last packet that arrived, along its plan, and (with ``plant.onboard_estimate``) its
+on-board controller acts on that packet's pose extrapolated with its velocity estimate.
 Every frame is written as one flight-log row (``records/flight_log.py``) plus the
 simulator's truth.
 """
@@ -69,11 +73,57 @@ def inner_periods(mocap: MotionCapture, plant: SetpointPlant) -> int:
     return int(round(ratio))
 
 
+@dataclass(frozen=True)
+class Packet:
+    """What the base station sends for one frame: sent at ``t_sent`` s, arriving at
+    ``t_arrive`` s; the plan (N+1, 6) from t_sent on, the command u (3,) m/s^2, the frame's
+    pose pos (3,) m captured at ``t_capture`` s and its velocity estimate vel (3,) m/s."""
+
+    t_sent: float
+    t_arrive: float
+    plan: np.ndarray
+    u: np.ndarray
+    pos: np.ndarray
+    vel: np.ndarray
+    t_capture: float
+
+
+def link_setpoints(packets: list[Packet], t: np.ndarray, period: float,
+                   onboard_estimate: bool) -> np.ndarray:
+    """Set-points (k, 10) (with the on-board estimate: (k, 16), columns 10-15 position m and
+    velocity m/s) at the inner periods' start times t (k,) s: for each, the latest-sent
+    packet that has arrived, its plan interpolated at (t - t_sent) / period nodes, its
+    command as feed-forward, yaw 0. ``packets[0]`` must have arrived before t[0]."""
+    out = np.zeros((len(t), 16 if onboard_estimate else 10))
+    for j, tj in enumerate(t):
+        p = max((q for q in packets if q.t_arrive <= tj), key=lambda q: q.t_sent)
+        tau = (tj - p.t_sent) / period
+        i = min(int(np.floor(tau)), len(p.plan) - 2)
+        w = tau - i
+        node = (1.0 - w) * p.plan[i] + w * p.plan[i + 1]
+        out[j, 0:3], out[j, 3:6], out[j, 6:9] = node[T_POS], node[T_VEL], p.u
+        if onboard_estimate:
+            out[j, 10:13] = p.pos + p.vel * (tj - p.t_capture)
+            out[j, 13:16] = p.vel
+    return out
+
+
+def _live(packets: list[Packet], t: float) -> list[Packet]:
+    """The packets that still matter at t s: the latest-sent of those arrived, and those
+    still on the way."""
+    arrived = [p for p in packets if p.t_arrive <= t]
+    return ([max(arrived, key=lambda p: p.t_sent)] if arrived else []) + [
+        p for p in packets if p.t_arrive > t]
+
+
 def fly_cascade(plant: SetpointPlant, mocap: MotionCapture, mpc: MPC, reference: Reference,
                 duration: float, rng: np.random.Generator,
                 progress: Optional[Callable[[int, int], None]] = None,
-                divergence_m: float = 2.0) -> CascadeFlight:
-    """Fly ``reference`` for ``duration`` s from hover at its start; never raises on a blow-up."""
+                divergence_m: float = 2.0, mean_conditions: bool = False) -> CascadeFlight:
+    """Fly ``reference`` for ``duration`` s from hover at its start; never raises on a blow-up.
+
+    ``rng`` draws the mocap noise and, with a lab on the plant, the run's conditions
+    (``mean_conditions``: those at their means, without noise)."""
     if not duration > 0:
         raise ValueError(f"duration must be > 0 s, got {duration}")
     if abs(mpc.dt - mocap.period) > 1e-6:
@@ -81,7 +131,11 @@ def fly_cascade(plant: SetpointPlant, mocap: MotionCapture, mpc: MPC, reference:
                          f"1/mocap.rate_hz={mocap.period:.6g} s (the MPC runs per frame)")
     sub = inner_periods(mocap, plant)
     start_pos = reference.sample(np.array([0.0])).pos[0]
-    plant.reset(start_pos)
+    linked = getattr(plant, "lab", None) is not None
+    if linked:
+        plant.reset(start_pos, None if mean_conditions else rng)
+    else:
+        plant.reset(start_pos)
     mocap.reset(rng)
     for _ in range(mocap.latency_frames):  # pre-roll: frames of the hover before t = 0
         mocap.capture(0.0, plant.position, plant.quaternion)
@@ -103,6 +157,9 @@ def fly_cascade(plant: SetpointPlant, mocap: MotionCapture, mpc: MPC, reference:
     weights = np.array([j / sub for j in range(sub)])
     setpoints = np.zeros((sub, len(SETPOINT_COLUMNS)))
     rows, wall0, diverged = 0, time.perf_counter(), False
+    hover = np.tile(np.concatenate([start_pos, np.zeros(3)]), (mpc.horizon + 1, 1))
+    packets = [Packet(-mocap.period, -np.inf, hover, np.zeros(3), start_pos, np.zeros(3), 0.0)]
+    onboard = bool(getattr(plant, "onboard_estimate", False))
     for k in range(n):
         t = k * mocap.period
         true_pos, true_vel = plant.position, plant.velocity
@@ -116,9 +173,16 @@ def fly_cascade(plant: SetpointPlant, mocap: MotionCapture, mpc: MPC, reference:
         iterations[k], status[k] = step.iterations, str(step.status)
         success[k], fallback[k], rows = bool(step.success), bool(step.fallback), k + 1
         plan = step.plan
-        nodes = (1.0 - weights)[:, None] * plan[0] + weights[:, None] * plan[1]
-        setpoints[:, 0:3], setpoints[:, 3:6] = nodes[:, T_POS], nodes[:, T_VEL]
-        setpoints[:, 6:9] = step.u
+        if linked:
+            packets = _live(packets, t)
+            packets.append(Packet(t, t + plant.radio_delay(), np.asarray(plan), step.u,
+                                  frame.pos, frame.vel, frame.t_capture))
+            setpoints = link_setpoints(packets, t + plant.sample_dt * np.arange(sub),
+                                       mocap.period, onboard)
+        else:
+            nodes = (1.0 - weights)[:, None] * plan[0] + weights[:, None] * plan[1]
+            setpoints[:, 0:3], setpoints[:, 3:6] = nodes[:, T_POS], nodes[:, T_VEL]
+            setpoints[:, 6:9] = step.u
         ts, ps, blew_up = step_periods(plant, setpoints)
         dense_t[m: m + len(ts)], dense_p[m: m + len(ts)], m = ts, ps, m + len(ts)
         if blew_up:

@@ -76,7 +76,8 @@ def track_split(t: np.ndarray, pos: np.ndarray, pos_ref: np.ndarray) -> tuple[np
 
 def tracking_metrics(t: np.ndarray, pos: np.ndarray, pos_ref: np.ndarray,
                      dtw_dt: float = 0.01) -> dict[str, float]:
-    """3-D and planar DTW (on positions resampled every dtw_dt s), RMSE, its along- and
+    """3-D and planar DTW (on positions resampled every dtw_dt s), RMSE (3-D, and planar:
+    x-y only), the 3-D RMSE's along- and
     cross-track parts (track_split; rmse^2 = rmse_along^2 + rmse_cross^2) and max error, m.
 
     ``dtw_3d_per_sample`` / ``dtw_planar_per_sample``: the DTW divided by the square root of
@@ -101,6 +102,7 @@ def tracking_metrics(t: np.ndarray, pos: np.ndarray, pos_ref: np.ndarray,
         "dtw_3d_per_sample": dtw_3d / root_k,
         "dtw_planar_per_sample": dtw_planar / root_k,
         "rmse": float(np.sqrt(np.mean(err**2))),
+        "rmse_planar": float(np.sqrt(np.mean(np.sum((pos[:, :2] - pos_ref[:, :2])**2, axis=1)))),
         "rmse_along": float(np.sqrt(np.mean(along**2))),
         "rmse_cross": float(np.sqrt(np.mean(cross**2))),
         "max_error": float(np.max(err)),

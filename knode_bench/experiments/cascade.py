@@ -61,6 +61,10 @@ def run_cascade(cfg: DictConfig) -> dict:
                    realtime_factor=float(flight.t_dense[-1] / flight.wall_time))
     if getattr(model, "train_seconds", None) is not None:
         metrics["train_seconds"] = float(model.train_seconds)
+    run = getattr(plant, "run", None)  # a lab's run conditions, drawn from the run's seed
+    if run is not None:
+        metrics.update(lab_thrust0=float(run.thrust0),
+                       lab_gust_amplitude=float(run.gust_amplitude))
     table = metrics_frame(ids, metrics)
     table["scenario"] = str(cfg.scenario)
     logs.write_log(lg.assign(run_id=ids["run_id"], seed=ids["seed"]), out / "flight_log.parquet")

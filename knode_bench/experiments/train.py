@@ -6,11 +6,13 @@ import json
 import logging
 import shutil
 
+import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
 from knode_bench.experiments.common import build, output_dir
 from knode_bench.models.io import read_meta
+from knode_bench.physics.layout import T_VEL, TRANSLATIONAL_LAYOUT
 from knode_bench.records.provenance import write_provenance
 from knode_bench.records.tables import metrics_frame, write_parquet
 from knode_bench.training.build import cached_model_path
@@ -21,9 +23,28 @@ from knode_bench.training.data import load_or_generate
 log = logging.getLogger(__name__)
 
 
-def _coverage(cfg: DictConfig, dataset_hash: str) -> tuple[dict, pd.DataFrame | None]:
+GAIN_STEP = 0.1  # m/s^2, central-difference step of the command in command_gain
+GAIN_SAMPLES = 2000  # training samples (evenly spaced) the command gain is taken over
+
+
+def command_gain(model, x: np.ndarray, u: np.ndarray) -> dict[str, float]:
+    """How strongly a translational model believes the acceleration command acts: per axis,
+    the median over samples of d(vdot_i)/d(a_i) (1: the double integrator; a residual that
+    reads the command changes it). x (K, 6) m, m/s; u (K, 3) m/s^2."""
+    out = {}
+    for i, axis in enumerate("xyz"):
+        step = np.zeros(3)
+        step[i] = GAIN_STEP
+        hi = model.xdot(x, u + step)[:, T_VEL][:, i]
+        lo = model.xdot(x, u - step)[:, T_VEL][:, i]
+        out[f"command_gain_{axis}"] = float(np.median((hi - lo) / (2 * GAIN_STEP)))
+    return out
+
+
+def _coverage(cfg: DictConfig, dataset_hash: str, model) -> tuple[dict, pd.DataFrame | None]:
     """What the model's training flights cover (training.coverage), from the cached dataset
-    it was trained on: the metrics and the histograms (None without data)."""
+    it was trained on: the metrics (with a translational model's command gain on them) and
+    the histograms (None without data)."""
     data = cfg.model.get("data")
     if data is None:
         return {}, None
@@ -31,7 +52,14 @@ def _coverage(cfg: DictConfig, dataset_hash: str) -> tuple[dict, pd.DataFrame | 
     if dataset.content_hash != dataset_hash:
         raise RuntimeError(f"model {cfg.model.name} was trained on dataset {dataset_hash}, "
                            f"but its data spec gives {dataset.content_hash}")
-    return coverage_metrics(dataset), training_histograms(dataset)
+    metrics = coverage_metrics(dataset)
+    if dataset.layout == TRANSLATIONAL_LAYOUT:
+        train = dataset.frame[dataset.frame.split == "train"]
+        rows = np.unique(np.linspace(0, len(train) - 1, GAIN_SAMPLES).astype(int))
+        sample = train.iloc[rows]
+        metrics.update(command_gain(model, sample[list(dataset.layout.state)].to_numpy(),
+                                    sample[list(dataset.layout.inputs)].to_numpy()))
+    return metrics, training_histograms(dataset)
 
 
 def run_train(cfg: DictConfig) -> dict:
@@ -47,7 +75,7 @@ def run_train(cfg: DictConfig) -> dict:
     ids = {"run_id": f"train-{meta['config_hash']}", "task": "train", "model": model.name,
            "traj": "circle", "radius": float("nan"), "speed": float("nan"),
            "plant": str(cfg.plant.name), "seed": int(cfg.seed)}
-    covered, histograms = _coverage(cfg, meta["dataset_hash"])
+    covered, histograms = _coverage(cfg, meta["dataset_hash"], model)
     metrics = {"train_seconds": meta["train_seconds"], **model.describe(), **covered}
     if histograms is not None:
         histograms.insert(0, "model", model.name)

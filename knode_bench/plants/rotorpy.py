@@ -27,6 +27,7 @@ from knode_bench.codegen import BuildMemo
 from knode_bench.config.checks import (boolean, declare, enforce, field_value, list_of,
                                        non_negative, one_of, positive)
 from knode_bench.plants.base import SetPoint, step_each
+from knode_bench.plants.lab import Lab
 
 _INNER = BuildMemo(4)  # compiled inner periods of this process (~60 ms to build each)
 ROTORPY_STATE_KEYS = ("x", "v", "q", "w", "wind", "rotor_speeds")
@@ -52,6 +53,9 @@ class RotorPyPlant:
             pure acceleration-command interface.
         engine: "compiled" (the inner period as one compiled function transcribed from
             RotorPy; default) or "rotorpy" (RotorPy's own Python objects; the reference).
+        lab: what a real lab adds (:class:`~knode_bench.plants.lab.Lab`: thrust spread and
+            battery, trim bias, wind, motor noise, radio delay, on-board estimate); None or a
+            lab that adds nothing: RotorPy as it is. Needs the compiled engine.
         name: recorded in every result row.
     """
 
@@ -66,13 +70,18 @@ class RotorPyPlant:
         if unknown:
             return (f"param_overrides={unknown} is invalid; allowed: keys of RotorPy's "
                     f"quad_params: {', '.join(sorted(quad_params))}")
+        lab, engine = field_value(node, "lab"), field_value(node, "engine")
+        if lab is not None and engine not in (None, "compiled") and field_value(
+                lab, "name") not in (None, Lab().name):
+            return (f"engine={engine} is invalid with a lab ({field_value(lab, 'name')}); "
+                    "allowed: compiled (or plant/lab=ideal)")
         return None
 
     def __init__(self, inner_rate_hz: float = 490.0, aero: bool = True,
                  param_overrides: Optional[dict] = None,
                  kp_pos: Sequence[float] = (6.5, 6.5, 15.0),
                  kd_pos: Sequence[float] = (4.0, 4.0, 9.0), engine: str = "compiled",
-                 name: str = "rotorpy") -> None:
+                 lab: Optional[Lab] = None, name: str = "rotorpy") -> None:
         from rotorpy.controllers.quadrotor_control import SE3Control
         from rotorpy.vehicles.crazyflie_params import quad_params
         from rotorpy.vehicles.multirotor import Multirotor
@@ -96,10 +105,27 @@ class RotorPyPlant:
         self._s = np.zeros(20)
         self._inner = None  # the compiled inner period, built on the first step
         self._periods: dict = {}  # compiled runs of k inner periods, built on first use
+        self.lab = None if lab is None or lab.adds_nothing else lab
+        if self.lab is not None and engine != "compiled":
+            raise ValueError(f"plant.engine={engine} is invalid with plant.lab={self.lab.name}; "
+                             "allowed: compiled")
+        self.run = None if self.lab is None else self.lab.conditions(None)
 
     # --- state -----------------------------------------------------------------------
-    def reset(self, pos: np.ndarray) -> None:
-        """Hover at pos (m): level, at rest, rotors at hover speed; t = 0."""
+    @property
+    def onboard_estimate(self) -> bool:
+        """Whether :meth:`step_periods` takes the on-board estimate (columns 10-15)."""
+        return self.lab is not None and bool(self.lab.onboard_estimate)
+
+    def radio_delay(self) -> float:
+        """The next command packet's delay from base station to vehicle, s (0: no lab)."""
+        return 0.0 if self.run is None else self.run.radio_delay()
+
+    def reset(self, pos: np.ndarray, rng: Optional[np.random.Generator] = None) -> None:
+        """Hover at pos (m): level, at rest, rotors at hover speed; t = 0. With a lab, the
+        run's conditions are drawn from ``rng`` (None: at their means, without noise)."""
+        if self.lab is not None:
+            self.run = self.lab.conditions(rng)
         state = {"x": np.asarray(pos, float), "v": np.zeros(3), "q": np.array([0.0, 0, 0, 1]),
                  "w": np.zeros(3), "wind": np.zeros(3),
                  "rotor_speeds": np.full(4, self.hover_rotor_speed)}
@@ -139,6 +165,12 @@ class RotorPyPlant:
 
     def step(self, setpoint: SetPoint) -> None:
         """One inner-loop period: controller update, then RK4 of RotorPy's ODE over sample_dt."""
+        if self.lab is not None:
+            row = np.concatenate([setpoint.pos, setpoint.vel, setpoint.acc, [setpoint.yaw],
+                                  self._s[0:6]])
+            if self.step_periods(row[None, :])[2]:
+                raise RuntimeError(f"RotorPy state became non-finite at t={self.t:.3f}s")
+            return
         if self.engine == "compiled":
             if self._inner is None:
                 self._inner = _INNER.get(self._inner_key(), self._build_inner)
@@ -161,7 +193,7 @@ class RotorPyPlant:
         if fn is None:
             fn = self._periods[k] = _INNER.get(f"{self._inner_key()}|x{k}",
                                                lambda: self._build_periods(k))
-        states = fn(self._s, sps.T)[0]  # (20, k)
+        states = fn(self._s, (sps if self.lab is None else self._lab_rows(sps)).T)[0]  # (20, k)
         finite = np.isfinite(states).all(axis=0)
         done = k if finite.all() else int(np.argmin(finite))
         times = np.empty(done)
@@ -172,17 +204,40 @@ class RotorPyPlant:
             self._s = np.ascontiguousarray(states[:, done - 1])
         return times, states[0:3, :done].T.copy(), done < k
 
-    def _build_periods(self, k: int):
-        from knode_bench.plants.rotorpy_compiled import inner_periods
+    def _lab_rows(self, sps: np.ndarray) -> np.ndarray:
+        """The lab's input rows (k, LAB_ROW) of k periods from now: set-points (k, 10) and the
+        on-board estimate (columns 10-15 of ``sps`` if it needs one, else the truth), the
+        run's wind, motor noise and thrust factor at each period's start."""
+        from knode_bench.plants import rotorpy_compiled as rc
 
-        return inner_periods(self.vehicle, self.controller, self.sample_dt, k)
+        k = len(sps)
+        t = self.t + self.sample_dt * np.arange(k)
+        rows = np.zeros((k, rc.LAB_ROW))
+        rows[:, 0:rc.SETPOINT] = sps[:, 0:rc.SETPOINT]
+        rows[:, rc.LAB_ESTIMATE] = (sps[:, rc.LAB_ESTIMATE] if self.onboard_estimate
+                                    else self._s[0:6])
+        rows[:, rc.LAB_WIND] = self.run.wind(t)
+        rows[:, rc.LAB_NOISE] = self.run.motor_noise(k)
+        rows[:, rc.LAB_THRUST] = self.run.thrust_factor(t)
+        return rows
+
+    def _build_periods(self, k: int):
+        from knode_bench.plants import rotorpy_compiled as rc
+
+        if self.lab is not None:
+            fn = rc.lab_function(self.vehicle, self.controller, self.sample_dt,
+                                 self.lab.motor_factors(), self.lab.trim_rotation(),
+                                 self.onboard_estimate)
+            return rc.lab_periods(fn, k)
+        return rc.inner_periods(self.vehicle, self.controller, self.sample_dt, k)
 
     def _inner_key(self) -> str:
         """What the compiled inner period is built from: the vehicle's parameters (with
         overrides), the controller's gains (its other numbers are the file's), the period."""
+        lab = {} if self.lab is None else {"lab": self.lab.describe()}
         return json.dumps({"params": self.params, "aero": self.aero,
                            "kp_pos": self.controller.kp_pos, "kd_pos": self.controller.kd_pos,
-                           "dt": float(self.sample_dt).hex()}, sort_keys=True,
+                           "dt": float(self.sample_dt).hex(), **lab}, sort_keys=True,
                           default=lambda v: v.tolist() if hasattr(v, "tolist") else repr(v))
 
     def _build_inner(self):
@@ -208,4 +263,5 @@ class RotorPyPlant:
         return {"aero": self.aero, **{k: float(self.params[k]) for k in keys},
                 "inner_rate_hz": 1.0 / self.sample_dt,
                 "kp_pos": self.controller.kp_pos.tolist(),
-                "kd_pos": self.controller.kd_pos.tolist(), "engine": self.engine}
+                "kd_pos": self.controller.kd_pos.tolist(), "engine": self.engine,
+                **({} if self.lab is None else {"lab": self.lab.describe()})}

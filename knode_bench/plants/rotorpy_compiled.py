@@ -52,8 +52,11 @@ def _hat(s) -> ca.SX:
                       ca.horzcat(-s[1], s[0], 0))
 
 
-def state_derivative(vehicle, s: ca.SX, cmd: ca.SX) -> ca.SX:
-    """``Multirotor._s_dot_fn(t, s, cmd)`` (s (20,), cmd (4,) rad/s) as CasADi expressions."""
+def state_derivative(vehicle, s: ca.SX, cmd: ca.SX, rotor_scale=None) -> ca.SX:
+    """``Multirotor._s_dot_fn(t, s, cmd)`` (s (20,), cmd (4,) rad/s) as CasADi expressions.
+
+    ``rotor_scale`` (4,), 1: per-rotor factors on the thrust and yaw-moment coefficients
+    (k_eta, k_m) of a lab's vehicle (:mod:`.lab`); None: RotorPy's as they are."""
     v, q, w, wind, rotors = s[3:6], s[6:10], s[10:13], s[13:16], s[16:20]
     R = rotation_matrix(q)
     rotor_accel = (1 / vehicle.tau_m) * (cmd - rotors)
@@ -69,14 +72,16 @@ def state_derivative(vehicle, s: ca.SX, cmd: ca.SX) -> ca.SX:
         r = _dm(geometry[k])
         local = v_body + ca.cross(w, r)  # airspeed at the hub (body frame)
         omega = rotors[k]
-        thrust = ca.vertcat(0, 0, vehicle.k_eta * omega**2)
+        k_eta = vehicle.k_eta if rotor_scale is None else vehicle.k_eta * rotor_scale[k]
+        k_m = vehicle.k_m if rotor_scale is None else vehicle.k_m * rotor_scale[k]
+        thrust = ca.vertcat(0, 0, k_eta * omega**2)
         if vehicle.aero:
             h_force = -omega * ca.mtimes(_dm(vehicle.rotor_drag_matrix), local)
             flap = -vehicle.k_flap * omega * ca.vertcat(local[1], -local[0], 0)
             thrust = thrust + ca.vertcat(0, 0, vehicle.k_h * (local[0]**2 + local[1]**2))
         else:
             h_force, flap = ca.SX.zeros(3), ca.SX.zeros(3)
-        yaw = vehicle.rotor_dir[k] * ca.vertcat(0, 0, vehicle.k_m * omega**2)
+        yaw = vehicle.rotor_dir[k] * ca.vertcat(0, 0, k_m * omega**2)
         forces = forces + thrust + h_force
         moments = moments + ca.cross(r, thrust + h_force) + yaw + flap
     if vehicle.aero:
@@ -90,11 +95,17 @@ def state_derivative(vehicle, s: ca.SX, cmd: ca.SX) -> ca.SX:
 def motor_command(controller, vehicle, s: ca.SX, sp: ca.SX) -> ca.SX:
     """``SE3Control.update(...)["cmd_motor_speeds"]`` (zero jerk, snap and yaw rate), then
     clipped to the vehicle's rotor limits."""
-    x, v, q, w = s[0:3], s[3:6], s[6:10], s[10:13]
+    speeds = se3_command(controller, vehicle, s[0:3], s[3:6], rotation_matrix(s[6:10]),
+                         s[10:13], sp)
+    return ca.fmin(ca.fmax(speeds, vehicle.rotor_speed_min), vehicle.rotor_speed_max)
+
+
+def se3_command(controller, vehicle, x, v, R, w, sp: ca.SX) -> ca.SX:
+    """:func:`motor_command` before the clip, from the state the controller believes:
+    position x m, velocity v m/s, attitude R (3, 3) and body rates w rad/s."""
     pos, vel, acc, yaw = sp[0:3], sp[3:6], sp[6:9], sp[9]
     kp, kd = _dm(controller.kp_pos), _dm(controller.kd_pos)
     f_des = controller.mass * (-kp * (x - pos) - kd * (v - vel) + acc + _dm([0, 0, controller.g]))
-    R = rotation_matrix(q)
     u1 = ca.dot(f_des, R[:, 2])
     b3 = f_des / ca.norm_2(f_des)
     c1 = ca.vertcat(ca.cos(yaw), ca.sin(yaw), 0)
@@ -110,14 +121,13 @@ def motor_command(controller, vehicle, s: ca.SX, sp: ca.SX) -> ca.SX:
     u2 = ca.mtimes(inertia, -kp_att * att_err - kd_att * w) + ca.cross(w, ca.mtimes(inertia, w))
     thrusts = ca.mtimes(_dm(controller.TM_to_f), ca.vertcat(u1, u2))
     speeds = thrusts / controller.k_eta
-    speeds = ca.sign(speeds) * ca.sqrt(ca.fabs(speeds))
-    return ca.fmin(ca.fmax(speeds, vehicle.rotor_speed_min), vehicle.rotor_speed_max)
+    return ca.sign(speeds) * ca.sqrt(ca.fabs(speeds))
 
 
-def held_step(vehicle, s: ca.SX, cmd: ca.SX, h: float) -> ca.SX:
+def held_step(vehicle, s: ca.SX, cmd: ca.SX, h: float, rotor_scale=None) -> ca.SX:
     """RotorPy's state (20,) after one classical RK4 step of h s with the motor-speed command
     cmd (4,) rad/s held, the quaternion renormalised (as RotorPy's ``step``)."""
-    f = lambda y: state_derivative(vehicle, y, cmd)  # noqa: E731
+    f = lambda y: state_derivative(vehicle, y, cmd, rotor_scale)  # noqa: E731
     k1 = f(s)
     k2 = f(s + 0.5 * h * k1)
     k3 = f(s + 0.5 * h * k2)
@@ -155,3 +165,46 @@ def inner_periods(vehicle, controller, h: float, periods: int):
         x = fn(x, sps[:, j])
         states.append(x)
     return native(ca.Function(f"{fn.name()}_x{periods}", [s, sps], [ca.horzcat(*states)]))
+
+
+# a lab period's input row (:func:`lab_function`): the set-point, then what the lab adds
+LAB_ESTIMATE = slice(SETPOINT, SETPOINT + 6)  # on-board estimate: position m, velocity m/s
+LAB_WIND = slice(SETPOINT + 6, SETPOINT + 9)  # world-frame wind, m/s
+LAB_NOISE = slice(SETPOINT + 9, SETPOINT + 13)  # motor-speed noise, rad/s
+LAB_THRUST = SETPOINT + 13  # battery's thrust factor, 1
+LAB_ROW = SETPOINT + 14
+
+
+def lab_function(vehicle, controller, h: float, motor_factors: np.ndarray,
+                 trim: np.ndarray, onboard_estimate: bool) -> ca.Function:
+    """(s (20,), row (LAB_ROW,)) -> [s after one inner period h s] on a lab's vehicle
+    (:mod:`.lab`): the wind of the row in RotorPy's state (as its ``simulate`` sets it each
+    step), SE3Control on the estimated attitude R @ trim (and, with ``onboard_estimate``, the
+    row's estimated position and velocity), thrust and yaw-moment coefficients scaled per rotor by
+    ``motor_factors`` (4,) times the row's thrust factor, RK4 as :func:`held_step`, then the
+    row's motor noise added to the rotor speeds and clipped (as ``Multirotor.step``)."""
+    s_in, row = ca.SX.sym("s", STATE), ca.SX.sym("row", LAB_ROW)
+    s = ca.vertcat(s_in[0:13], row[LAB_WIND], s_in[16:20])
+    R_est = ca.mtimes(rotation_matrix(s[6:10]), _dm(trim))
+    est = row[LAB_ESTIMATE]
+    x, v = (est[0:3], est[3:6]) if onboard_estimate else (s[0:3], s[3:6])
+    speeds = se3_command(controller, vehicle, x, v, R_est, s[10:13], row[0:SETPOINT])
+    cmd = ca.fmin(ca.fmax(speeds, vehicle.rotor_speed_min), vehicle.rotor_speed_max)
+    nxt = held_step(vehicle, s, cmd, h, _dm(motor_factors) * row[LAB_THRUST])
+    rotors = ca.fmin(ca.fmax(nxt[16:20] + row[LAB_NOISE], vehicle.rotor_speed_min),
+                     vehicle.rotor_speed_max)
+    nxt = ca.vertcat(nxt[0:16], rotors)
+    probe = ca.Function("probe", [s_in, row], [nxt])
+    tag = hashlib.sha256(str(probe).encode() + repr(probe.serialize()).encode()).hexdigest()[:10]
+    return ca.Function(f"rotorpy_lab_{tag}", [s_in, row], [nxt])
+
+
+def lab_periods(fn: ca.Function, periods: int):
+    """(s (20,), rows (LAB_ROW, periods)) -> [states (20, periods)]: ``periods`` calls of a
+    :func:`lab_function` in a row, compiled as one native function."""
+    s, rows = ca.MX.sym("s", STATE), ca.MX.sym("rows", LAB_ROW, periods)
+    states, x = [], s
+    for j in range(periods):
+        x = fn(x, rows[:, j])
+        states.append(x)
+    return native(ca.Function(f"{fn.name()}_x{periods}", [s, rows], [ca.horzcat(*states)]))

@@ -30,7 +30,8 @@ DISPLAY = ("label", "mpc_label", "colour", "note", "recipe", "differs")  # a mod
 STUDY_COLUMNS = ("study", "task", "title", "scope", "section", "order", "baseline", "rival",
                  "primary", "training", "metric", "description",
                  "factorial",  # the gap analysis's second-stage levels (reports/ablation.py)
-                 "pairs")  # (online, offline) models to compare (reports/online.py)
+                 "pairs",  # (online, offline) models to compare (reports/online.py)
+                 "reference")  # the physical analog's clean-data reference (reports/calibration.py)
 IDENTITY = ("study", "job", "config_hash", "data_fraction", "subsample", "budget")
 
 

@@ -30,6 +30,7 @@ from knode_bench.trajectories.base import Reference
 log = logging.getLogger(__name__)
 
 VELOCITY_SOURCES = ("from_positions", "logged")
+CONDITIONS = ("drawn", "mean")  # a lab's run conditions in the data flights (plants/lab.py)
 
 
 def lowpass(values: np.ndarray, rate_hz: float, cutoff_hz: float, order: int = 5) -> np.ndarray:
@@ -94,6 +95,7 @@ def plant_logs(plant, spec: DictConfig) -> list[tuple[str, dict, pd.DataFrame]]:
 @declare(train=list_of(FLIGHT, min_length=1), validation=list_of(FLIGHT, min_length=1),
          duration=flight_duration(),
          velocity=one_of(*VELOCITY_SOURCES), latency_frames=integer(0),
+         conditions=one_of(*CONDITIONS),
          **{"filter.order": integer(1), "filter.cutoff_hz": positive("Hz")})
 def generate(spec: DictConfig) -> tuple[pd.DataFrame, Layout]:
     """The dataset of a cascade data spec: (frame, translational layout)."""
@@ -121,11 +123,13 @@ generate.plant_interfaces = ("setpoint", "logs")  # type: ignore[attr-defined]
 def nominal_flight(plant, node, reference: Reference, duration: float,
                    seed: int) -> CascadeFlight:
     """Fly ``reference`` with the nominal MPC; mocap, MPC and vehicle from ``node`` (a data
-    spec or a task config), mocap noise from ``seed``."""
+    spec or a task config), mocap noise (and a lab's run conditions, unless the node's
+    ``conditions`` is "mean") from ``seed``."""
     vehicle = instantiate(node.vehicle)
     mocap = instantiate(node.mocap, _convert_="all")
     mpc = instantiate(node.mpc, _convert_="all")(model=TranslationalModel(vehicle), vehicle=vehicle)
-    return fly_cascade(plant, mocap, mpc, reference, duration, np.random.default_rng(seed))
+    return fly_cascade(plant, mocap, mpc, reference, duration, np.random.default_rng(seed),
+                       mean_conditions=str(node.get("conditions", "drawn")) == "mean")
 
 
 def fly_spec_logs(plant, spec) -> list[tuple[str, dict, pd.DataFrame]]:

@@ -1,0 +1,116 @@
+"""Report subsection of the physical analog: its calibration (is there something to learn?).
+
+Computed from the study's tables (#15's targets): the baseline's time-aligned planar RMSE
+per scenario against the band a real Crazyflie under motion capture reaches, the clean-data
+reference model's gain over the baseline with paired intervals, the spread of the run
+conditions each run drew, and each learned model's command gain from its training job.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+import pandas as pd
+
+from reports.physical import Roles, _pct, _values, paired, roles, runs, scenarios
+from reports.tables import Display, Study
+
+CALIBRATION_CM = (1.0, 3.0)  # cm: nominal's planar RMSE on the training circle (#15's target)
+REFERENCE_GAIN = 50.0  # %: what the clean-data reference must gain over nominal (#15)
+
+
+def section(study: Study, show: Display, trained: Sequence[Study] = ()) -> list[str]:
+    """The calibration lines for the physical study ([] when it has not run)."""
+    if not study.ran:
+        return []
+    who = roles(study)
+    table = runs(study)
+    return (calibration(study, table, who, scenarios(study, who.training), show)
+            + command_gains(trained, study.models(), show) + [""])
+
+
+def calibration(study: Study, table: pd.DataFrame, who: Roles, scen: dict,
+                show: Display) -> list[str]:
+    """Is there something to learn (#15's calibration targets, computed): the baseline's
+    planar RMSE per scenario against CALIBRATION_CM, and the clean-data reference model's
+    (study meta ``reference``) gain over the baseline, with paired intervals; with the
+    spread of the run conditions drawn per run (lab_* metrics)."""
+    ref = str(study.meta.get("reference", ""))
+    if not len(table) or who.baseline not in set(table["model"]):
+        return []
+    lo, hi = CALIBRATION_CM
+    out = ["", "### Calibration: is there something to learn?", "",
+           f"Targets: {show.mpc_label(who.baseline)}'s time-aligned planar RMS error (on the "
+           f"training circle: {lo:g}-{hi:g} cm, as a real Crazyflie under motion capture) and "
+           + (f"the clean-data reference ({show.mpc_label(ref)}: {show.label(ref)}; target: "
+              f">= {REFERENCE_GAIN:g} % better than {show.mpc_label(who.baseline)}), improvement "
+              "[%] from the median paired ratio [95 % CI]:" if ref in set(table["model"])
+              else "no reference model in this study:"), "",
+           f"| scenario | {show.label(who.baseline)} planar RMSE [cm], median [25th, 75th] | "
+           "in target | reference gain, planar DTW | planar RMSE | 3-D DTW |",
+           "|---|---|---|---|---|---|"]
+    verdicts = {}
+    for name, label in scen.items():
+        v = 100 * _values(table, who.baseline, (name,), "rmse_planar")
+        v = v[np.isfinite(v)]
+        if not len(v):
+            continue
+        med = float(np.median(v))
+        band = "yes" if lo <= med <= hi else "no"
+        gains = ([paired(table, name, ref, who.baseline, m) for m in
+                  ("dtw_planar", "rmse_planar", "dtw_3d")] if ref in set(table["model"])
+                 else [])
+        if gains:
+            verdicts[name] = [g.improvement[0] >= REFERENCE_GAIN for g in gains]
+        out.append(f"| {label} | {med:.2f} [{np.percentile(v, 25):.2f}, "
+                   f"{np.percentile(v, 75):.2f}] | {band} | "
+                   + (" | ".join(_pct(g) for g in gains) if gains else "n/a | n/a | n/a") + " |")
+    if who.training in verdicts:
+        met = [m for m, ok in zip(("planar DTW", "planar RMSE", "3-D DTW"),
+                                  verdicts[who.training]) if ok]
+        out += ["", f"On the training circle the reference meets the >= {REFERENCE_GAIN:g} % "
+                "target in " + (", ".join(met) if met else "no metric") + "."]
+    out += _conditions(study)
+    return out
+
+
+def _conditions(study: Study) -> list[str]:
+    """The run conditions drawn per run (lab_* metrics of the runs): their range."""
+    m = study.metrics
+    if m.empty or "metric" not in m:
+        return []
+    lab = m[m["metric"].astype(str).str.startswith("lab_")]
+    if lab.empty:
+        return []
+    parts = []
+    for metric, g in lab.groupby("metric"):
+        v = g["value"].to_numpy(float)
+        parts.append(f"`{metric}` {np.min(v):.3g}-{np.max(v):.3g}")
+    return ["", "Run conditions drawn from each run's seed, range over the runs: "
+            + ", ".join(parts) + "."]
+
+
+def command_gains(trained: Sequence[Study], frameworks: Sequence[str],
+                  show: Display) -> list[str]:
+    """Each learned framework's command gain (train task's command_gain_*: d vdot / d a as
+    the model believes it, 1 = the double integrator), median over training seeds."""
+    ours = [st for st in trained if st.ran and "job_model" in st.metrics
+            and set(frameworks) & set(st.metrics["job_model"])]
+    m = ours[0].metrics if ours else pd.DataFrame()
+    if m.empty:
+        return []
+    gains = m[m["metric"].astype(str).str.startswith("command_gain_")]
+    if gains.empty:
+        return []
+    med = gains.groupby(["job_model", "metric"])["value"].median().unstack()
+    rows = [f"| {show.mpc_label(f)} | " + " | ".join(
+        f"{med.loc[f, c]:.2f}" if c in med else "n/a"
+        for c in ("command_gain_x", "command_gain_y", "command_gain_z")) + " |"
+        for f in frameworks if f in med.index]
+    return ["", "Command gain of each learned model: d(vdot)/d(a_cmd) per axis as the model "
+            "believes it, median over its training samples and seeds (1: the nominal double "
+            "integrator). Below 1 the MPC sends larger commands than the nominal one would "
+            "for the same plan; a residual that reads the command learns this from closed-loop "
+            "logs, where the command and the state move together.", "",
+            "| model | x | y | z |", "|---|---|---|---|"] + rows
