@@ -26,8 +26,10 @@ def section(study: Study, show: Display, trained: Sequence[Study] = ()) -> list[
         return []
     who = roles(study)
     table = runs(study)
-    return (calibration(study, table, who, scenarios(study, who.training), show)
-            + command_gains(trained, study.models(), show) + [""])
+    scen = scenarios(study, who.training)
+    return (calibration(study, table, who, scen, show)
+            + command_gains(trained, study.models(), show)
+            + trust(study, table, who, scen, show) + [""])
 
 
 def calibration(study: Study, table: pd.DataFrame, who: Roles, scen: dict,
@@ -114,3 +116,55 @@ def command_gains(trained: Sequence[Study], frameworks: Sequence[str],
             "for the same plan; a residual that reads the command learns this from closed-loop "
             "logs, where the command and the state move together.", "",
             "| model | x | y | z |", "|---|---|---|---|"] + rows
+
+TRUST = ("residual_rmse", "nominal_residual_rmse", "coverage_distance", "uncovered_share")
+
+
+def trust(study: Study, table: pd.DataFrame, who: Roles, scen: dict,
+          show: Display) -> list[str]:
+    """Where each learned model may be trusted (its runs' residual_fit metrics, median over
+    runs): its velocity-derivative error over the nominal model's on the states it flew,
+    and how far those states lie from its training data; then, for each scenario where the
+    method loses to the baseline, the computed reason in those terms."""
+    m = study.metrics
+    if m.empty or "metric" not in m or not m["metric"].isin(TRUST).any():
+        return []
+    sel = m[m["metric"].isin(TRUST)]
+    med = sel.groupby(["scenario", "job_model", "metric"])["value"].median().unstack()
+    models = [f for f in study.models() if f in set(med.index.get_level_values(1))]
+    out = ["", "Where each learned model may be trusted, on the states it flew (median over "
+           "runs): its error in the velocity derivative over the nominal model's on the same "
+           "samples (below 1: it predicts the flight better than the nominal model), and the "
+           "distance of those samples (in its inputs) to the nearest training sample, in "
+           "training standard deviations, with the share farther than 1:", "",
+           "| scenario | " + " | ".join(f"{show.label(f)}: error ratio, distance, uncovered"
+                                        for f in models) + " |",
+           "|---" * (1 + len(models)) + "|"]
+    cell = {}
+    for name, label in scen.items():
+        row = []
+        for f in models:
+            if (name, f) not in med.index:
+                row.append("n/a")
+                continue
+            r = med.loc[(name, f)]
+            cell[(name, f)] = (r["residual_rmse"] / r["nominal_residual_rmse"],
+                               r["coverage_distance"], r["uncovered_share"])
+            ratio, dist, share = cell[(name, f)]
+            row.append(f"{ratio:.2f}, {dist:.2f}, {100 * share:.0f} %")
+        out.append(f"| {label} | " + " | ".join(row) + " |")
+    losses = [s for s in scen if paired(table, s, who.method, who.baseline).value > 1]
+    base = cell.get((who.training, who.method))
+    for name in losses:
+        here = cell.get((name, who.method))
+        if here is None:
+            continue
+        out += ["", f"{show.mpc_label(who.method)} loses to {show.mpc_label(who.baseline)} on "
+                f"the {scen[name]}: there the states it flew lie {here[1]:.2f} training "
+                f"standard deviations from its training data ({100 * here[2]:.0f} % farther "
+                "than 1"
+                + (f"; on the training circle {base[1]:.2f}, {100 * base[2]:.0f} %"
+                   if base is not None and name != who.training else "")
+                + f"), and its velocity-derivative error there is {here[0]:.2f}x the nominal "
+                "model's."]
+    return out

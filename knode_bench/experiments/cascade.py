@@ -29,6 +29,7 @@ from knode_bench.records.provenance import config_hash, write_provenance
 from knode_bench.records.rerun_log import save_flight_recording
 from knode_bench.records.tables import metrics_frame, write_parquet
 from knode_bench.training.cascade_data import log_to_samples, test_logs
+from knode_bench.training.data import load_or_generate
 
 log = logging.getLogger(__name__)
 
@@ -37,6 +38,55 @@ def _ids(cfg: DictConfig, model_name: str, plant_name: str, traj: str) -> dict:
     return {"run_id": f"{cfg.task}-{config_hash(cfg)}", "task": str(cfg.task),
             "model": model_name, "traj": traj, "radius": float(cfg.radius),
             "speed": float(cfg.speed), "plant": plant_name, "seed": int(cfg.seed)}
+
+
+COVERAGE_STD = 1.0  # training-data standard deviations: a flown sample farther is uncovered
+SCALE_FLOOR = 0.1  # 1: a column's scale is at least this share of its kind's largest std
+
+
+def _scales(train: pd.DataFrame) -> np.ndarray:
+    """Per column, its standard deviation over the training samples, but at least
+    SCALE_FLOOR of the largest among the columns of the same kind (positions x, y, z;
+    velocities v*; commands a*): a column the data barely vary (the height) would otherwise
+    call every flown sample uncovered."""
+    std = train.std().to_numpy(float)
+    kinds = ["pos" if c in ("x", "y", "z") else c[0] for c in train.columns]
+    top = {k: max(sd for sd, kk in zip(std, kinds) if kk == k) for k in set(kinds)}
+    return np.maximum(std, [SCALE_FLOOR * top[k] + 1e-12 for k in kinds])
+
+
+def residual_fit(cfg: DictConfig, model, lg: pd.DataFrame) -> dict[str, float]:
+    """Where a learned model may be trusted, on the states it flew (#15): the RMS error
+    (m/s^2) of its velocity derivative and of the nominal model's against the flight's own
+    (from the logged positions, filtered as its training data), and how far those states
+    lie from its training data: per flown sample, the distance to the nearest training
+    sample in the model's inputs, each scaled by its training standard deviation
+    (:func:`_scales`); median, and the share farther than COVERAGE_STD. {} for a model
+    without data."""
+    from scipy.spatial import cKDTree
+
+    data = cfg.model.get("data")
+    if data is None or getattr(model, "spec", None) is None:
+        return {}
+    dataset = load_or_generate(data)
+    filt = data.get("filter") or {"cutoff_hz": 5.0, "order": 5}
+    s = log_to_samples(lg, str(data.get("velocity", "from_positions")),
+                       float(filt["cutoff_hz"]), int(filt["order"]), "flight",
+                       int(data.get("latency_frames", 0)))
+    lay = dataset.layout
+    x, u = s[list(lay.state)].to_numpy(), s[list(lay.inputs)].to_numpy()
+    vdot = np.gradient(x[:, 3:6], s["t"].to_numpy(), axis=0)
+    nominal = TranslationalModel()
+    err = {name: np.linalg.norm(vdot - m.xdot(x, u)[:, 3:6], axis=1)
+           for name, m in (("model", model), ("nominal", nominal))}
+    train = dataset.frame[dataset.frame.split == "train"]
+    cols = [c for c in model.spec.inputs if c in train.columns]
+    scale = _scales(train[cols])
+    dist, _ = cKDTree(train[cols].to_numpy() / scale).query(s[cols].to_numpy() / scale)
+    return {"residual_rmse": float(np.sqrt(np.mean(err["model"] ** 2))),
+            "nominal_residual_rmse": float(np.sqrt(np.mean(err["nominal"] ** 2))),
+            "coverage_distance": float(np.median(dist)),
+            "uncovered_share": float(np.mean(dist > COVERAGE_STD))}
 
 
 def run_cascade(cfg: DictConfig) -> dict:
@@ -61,6 +111,7 @@ def run_cascade(cfg: DictConfig) -> dict:
                    realtime_factor=float(flight.t_dense[-1] / flight.wall_time))
     if getattr(model, "train_seconds", None) is not None:
         metrics["train_seconds"] = float(model.train_seconds)
+    metrics.update(residual_fit(cfg, model, lg))
     run = getattr(plant, "run", None)  # a lab's run conditions, drawn from the run's seed
     if run is not None:
         metrics.update(lab_thrust0=float(run.thrust0),

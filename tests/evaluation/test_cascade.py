@@ -197,6 +197,22 @@ def test_cascade_task_end_to_end(tmp_path):
     assert (tmp_path / "provenance.json").exists()
 
 
+def test_cascade_task_with_a_learned_model_records_where_it_may_be_trusted(tmp_path,
+                                                                          monkeypatch):
+    """A learned model's run records its residual fit on the flown states and their
+    distance to its training data (residual_fit), and the lab's drawn run conditions."""
+    from knode_bench.experiments.cascade import run_cascade
+
+    monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "cache"))
+    cfg = compose_cfg("cascade", ["duration=1.0", "mpc.horizon=10", f"output_dir={tmp_path}",
+                                  "progress=false", "model=cf_knode", "model.training.epochs=2",
+                                  "mpc.solver.jit=false", *TINY_DATA])
+    m = run_cascade(cfg)["metrics"]
+    assert m["residual_rmse"] > 0 and m["nominal_residual_rmse"] > 0
+    assert m["coverage_distance"] >= 0 and 0 <= m["uncovered_share"] <= 1
+    assert 0.92 <= m["lab_thrust0"] <= 0.98
+
+
 def test_recorded_plant_trains_and_predicts_from_logs(tmp_path, monkeypatch):
     """Logs recorded from plant=rotorpy go through plant=recorded: data, training, open loop."""
     from knode_bench.experiments.common import build

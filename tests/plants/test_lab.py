@@ -145,3 +145,16 @@ def test_command_gain_is_one_for_the_double_integrator_and_sees_a_residual_on_th
     assert command_gain(TranslationalModel(), x, u) == pytest.approx(
         {"command_gain_x": 1.0, "command_gain_y": 1.0, "command_gain_z": 1.0})
     assert command_gain(HalfCommand(), x, u)["command_gain_x"] == pytest.approx(0.4)
+
+
+def test_coverage_scales_floor_a_column_the_data_barely_vary():
+    import pandas as pd
+
+    from knode_bench.experiments.cascade import SCALE_FLOOR, _scales
+
+    train = pd.DataFrame({"x": [0.0, 1.0, 0.0, 1.0], "z": [1.0, 1.001, 1.0, 1.001],
+                          "vx": [0.0, 0.5, -0.5, 0.0]})
+    scale = _scales(train)
+    assert scale[0] == pytest.approx(train.x.std())
+    assert scale[1] == pytest.approx(SCALE_FLOOR * train.x.std())  # z: a position, floored
+    assert scale[2] == pytest.approx(train.vx.std())  # velocities: their own kind
