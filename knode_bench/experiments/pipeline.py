@@ -98,6 +98,18 @@ def pending_jobs(study: StudySpec, root: Path, quick: bool,
     return len(jobs), len(pending(jobs, root / str(node.study), study.task, exclude))
 
 
+def refresh_meta(study: StudySpec, root: Path) -> None:
+    """Rewrite a reused study's ``study.parquet`` from its experiment YAML's current ``meta``
+    (metadata is in no job's hash: an edit to it reruns nothing but reaches the report)."""
+    from knode_bench.records.studies import write_study_meta
+
+    node = OmegaConf.load(CONF_DIR / "experiment" / f"{study.name}.yaml")
+    sweep_dir = root / str(node.study)
+    if sweep_dir.is_dir():
+        meta = OmegaConf.to_container(node.meta, resolve=True)
+        write_study_meta(sweep_dir, {"study": str(node.study), "task": study.task, **meta})
+
+
 def run_in_process(cmd: Sequence[str]) -> int:
     """Run a study's command line (``python -m tasks.<task> ARGS``) in this process, with the
     task module as ``__main__`` (as ``python -m`` runs it); returns its exit status.
@@ -156,6 +168,7 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
             print(f"[pipeline {k}/{len(studies)}] {study.name}: all {total} jobs done for the same "
                   "sources: reused, not launched", flush=True)
             status, code = "reused", 0
+            refresh_meta(study, root)
         else:
             cmd = command(study, root, quick, extra=extra)
             code = subprocess.run(cmd).returncode if isolated else run_in_process(cmd)

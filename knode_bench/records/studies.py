@@ -57,6 +57,14 @@ def _identity(overrides: list[str]) -> dict:
     return ids
 
 
+def write_study_meta(sweep_dir: Path, meta: dict) -> None:
+    """``study.parquet``: one row of the study's metadata (STUDY_COLUMNS; in no hash, so a
+    study whose jobs are all reused still gets its experiment's current metadata)."""
+    write_parquet(pd.DataFrame([{c: meta.get(c) for c in STUDY_COLUMNS}],
+                               columns=list(STUDY_COLUMNS)).astype(object),
+                  Path(sweep_dir) / "study.parquet")
+
+
 def collect_study(sweep_dir: Path, started: Optional[float] = None) -> dict:
     """Gather sweep_dir/*/job.json and metrics into jobs.parquet and metrics.parquet."""
     sweep_dir = Path(sweep_dir)
@@ -92,11 +100,8 @@ def collect_study(sweep_dir: Path, started: Optional[float] = None) -> dict:
                          "order": order[text]})
     jobs = pd.DataFrame(rows, columns=list(JOB_COLUMNS))
     write_parquet(jobs, sweep_dir / "jobs.parquet")
-    meta = {"study": info.get("study") or sweep_dir.name, "task": info.get("task"),
-            **(info.get("meta") or {})}
-    write_parquet(pd.DataFrame([{c: meta.get(c) for c in STUDY_COLUMNS}],
-                               columns=list(STUDY_COLUMNS)).astype(object),
-                  sweep_dir / "study.parquet")
+    write_study_meta(sweep_dir, {"study": info.get("study") or sweep_dir.name,
+                                 "task": info.get("task"), **(info.get("meta") or {})})
     metrics = (pd.concat(frames, ignore_index=True).drop_duplicates(["job", "run_id", "model",
                                                                     "metric"])
                if frames else pd.DataFrame())

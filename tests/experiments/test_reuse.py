@@ -174,3 +174,18 @@ def test_an_mpc_from_a_reused_model_flies_as_a_fresh_one():
     np.testing.assert_array_equal(steps[0], steps[1])
     np.testing.assert_array_equal(steps[0], steps[2])
     assert common.REUSE_SIZE >= 4
+
+
+def test_a_reused_study_gets_its_experiments_current_metadata(tmp_path):
+    """Metadata is in no hash: the pipeline rewrites a reused study's study.parquet from
+    the experiment YAML, so a meta edit reaches the report without rerunning a job."""
+    import pandas as pd
+
+    from knode_bench.experiments.pipeline import discover, refresh_meta
+
+    study = next(s for s in discover() if s.name == "physical_analog")
+    (tmp_path / "physical_analog").mkdir()
+    refresh_meta(study, tmp_path)
+    meta = pd.read_parquet(tmp_path / "physical_analog" / "study.parquet").iloc[0]
+    assert meta["reference"] == "cf_knode_ref" and meta["primary"] == "cf_knode"
+    assert meta["task"] == "cascade" and meta["study"] == "physical_analog"
