@@ -27,7 +27,7 @@ import pandas as pd
 
 from knode_bench.control.mpc import MPC
 from knode_bench.physics.layout import T_POS, T_VEL, TRANSLATIONAL_LAYOUT
-from knode_bench.plants.base import SETPOINT_COLUMNS, SetpointPlant, step_periods
+from knode_bench.plants.base import ESTIMATE, SETPOINT_COLUMNS, SetpointPlant, step_periods
 from knode_bench.records import flight_log as logs
 from knode_bench.sensors.mocap import MotionCapture
 from knode_bench.trajectories.base import Reference
@@ -90,11 +90,11 @@ class Packet:
 
 def link_setpoints(packets: list[Packet], t: np.ndarray, period: float,
                    onboard_estimate: bool) -> np.ndarray:
-    """Set-points (k, 10) (with the on-board estimate: (k, 16), columns 10-15 position m and
-    velocity m/s) at the inner periods' start times t (k,) s: for each, the latest-sent
+    """Set-points (k, 10) (with the on-board estimate: (k, 16), its position m and velocity m/s
+    in the ESTIMATE columns) at the inner periods' start times t (k,) s: for each, the latest-sent
     packet that has arrived, its plan interpolated at (t - t_sent) / period nodes, its
     command as feed-forward, yaw 0. ``packets[0]`` must have arrived before t[0]."""
-    out = np.zeros((len(t), 16 if onboard_estimate else 10))
+    out = np.zeros((len(t), ESTIMATE.stop if onboard_estimate else len(SETPOINT_COLUMNS)))
     for j, tj in enumerate(t):
         p = max((q for q in packets if q.t_arrive <= tj), key=lambda q: q.t_sent)
         tau = (tj - p.t_sent) / period
@@ -103,8 +103,7 @@ def link_setpoints(packets: list[Packet], t: np.ndarray, period: float,
         node = (1.0 - w) * p.plan[i] + w * p.plan[i + 1]
         out[j, 0:3], out[j, 3:6], out[j, 6:9] = node[T_POS], node[T_VEL], p.u
         if onboard_estimate:
-            out[j, 10:13] = p.pos + p.vel * (tj - p.t_capture)
-            out[j, 13:16] = p.vel
+            out[j, ESTIMATE] = np.concatenate([p.pos + p.vel * (tj - p.t_capture), p.vel])
     return out
 
 

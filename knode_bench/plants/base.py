@@ -97,6 +97,10 @@ class SetpointPlant(Protocol):
 
 
 SETPOINT_COLUMNS = ("x", "y", "z", "vx", "vy", "vz", "ax", "ay", "az", "yaw")  # rows of step_periods
+# a plant whose on-board controller acts on an estimate (``onboard_estimate``) takes it in
+# the next columns of step_periods: position m, velocity m/s
+ESTIMATE_COLUMNS = ("est_x", "est_y", "est_z", "est_vx", "est_vy", "est_vz")
+ESTIMATE = slice(len(SETPOINT_COLUMNS), len(SETPOINT_COLUMNS) + len(ESTIMATE_COLUMNS))
 
 
 def step_periods(plant: SetpointPlant, setpoints: np.ndarray

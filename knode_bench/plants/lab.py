@@ -134,7 +134,11 @@ class Lab:
     @property
     def adds_nothing(self) -> bool:
         """True when the lab leaves RotorPy as it is (the plant then steps its plain code)."""
-        return self.describe() == Lab().describe() | {"name": self.name}
+        zero = (self.motor_spread, *self.trim_deg, *self.room_wind, self.battery_sag_per_s,
+                *self.gust_amplitude, self.motor_noise_std, self.radio_delay_s,
+                self.radio_jitter_s)
+        return (all(float(v) == 0.0 for v in zero) and not self.onboard_estimate
+                and all(float(v) == 1.0 for v in self.battery_thrust))
 
     def motor_factors(self) -> np.ndarray:
         """Per-motor thrust factors (4,), 1: fixed for the vehicle (its seed)."""

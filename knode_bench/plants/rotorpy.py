@@ -114,7 +114,7 @@ class RotorPyPlant:
     # --- state -----------------------------------------------------------------------
     @property
     def onboard_estimate(self) -> bool:
-        """Whether :meth:`step_periods` takes the on-board estimate (columns 10-15)."""
+        """Whether :meth:`step_periods` takes the on-board estimate (plants.base.ESTIMATE)."""
         return self.lab is not None and bool(self.lab.onboard_estimate)
 
     def radio_delay(self) -> float:
@@ -206,7 +206,7 @@ class RotorPyPlant:
 
     def _lab_rows(self, sps: np.ndarray) -> np.ndarray:
         """The lab's input rows (k, LAB_ROW) of k periods from now: set-points (k, 10) and the
-        on-board estimate (columns 10-15 of ``sps`` if it needs one, else the truth), the
+        on-board estimate (the ESTIMATE columns of ``sps``, if it acts on one), the
         run's wind, motor noise and thrust factor at each period's start."""
         from knode_bench.plants import rotorpy_compiled as rc
 
@@ -214,8 +214,8 @@ class RotorPyPlant:
         t = self.t + self.sample_dt * np.arange(k)
         rows = np.zeros((k, rc.LAB_ROW))
         rows[:, 0:rc.SETPOINT] = sps[:, 0:rc.SETPOINT]
-        rows[:, rc.LAB_ESTIMATE] = (sps[:, rc.LAB_ESTIMATE] if self.onboard_estimate
-                                    else self._s[0:6])
+        if self.onboard_estimate:  # otherwise the controller reads the true state
+            rows[:, rc.LAB_ESTIMATE] = sps[:, rc.LAB_ESTIMATE]
         rows[:, rc.LAB_WIND] = self.run.wind(t)
         rows[:, rc.LAB_NOISE] = self.run.motor_noise(k)
         rows[:, rc.LAB_THRUST] = self.run.thrust_factor(t)
@@ -228,7 +228,7 @@ class RotorPyPlant:
             fn = rc.lab_function(self.vehicle, self.controller, self.sample_dt,
                                  self.lab.motor_factors(), self.lab.trim_rotation(),
                                  self.onboard_estimate)
-            return rc.lab_periods(fn, k)
+            return rc.chained(fn, rc.LAB_ROW, k, "rows")
         return rc.inner_periods(self.vehicle, self.controller, self.sample_dt, k)
 
     def _inner_key(self) -> str:

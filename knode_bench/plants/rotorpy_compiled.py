@@ -26,6 +26,7 @@ import casadi as ca
 import numpy as np
 
 from knode_bench.codegen import native
+from knode_bench.plants.base import ESTIMATE
 
 STATE = 20  # RotorPy's state vector: x (3), v (3), q (4, [i, j, k, w]), w (3), wind (3), rotors (4)
 SETPOINT = 10  # pos (3) m, vel (3) m/s, acc (3) m/s^2, yaw (1) rad
@@ -158,21 +159,27 @@ def inner_periods(vehicle, controller, h: float, periods: int):
     periods in a row, each :func:`inner_function` (called, not inlined: the same code and
     numbers as stepping one period at a time, tested) with its own set-point column. One
     native call per mocap frame instead of one per period."""
-    fn = inner_function(vehicle, controller, h)
-    s, sps = ca.MX.sym("s", STATE), ca.MX.sym("sp", SETPOINT, periods)
+    return chained(inner_function(vehicle, controller, h), SETPOINT, periods, "sp")
+
+
+def chained(fn: ca.Function, rows: int, periods: int, name: str):
+    """(s (20,), inputs (rows, periods)) -> [states (20, periods)]: ``fn`` (s, column) called
+    ``periods`` times in a row, each on the last state and its own input column, compiled
+    as one native function."""
+    s, cols = ca.MX.sym("s", STATE), ca.MX.sym(name, rows, periods)
     states, x = [], s
     for j in range(periods):
-        x = fn(x, sps[:, j])
+        x = fn(x, cols[:, j])
         states.append(x)
-    return native(ca.Function(f"{fn.name()}_x{periods}", [s, sps], [ca.horzcat(*states)]))
+    return native(ca.Function(f"{fn.name()}_x{periods}", [s, cols], [ca.horzcat(*states)]))
 
 
 # a lab period's input row (:func:`lab_function`): the set-point, then what the lab adds
-LAB_ESTIMATE = slice(SETPOINT, SETPOINT + 6)  # on-board estimate: position m, velocity m/s
-LAB_WIND = slice(SETPOINT + 6, SETPOINT + 9)  # world-frame wind, m/s
-LAB_NOISE = slice(SETPOINT + 9, SETPOINT + 13)  # motor-speed noise, rad/s
-LAB_THRUST = SETPOINT + 13  # battery's thrust factor, 1
-LAB_ROW = SETPOINT + 14
+LAB_ESTIMATE = ESTIMATE  # on-board estimate: position m, velocity m/s (plants.base)
+LAB_WIND = slice(ESTIMATE.stop, ESTIMATE.stop + 3)  # world-frame wind, m/s
+LAB_NOISE = slice(LAB_WIND.stop, LAB_WIND.stop + 4)  # motor-speed noise, rad/s
+LAB_THRUST = LAB_NOISE.stop  # battery's thrust factor, 1
+LAB_ROW = LAB_THRUST + 1
 
 
 def lab_function(vehicle, controller, h: float, motor_factors: np.ndarray,
@@ -197,14 +204,3 @@ def lab_function(vehicle, controller, h: float, motor_factors: np.ndarray,
     probe = ca.Function("probe", [s_in, row], [nxt])
     tag = hashlib.sha256(str(probe).encode() + repr(probe.serialize()).encode()).hexdigest()[:10]
     return ca.Function(f"rotorpy_lab_{tag}", [s_in, row], [nxt])
-
-
-def lab_periods(fn: ca.Function, periods: int):
-    """(s (20,), rows (LAB_ROW, periods)) -> [states (20, periods)]: ``periods`` calls of a
-    :func:`lab_function` in a row, compiled as one native function."""
-    s, rows = ca.MX.sym("s", STATE), ca.MX.sym("rows", LAB_ROW, periods)
-    states, x = [], s
-    for j in range(periods):
-        x = fn(x, rows[:, j])
-        states.append(x)
-    return native(ca.Function(f"{fn.name()}_x{periods}", [s, rows], [ca.horzcat(*states)]))

@@ -35,7 +35,9 @@ def hold(plant: RotorPyPlant, seconds: float, target=(0.0, 0.0, 1.0)) -> np.ndar
 def test_a_lab_that_adds_nothing_is_rotorpy_as_it_is():
     plain, idle = RotorPyPlant(), RotorPyPlant(lab=Lab(name="renamed"))
     assert idle.lab is None and not idle.onboard_estimate and idle.radio_delay() == 0.0
-    assert Lab().adds_nothing and not Lab(trim_deg=(1.0, 0.0)).adds_nothing
+    assert Lab().adds_nothing and Lab(vehicle_seed=3, gust_period_s=2.0).adds_nothing
+    assert not Lab(trim_deg=(1.0, 0.0)).adds_nothing
+    assert not Lab(battery_thrust=(0.9, 1.0)).adds_nothing
 
 
 def test_lab_step_with_null_effects_equals_the_plain_step(rng):
