@@ -7,6 +7,7 @@
 # controller) is plant=rotorpy_se3.
 defaults:
   - rotorpy_motors_schema
+  - override /vehicle@_global_.vehicle: rotorpy_crazyflie   # the MPC's vehicle: RotorPy's numbers (x layout, k_m)
   - _self_
 _target_: knode_bench.plants.rotorpy_motors.RotorPyMotorPlant
 name: rotorpy

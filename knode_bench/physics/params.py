@@ -15,12 +15,14 @@ from knode_bench.config.checks import (declare, enforce, field_value, is_number,
                                        non_negative, number, one_of, positive)
 
 ROTOR_FORMS = ("linear", "constant")
+ROTOR_LAYOUTS = ("plus", "x")  # Eq. 3's + (rotors on the body axes) | x (between them)
 
 
 @declare(mass=positive("kg"), Jxx=positive("kg*m^2"), Jyy=positive("kg*m^2"),
          Jzz=positive("kg*m^2"), arm_length=positive("m"), k_thrust=positive("N/(rad/s)^2"),
          k_drag=non_negative("N*m/(rad/s)^2"), rotor_speed_min=non_negative("rad/s"),
-         rotor_speed_max=positive("rad/s"), gravity=positive("m/s^2"))
+         rotor_speed_max=positive("rad/s"), gravity=positive("m/s^2"),
+         rotor_layout=one_of(*ROTOR_LAYOUTS))
 @dataclass(frozen=True)
 class VehicleParams:
     """Rigid-body and rotor parameters (defaults: Crazyflie 2.x, as in the paper)."""
@@ -36,6 +38,7 @@ class VehicleParams:
     rotor_speed_min: float = 0.0  # rad/s
     rotor_speed_max: float = 2500.0  # rad/s
     gravity: float = 9.81  # m/s^2
+    rotor_layout: str = "plus"  # "plus" (Eq. 3) | "x" (RotorPy's Crazyflie; its allocation)
 
     def __post_init__(self) -> None:
         enforce(self, "vehicle")
@@ -71,8 +74,20 @@ class VehicleParams:
 
     @property
     def mixing(self) -> np.ndarray:
-        """(4, 4) matrix A with u = A @ F, F the motor forces in N (Eq. 3 plus u1 = sum F)."""
+        """(4, 4) matrix A with u = A @ F, F the motor forces in N (Eq. 3 plus u1 = sum F):
+        roll = sum y_i F_i, pitch = -sum x_i F_i, yaw = gamma sum s_i F_i with the rotors at
+        arm_length on the body axes (+: (L, 0), (0, L), (-L, 0), (0, -L)) or between them
+        (x: (d, d), (d, -d), (-d, -d), (-d, d), d = L / sqrt 2, RotorPy's order), spin
+        signs s = (1, -1, 1, -1)."""
         L, g = self.arm_length, self.gamma
+        if self.rotor_layout == "x":
+            d = L / np.sqrt(2.0)
+            return np.array([
+                [1.0, 1.0, 1.0, 1.0],
+                [d, -d, -d, d],
+                [-d, -d, d, d],
+                [g, -g, g, -g],
+            ])
         return np.array([
             [1.0, 1.0, 1.0, 1.0],
             [0.0, L, 0.0, -L],
@@ -160,7 +175,7 @@ class RotationalMismatch:
     def input_map(self, vehicle: VehicleParams) -> np.ndarray:
         """(4, 4) M with u_true = M u: the commanded input's motor forces F = A^-1 u, scaled
         by the motor gains, mixed about the true centre of mass (roll = sum (y_i - y_c) F_i,
-        pitch = -sum (x_i - x_c) F_i, in Eq. 3's motor layout)."""
+        pitch = -sum (x_i - x_c) F_i, in the vehicle's rotor layout)."""
         mix = vehicle.mixing
         true_mix = mix.copy()
         true_mix[1] -= self.com_y

@@ -86,3 +86,21 @@ def test_hover_stays_and_xdot_is_rotorpys_with_settled_motors():
     np.testing.assert_allclose(xd[:, layout.POS], x[:, layout.VEL])
     assert xd[0, 3] < 0 and xd[1, 4] > 0  # RotorPy's drag opposes the velocity
     assert plant.describe()["tau_m"] == pytest.approx(0.072)
+
+
+def test_vehicle_rotorpy_crazyflie_has_rotorpys_allocation():
+    """vehicle=rotorpy_crazyflie (which plant=rotorpy selects): its mixing is the inverse of
+    RotorPy's TM_to_f (x layout, k_m), so the MPC's input bounds are RotorPy's motor limits."""
+    from hydra.utils import instantiate
+
+    from tests.conftest import compose_cfg
+
+    cfg = compose_cfg("closed_loop", ["plant=rotorpy"])
+    assert cfg.vehicle.rotor_layout == "x"
+    vehicle, plant = instantiate(cfg.vehicle), RotorPyMotorPlant()
+    np.testing.assert_allclose(np.linalg.inv(vehicle.mixing),
+                               np.asarray(plant.vehicle.TM_to_f, float), rtol=2e-4)
+    assert compose_cfg("closed_loop", ["plant=rotorpy", "vehicle=crazyflie"]).vehicle.rotor_layout == "plus"
+    plus = VehicleParams()
+    np.testing.assert_allclose(plus.mixing @ np.full(4, 0.25 * plus.hover_thrust),
+                               plus.hover_input, atol=1e-15)
