@@ -141,8 +141,8 @@ class RotationalMismatch:
     dynamics (#16; the paper's simulated mismatch is translational only, Sec. IV-A).
 
     ``inertia_scale``: J_true = inertia_scale * J on all three axes (Eq. 2); published
-    Crazyflie inertias span ~2x (1.43e-5 kg m^2 in Förster 2015 and the paper, 3.14e-5 in
-    RotorPy's crazyflie parameters). ``com_x``, ``com_y``: the centre of mass off the
+    Crazyflie inertias span ~2x (1.43e-5 kg m^2 in Förster 2015, the paper and RotorPy
+    3.0.0's crazyflie_params; 3.3e-5 in its crazyfliebrushless_params). ``com_x``, ``com_y``: the centre of mass off the
     rotors' centre in the body frame (a battery or deck mounted off-centre), so that the
     thrust has a moment about it (Eq. 3 about the true centre). ``motor_gains``: each
     motor's thrust and drag torque per commanded (motor spread, a worn propeller).
