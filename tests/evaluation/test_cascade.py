@@ -138,6 +138,32 @@ def test_cascade_flight_tracks_and_is_seed_deterministic():
     logs.validate_log(a.log, "flight")  # a flight is a schema-valid log
 
 
+def test_lab_flights_vary_with_the_seed_and_repeat_with_it():
+    """In the calibrated lab two run seeds fly differently (battery, gust, noise) and the same
+    seed flies the same numbers; mean conditions ignore the seed's draws of the lab."""
+    from knode_bench.plants.lab import Lab
+
+    lab = Lab(motor_spread=0.02, trim_deg=(1.0, -1.0), battery_thrust=(0.92, 0.98),
+              gust_amplitude=(0.0, 0.2), motor_noise_std=2.0, radio_delay_s=0.01,
+              radio_jitter_s=0.008, onboard_estimate=True, name="test")
+
+    def flight(seed, mean=False):
+        plant = RotorPyPlant(lab=lab)
+        f = fly_cascade(plant, MotionCapture(), cascade_mpc(20), Circle(0.5, 0.5), 1.0,
+                        np.random.default_rng(seed), mean_conditions=mean)
+        return f, plant.run
+
+    (a, ra), (b, rb), (c, rc) = flight(3), flight(3), flight(4)
+    np.testing.assert_array_equal(a.pos_dense, b.pos_dense)
+    assert ra.thrust0 == rb.thrust0 and ra.thrust0 != rc.thrust0
+    assert ra.gust_phase != rc.gust_phase
+    assert np.abs(a.pos_dense - c.pos_dense).max() > 1e-4  # m
+    (m1, r1), (m2, _) = flight(3, mean=True), flight(4, mean=True)
+    assert r1.thrust0 == pytest.approx(0.95) and r1.gust_amplitude == 0.0
+    # only the mocap noise differs between the two mean-condition flights
+    assert np.abs(m1.pos_dense - m2.pos_dense).max() < np.abs(a.pos_dense - c.pos_dense).max()
+
+
 # --- flight logs ----------------------------------------------------------------------------
 
 BAD_LOGS = [
