@@ -248,7 +248,8 @@ def section(study: Study, fig_dir: Path, bars, show: Display,
               "(noise, one frame of latency), velocity estimated from positions; models trained on "
               "logs of the 0.5 m and 1 m circles at 0.5 m/s, velocities Butterworth-filtered "
               "(docs/physical_analog.md). Planar DTW of the true path against "
-              f"the reference; up to {seeds} noise seed(s) per framework and scenario"
+              f"the reference; up to {seeds} run seed(s) (mocap noise and the lab's run "
+              "conditions) per framework and scenario"
               + (f", the learned frameworks' runs spread over {n_trained} training seeds "
                  "(intervals draw the training seeds first, then the runs)" if n_trained > 1
                  else "") + "; "

@@ -12,6 +12,7 @@ directories' own parquet files that ``jobs.parquet`` points to).
 
 from __future__ import annotations
 
+import io
 import json
 from pathlib import Path
 from typing import Optional
@@ -59,10 +60,16 @@ def _identity(overrides: list[str]) -> dict:
 
 def write_study_meta(sweep_dir: Path, meta: dict) -> None:
     """``study.parquet``: one row of the study's metadata (STUDY_COLUMNS; in no hash, so a
-    study whose jobs are all reused still gets its experiment's current metadata)."""
-    write_parquet(pd.DataFrame([{c: meta.get(c) for c in STUDY_COLUMNS}],
-                               columns=list(STUDY_COLUMNS)).astype(object),
-                  Path(sweep_dir) / "study.parquet")
+    study whose jobs are all reused still gets its experiment's current metadata); written
+    only when it differs from the file there."""
+    row = pd.DataFrame([{c: meta.get(c) for c in STUDY_COLUMNS}],
+                       columns=list(STUDY_COLUMNS)).astype(object)
+    path = Path(sweep_dir) / "study.parquet"
+    new = io.BytesIO()
+    row.to_parquet(new, index=False, use_dictionary=False)  # as write_parquet writes it
+    if path.exists() and path.read_bytes() == new.getvalue():
+        return  # unchanged: the file and its time stamp (which the report's reuse reads) stay
+    write_parquet(row, path)
 
 
 def collect_study(sweep_dir: Path, started: Optional[float] = None) -> dict:

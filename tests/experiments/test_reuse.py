@@ -189,3 +189,7 @@ def test_a_reused_study_gets_its_experiments_current_metadata(tmp_path):
     meta = pd.read_parquet(tmp_path / "physical_analog" / "study.parquet").iloc[0]
     assert meta["reference"] == "cf_knode_ref" and meta["primary"] == "cf_knode"
     assert meta["task"] == "cascade" and meta["study"] == "physical_analog"
+    path = tmp_path / "physical_analog" / "study.parquet"
+    stamp = path.stat().st_mtime_ns
+    refresh_meta(study, tmp_path)  # unchanged meta: the file (and the report's reuse) stays
+    assert path.stat().st_mtime_ns == stamp
