@@ -58,7 +58,8 @@ def _scales(train: pd.DataFrame) -> np.ndarray:
 def residual_fit(cfg: DictConfig, model, lg: pd.DataFrame) -> dict[str, float]:
     """Where a learned model may be trusted, on the states it flew (#15): the RMS error
     (m/s^2) of its velocity derivative and of the nominal model's against the flight's own
-    (from the logged positions, filtered as its training data), and how far those states
+    (from the logged positions, filtered as its training data, each pose paired with the
+    command it answered by this flight's mocap latency), and how far those states
     lie from its training data: per flown sample, the distance to the nearest training
     sample in the model's inputs, each scaled by its training standard deviation
     (:func:`_scales`); median, and the share farther than COVERAGE_STD. {} for a model
@@ -72,7 +73,7 @@ def residual_fit(cfg: DictConfig, model, lg: pd.DataFrame) -> dict[str, float]:
     filt = data.get("filter") or {"cutoff_hz": 5.0, "order": 5}
     s = log_to_samples(lg, str(data.get("velocity", "from_positions")),
                        float(filt["cutoff_hz"]), int(filt["order"]), "flight",
-                       int(data.get("latency_frames", 0)))
+                       int(cfg.mocap.latency_frames))  # this flight's latency, not the data's
     lay = dataset.layout
     x, u = s[list(lay.state)].to_numpy(), s[list(lay.inputs)].to_numpy()
     vdot = np.gradient(x[:, 3:6], s["t"].to_numpy(), axis=0)
