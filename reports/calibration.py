@@ -13,7 +13,8 @@ from typing import Sequence
 import numpy as np
 import pandas as pd
 
-from reports.physical import Roles, _pct, _values, paired, roles, runs, scenarios
+from reports.physical import (Roles, _pct, _values, paired, roles, runs, scenarios,
+                              training_metrics)
 from reports.tables import Display, Study
 
 CALIBRATION_CM = (1.0, 3.0)  # cm: nominal's planar RMSE on the training circle (#15's target)
@@ -97,9 +98,7 @@ def command_gains(trained: Sequence[Study], frameworks: Sequence[str],
                   show: Display) -> list[str]:
     """Each learned framework's command gain (train task's command_gain_*: d vdot / d a as
     the model believes it, 1 = the double integrator), median over training seeds."""
-    ours = [st for st in trained if st.ran and "job_model" in st.metrics
-            and set(frameworks) & set(st.metrics["job_model"])]
-    m = ours[0].metrics if ours else pd.DataFrame()
+    m = training_metrics(trained, frameworks)
     if m.empty:
         return []
     gains = m[m["metric"].astype(str).str.startswith("command_gain_")]

@@ -190,15 +190,20 @@ def _f(v: float, digits: int = 1) -> str:
     return "n/a" if not np.isfinite(v) else f"{v:.{digits}f}"
 
 
+def training_metrics(trained: Sequence[Study], frameworks: Sequence[str]) -> pd.DataFrame:
+    """The metrics of the training study that trained any of ``frameworks`` (empty: none)."""
+    ours = [st for st in trained if st.ran and "job_model" in st.metrics
+            and set(frameworks) & set(st.metrics["job_model"])]
+    return ours[0].metrics if ours else pd.DataFrame()
+
+
 def fit_against_flight(trained: Sequence[Study], table: pd.DataFrame, who: Roles,
                        frameworks: Sequence[str], show: Display) -> list[str]:
     """Each learned framework's validation loss (from the training study that trained the
     section's frameworks, median over training seeds) beside its planar DTW over the
     baseline's on the training circle: whether the better fit to the logs is the better MPC
     (computed; [] without the tables)."""
-    ours = [st for st in trained if st.ran and "job_model" in st.metrics
-            and set(frameworks) & set(st.metrics["job_model"])]
-    m = ours[0].metrics if ours else pd.DataFrame()
+    m = training_metrics(trained, frameworks)
     if m.empty:
         return []
     loss = m[m["metric"] == "best_val_loss"].groupby("job_model")["value"].median()

@@ -22,7 +22,7 @@ from knode_bench.evaluation.metrics import solver_metrics, tracking_metrics
 from knode_bench.evaluation.open_loop import score_models
 from knode_bench.experiments.common import build, output_dir
 from knode_bench.models.physical import TranslationalModel
-from knode_bench.physics.layout import T_POS
+from knode_bench.physics.layout import T_POS, T_VEL
 from knode_bench.records import flight_log as logs
 from knode_bench.records.progress import Progress
 from knode_bench.records.provenance import config_hash, write_provenance
@@ -38,6 +38,18 @@ def _ids(cfg: DictConfig, model_name: str, plant_name: str, traj: str) -> dict:
     return {"run_id": f"{cfg.task}-{config_hash(cfg)}", "task": str(cfg.task),
             "model": model_name, "traj": traj, "radius": float(cfg.radius),
             "speed": float(cfg.speed), "plant": plant_name, "seed": int(cfg.seed)}
+
+
+DEFAULT_FILTER = {"cutoff_hz": 5.0, "order": 5}  # Hz, 1: a model without a data filter
+
+
+def log_samples(data, lg: pd.DataFrame, source: str, latency_frames: int = 0) -> pd.DataFrame:
+    """A flight log's samples as the model's data spec ``data`` builds its training samples
+    (velocity source and low-pass filter; the default filter without a spec)."""
+    data = data or {}
+    filt = data.get("filter") or DEFAULT_FILTER
+    return log_to_samples(lg, str(data.get("velocity", "from_positions")),
+                          float(filt["cutoff_hz"]), int(filt["order"]), source, latency_frames)
 
 
 COVERAGE_STD = 1.0  # training-data standard deviations: a flown sample farther is uncovered
@@ -70,15 +82,13 @@ def residual_fit(cfg: DictConfig, model, lg: pd.DataFrame) -> dict[str, float]:
     if data is None or getattr(model, "spec", None) is None:
         return {}
     dataset = load_or_generate(data)
-    filt = data.get("filter") or {"cutoff_hz": 5.0, "order": 5}
-    s = log_to_samples(lg, str(data.get("velocity", "from_positions")),
-                       float(filt["cutoff_hz"]), int(filt["order"]), "flight",
-                       int(cfg.mocap.latency_frames))  # this flight's latency, not the data's
+    # each pose paired with its command by this flight's latency, not the data's
+    s = log_samples(data, lg, "flight", int(cfg.mocap.latency_frames))
     lay = dataset.layout
     x, u = s[list(lay.state)].to_numpy(), s[list(lay.inputs)].to_numpy()
-    vdot = np.gradient(x[:, 3:6], s["t"].to_numpy(), axis=0)
+    vdot = np.gradient(x[:, T_VEL], s["t"].to_numpy(), axis=0)
     nominal = TranslationalModel()
-    err = {name: np.linalg.norm(vdot - m.xdot(x, u)[:, 3:6], axis=1)
+    err = {name: np.linalg.norm(vdot - m.xdot(x, u)[:, T_VEL], axis=1)
            for name, m in (("model", model), ("nominal", nominal))}
     train = dataset.frame[dataset.frame.split == "train"]
     cols = [c for c in model.spec.inputs if c in train.columns]
@@ -143,13 +153,9 @@ def run_cascade_open_loop(cfg: DictConfig) -> dict:
     nominal = TranslationalModel(vehicle)
     models = [nominal] if model.name == "nominal" else [nominal, model]
     window = None if cfg.window is None else float(cfg.window)
-    data = cfg.model.get("data") or {}
-    velocity = str(data.get("velocity", "from_positions"))
-    filt = data.get("filter") or {"cutoff_hz": 5.0, "order": 5}
     frames = []
     for split, meta, lg in test_logs(plant, cfg):
-        s = log_to_samples(lg, velocity, float(filt["cutoff_hz"]), int(filt["order"]),
-                           meta["traj_id"])
+        s = log_samples(cfg.model.get("data"), lg, meta["traj_id"])
         t = s.t.to_numpy()
         x = s[list(nominal.layout.state)].to_numpy()
         u = s[list(nominal.layout.inputs)].to_numpy()
