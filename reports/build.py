@@ -40,7 +40,7 @@ ABLATION = (ablation.SECTION, ablation.OPEN_SECTION)  # drawn by reports/ablatio
 GENERALISATION = (generalisation.SECTION, generalisation.OPEN_SECTION,  # reports/generalisation.py
                   generalisation.LOFO_SECTION)
 DRAWN = (*PAPER_SECTIONS, *ABLATION, *GENERALISATION, online.SECTION,  # the rest: summaries
-         rotational.SECTION, cross_plant.SECTION, cross_plant.LAG_SECTION)
+         rotational.SECTION, cross_plant.SECTION, cross_plant.LAG_SECTION, calibration.SECTION)
 BUDGET_MS = 50.0  # ms per MPC step at 20 Hz: the real-time budget
 
 
@@ -148,7 +148,8 @@ def build(studies_dir: Path, out: Path) -> Path:
     trained = [st for st in studies.values() if st.section == "training"]
     lines += physical.section(_section(studies, physical.SECTION), fig_dir,
                               figures.physical_bars, show, trained)
-    lines += calibration.section(_section(studies, physical.SECTION), show, trained)
+    lines += calibration.section(_section(studies, physical.SECTION), show, trained,
+                                 _section(studies, calibration.SECTION))
     if any(st.section in ABLATION for st in studies.values()):
         lines += ablation.section(_section(studies, ablation.OPEN_SECTION),
                                   _section(studies, ablation.SECTION), show)

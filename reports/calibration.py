@@ -3,7 +3,9 @@
 Computed from the study's tables (#15's targets): the baseline's time-aligned planar RMSE
 per scenario against the band a real Crazyflie under motion capture reaches, the clean-data
 reference model's gain over the baseline with paired intervals, the spread of the run
-conditions each run drew, and each learned model's command gain from its training job.
+conditions each run drew, and each learned model's command gain from its training job;
+with the reference candidates (section ``physical_reference``: other clean-data members of
+the class, flown on the training circle with the same run seeds) beside the reference.
 """
 
 from __future__ import annotations
@@ -19,17 +21,24 @@ from reports.tables import Display, Study
 
 CALIBRATION_CM = (1.0, 3.0)  # cm: nominal's planar RMSE on the training circle (#15's target)
 REFERENCE_GAIN = 50.0  # %: what the clean-data reference must gain over nominal (#15)
+SECTION = "physical_reference"  # the reference candidates' study
+GAIN_METRICS = (("dtw_planar", "planar DTW"), ("rmse_planar", "planar RMSE"),
+                ("dtw_3d", "3-D DTW"))
 
 
-def section(study: Study, show: Display, trained: Sequence[Study] = ()) -> list[str]:
+def section(study: Study, show: Display, trained: Sequence[Study] = (),
+            candidates: Study | None = None) -> list[str]:
     """The calibration lines for the physical study ([] when it has not run)."""
     if not study.ran:
         return []
     who = roles(study)
     table = runs(study)
     scen = scenarios(study, who.training)
+    models = study.models() + (candidates.models() if candidates is not None else [])
     return (calibration(study, table, who, scen, show)
-            + command_gains(trained, study.models(), show)
+            + (reference_candidates(study, table, candidates, who, show, trained)
+               if candidates is not None else [])
+            + command_gains(trained, models, show)
             + trust(study, table, who, scen, show) + [""])
 
 
@@ -75,6 +84,46 @@ def calibration(study: Study, table: pd.DataFrame, who: Roles, scen: dict,
         out += ["", f"On the training circle the reference meets the >= {REFERENCE_GAIN:g} % "
                 "target in " + (", ".join(met) if met else "no metric") + "."]
     out += _conditions(study)
+    return out
+
+
+def reference_candidates(study: Study, table: pd.DataFrame, candidates: Study, who: Roles,
+                         show: Display, trained: Sequence[Study] = ()) -> list[str]:
+    """The reference beside the candidates' study's models on the training circle: each one's
+    gain over the baseline (paired by run seed with the physical study's baseline runs) and
+    its validation loss, and which one gains most in planar DTW (computed)."""
+    ref = str(study.meta.get("reference", ""))
+    if not candidates.ran or ref not in set(table["model"]):
+        return []
+    both = pd.concat([table, runs(candidates)], ignore_index=True)
+    names = [ref, *[m for m in candidates.models() if m != ref]]
+    losses = training_metrics(trained, names)
+    val = (losses[losses["metric"] == "best_val_loss"].groupby("job_model")["value"].median()
+           if not losses.empty else pd.Series(dtype=float))
+    gains = {m: [paired(both, who.training, m, who.baseline, metric)
+                 for metric, _ in GAIN_METRICS] for m in names}
+    out = ["", f"The reference beside the other clean-data members of its class that "
+           f"{candidates.name} flies on the training circle with the same run seeds "
+           f"(improvement over {show.mpc_label(who.baseline)} [%], median paired ratio [95 % CI]; "
+           "validation loss: the one-step loss on the held-out clean log, median over training "
+           "seeds):", "",
+           "| model | " + " | ".join(label for _, label in GAIN_METRICS) + " | validation loss |",
+           "|---" * (2 + len(GAIN_METRICS)) + "|"]
+    for m in names:
+        loss = f"{val[m]:.4g}" if m in val else "n/a"
+        out.append(f"| {show.label(m)} | " + " | ".join(_pct(g) for g in gains[m])
+                   + f" | {loss} |")
+    scored = {m: g[0].improvement[0] for m, g in gains.items() if np.isfinite(g[0].value)}
+    if scored:
+        best = max(scored, key=scored.get)
+        out += ["", (f"The reference ({show.label(ref)}) gains most in planar DTW of these "
+                     f"{len(scored)}." if best == ref else
+                     f"{show.label(best)} gains more in planar DTW than the reference "
+                     f"({scored[best]:.1f} against {scored[ref]:.1f} %): it would be the "
+                     "better reference.")
+                + (f" The lowest validation loss ({show.label(val.idxmin())}) is not the "
+                   "largest gain: the better fit to the clean log is not the better MPC."
+                   if len(val) and val.idxmin() != best else "")]
     return out
 
 

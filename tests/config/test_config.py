@@ -24,7 +24,8 @@ GROUPS = ["vehicle", "drag", "plant", "model", "traj", "mpc", "mocap"]
 # options that belong to the cascade (physical-experiment analog): composed in conf/cascade.yaml
 CASCADE = {("plant", "rotorpy_se3"), ("plant", "recorded"), ("model", "cf_nominal"),
            ("model", "cf_knode"), ("model", "cf_knode_vel"), ("model", "cf_gp"),
-           ("model", "cf_knode_ref"),
+           ("model", "cf_knode_ref"), ("model", "cf_knode_ref_state"),
+           ("model", "cf_knode_ref_vel"),
            ("mpc", "cascade")}
 
 

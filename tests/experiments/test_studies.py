@@ -26,7 +26,8 @@ pytestmark = pytest.mark.integration
 EXPERIMENT_TASK = {"train_models": "train", "open_loop_grid": "open_loop",
                    "closed_loop_grid": "closed_loop", "fig5_trajectories": "closed_loop",
                    "sample_complexity": "closed_loop", "physical_models": "train",
-                   "physical_analog": "cascade", "sample_complexity_steps": "closed_loop",
+                   "physical_analog": "cascade", "physical_reference": "cascade",
+                   "sample_complexity_steps": "closed_loop",
                    "sample_complexity_draws": "closed_loop", "protocol_ablation": "closed_loop",
                    "protocol_ablation_open_loop": "open_loop", "generalisation": "closed_loop",
                    "generalisation_open_loop": "open_loop", "generalisation_lofo": "closed_loop",
@@ -34,14 +35,14 @@ EXPERIMENT_TASK = {"train_models": "train", "open_loop_grid": "open_loop",
                    "rotational_uncertainty": "closed_loop", "cross_plant": "closed_loop",
                    "rotorpy_lag": "closed_loop"}
 GRID_SIZE = {"train_models": 9, "open_loop_grid": 648, "closed_loop_grid": 864,
-             "fig5_trajectories": 9, "sample_complexity": 30, "physical_models": 12,
-             "physical_analog": 300, "sample_complexity_steps": 120,
+             "fig5_trajectories": 9, "sample_complexity": 30, "physical_models": 18,
+             "physical_analog": 300, "physical_reference": 30, "sample_complexity_steps": 120,
              "sample_complexity_draws": 60, "protocol_ablation": 1944,
              "protocol_ablation_open_loop": 1296, "generalisation": 864,
              "generalisation_open_loop": 648, "generalisation_lofo": 144,
              "online_adaptation": 108, "rotational_uncertainty": 144, "cross_plant": 36,
              "rotorpy_lag": 7}
-SEEDS = {"physical_analog": 15, "generalisation_lofo": 1,
+SEEDS = {"physical_analog": 15, "physical_reference": 15, "generalisation_lofo": 1,
          "rotorpy_lag": 1}  # seeds in the grid (default 3)
 TIMING = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "realtime_factor", "train_seconds",
           "update_ms_median"}

@@ -59,3 +59,52 @@ def test_calibration_band_reference_gain_conditions_and_trust():
             "lie 2.50 training standard deviations") in text
     assert "on the training circle 0.40, 5 %" in text and "1.50x the nominal" in text
     assert "loses to cf_nominal on the 0.5 m" not in text
+
+
+def _candidates(errors: dict) -> Study:
+    """A physical_reference study: candidates on the training circle only, same run seeds."""
+    jobs, rows = [], []
+    for k, (model, err) in enumerate(errors.items()):
+        for seed in range(6):
+            job = f"model={model},scenario=training_circle,seed={seed}"
+            jobs.append({"job": job, "status": "ok", "model": model, "scenario":
+                         "training_circle", "radius": 0.5, "speed": 0.5, "seed": seed,
+                         "order": 6 * k + seed, "model_seed": seed % 3})
+            scale = 1 + 0.01 * seed
+            rows += [{"job": job, "task": "cascade", "model": model, "job_model": model,
+                      "scenario": "training_circle", "radius": 0.5, "speed": 0.5, "seed": seed,
+                      "metric": m, "value": v} for m, v in
+                     {"dtw_planar": 30 * err * scale, "rmse_planar": err * scale,
+                      "dtw_3d": 40 * err * scale, "diverged": 0.0}.items()]
+    meta = {"section": "physical_reference", "baseline": "cf_nominal",
+            "training": "training_circle", "reference": "cf_knode_ref"}
+    return Study("physical_reference", pd.DataFrame(jobs), pd.DataFrame(rows), None, meta)
+
+
+def _trained(losses: dict) -> Study:
+    rows = [{"job": f"model={m},seed={s}", "task": "train", "job_model": m, "seed": s,
+             "metric": "best_val_loss", "value": v} for m, v in losses.items() for s in range(3)]
+    jobs = pd.DataFrame([{"job": r["job"], "status": "ok", "model": r["job_model"],
+                          "seed": r["seed"]} for r in rows])
+    return Study("physical_models", jobs, pd.DataFrame(rows), None, {"section": "training"})
+
+
+def test_reference_candidates_paired_with_the_analog_baseline_and_the_best_computed():
+    # cf_knode_ref_state fits the clean log better but gains less: 1 - 0.012 / 0.02 = 40 %
+    trained = [_trained({"cf_knode_ref": 0.01, "cf_knode_ref_state": 0.005})]
+    text = "\n".join(calibration.section(_study(), Display({}, {}, {}), trained,
+                                         _candidates({"cf_knode_ref_state": 0.012})))
+    ref = next(line for line in text.splitlines() if line.startswith("| cf_knode_ref |"))
+    cand = next(line for line in text.splitlines() if line.startswith("| cf_knode_ref_state |"))
+    assert ref.startswith("| cf_knode_ref | 60.0 [") and ref.endswith("| 0.01 |")
+    assert cand.startswith("| cf_knode_ref_state | 40.0 [") and cand.endswith("| 0.005 |")
+    assert "The reference (cf_knode_ref) gains most in planar DTW of these 2." in text
+    assert "The lowest validation loss (cf_knode_ref_state) is not the largest gain" in text
+    # a candidate that gains more is named as the better reference
+    better = "\n".join(calibration.section(_study(), Display({}, {}, {}), trained,
+                                           _candidates({"cf_knode_ref_state": 0.004})))
+    assert "cf_knode_ref_state gains more in planar DTW than the reference (80.0 against " \
+           "60.0 %): it would be the better reference." in better
+    # without the candidates' study the section is as before
+    assert "other clean-data members" not in "\n".join(
+        calibration.section(_study(), Display({}, {}, {}), trained, None))
