@@ -101,6 +101,9 @@ SETPOINT_COLUMNS = ("x", "y", "z", "vx", "vy", "vz", "ax", "ay", "az", "yaw")  #
 # the next columns of step_periods: position m, velocity m/s
 ESTIMATE_COLUMNS = ("est_x", "est_y", "est_z", "est_vx", "est_vy", "est_vz")
 ESTIMATE = slice(len(SETPOINT_COLUMNS), len(SETPOINT_COLUMNS) + len(ESTIMATE_COLUMNS))
+SETPOINT_POS = slice(SETPOINT_COLUMNS.index("x"), SETPOINT_COLUMNS.index("z") + 1)  # m
+SETPOINT_ACC = slice(SETPOINT_COLUMNS.index("ax"), SETPOINT_COLUMNS.index("az") + 1)  # m/s^2
+ESTIMATE_POS = slice(ESTIMATE.start, ESTIMATE.start + 3)  # the estimate's position, m
 
 
 def step_periods(plant: SetpointPlant, setpoints: np.ndarray

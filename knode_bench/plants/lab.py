@@ -84,7 +84,9 @@ def _range(unit: str):
          battery_thrust=list_of(positive("1"), length=2), battery_sag_per_s=non_negative("1/s"),
          gust_amplitude=_range("m/s"), gust_period_s=positive("s"),
          motor_noise_std=non_negative("rad/s"), radio_delay_s=non_negative("s"),
-         radio_jitter_s=non_negative("s"), onboard_estimate=boolean())
+         radio_jitter_s=non_negative("s"), onboard_estimate=boolean(),
+         integrator_gain=list_of(non_negative("N/(m s)"), length=3),
+         integrator_limit=list_of(non_negative("m s"), length=3))
 class Lab:
     """Mismatch sources of a Crazyflie lab (units in the names; all zero: none).
 
@@ -103,6 +105,13 @@ class Lab:
         onboard_estimate: the on-board controller acts on the estimated state (the last
             delivered mocap position extrapolated with the base station's velocity estimate)
             instead of the true one.
+        integrator_gain, integrator_limit: the firmware's position integrator, per world
+            axis, as the Crazyflie's Mellinger controller has it: ``i`` (m s) integrates
+            set-point minus estimated position every inner period, clipped to
+            +-``integrator_limit``, and ``integrator_gain * i`` (N, the gain in N/(m s))
+            adds to the desired force (here: to the set-point's acceleration, divided by
+            the on-board controller's mass). Zero gains: none. Needs ``onboard_estimate``
+            (it integrates the estimate).
         name: recorded with the plant.
     """
 
@@ -113,6 +122,8 @@ class Lab:
                  gust_amplitude: Sequence[float] = (0.0, 0.0), gust_period_s: float = 5.0,
                  motor_noise_std: float = 0.0, radio_delay_s: float = 0.0,
                  radio_jitter_s: float = 0.0, onboard_estimate: bool = False,
+                 integrator_gain: Sequence[float] = (0.0, 0.0, 0.0),
+                 integrator_limit: Sequence[float] = (0.0, 0.0, 0.0),
                  name: str = "ideal") -> None:
         self.motor_spread, self.vehicle_seed, self.trim_deg = motor_spread, vehicle_seed, trim_deg
         self.room_wind, self.battery_thrust = room_wind, battery_thrust
@@ -120,16 +131,27 @@ class Lab:
         self.gust_period_s, self.motor_noise_std = gust_period_s, motor_noise_std
         self.radio_delay_s, self.radio_jitter_s = radio_delay_s, radio_jitter_s
         self.onboard_estimate, self.name = onboard_estimate, name
+        self.integrator_gain, self.integrator_limit = integrator_gain, integrator_limit
         enforce(self, "plant.lab")
 
     @staticmethod
     def __config_cross__(node) -> Optional[str]:
-        """Each range is [low, high]."""
+        """Each range is [low, high]; an integrator needs the on-board estimate."""
         for key in ("battery_thrust", "gust_amplitude"):
             v = field_value(node, key)
             if v is not None and len(v) == 2 and not v[0] <= v[1]:
                 return f"{key}={list(v)} is invalid; allowed: [low, high] with low <= high"
+        gains = field_value(node, "integrator_gain")
+        if gains is not None and any(float(g) != 0 for g in gains) \
+                and field_value(node, "onboard_estimate") is False:
+            return (f"integrator_gain={list(gains)} is invalid; allowed: [0, 0, 0] unless "
+                    "onboard_estimate=true (the integrator acts on the estimate)")
         return None
+
+    @property
+    def integrates(self) -> bool:
+        """Whether the firmware's position integrator is on (any gain above zero)."""
+        return any(float(g) != 0.0 for g in self.integrator_gain)
 
     @property
     def adds_nothing(self) -> bool:
@@ -138,7 +160,7 @@ class Lab:
                 *self.gust_amplitude, self.motor_noise_std, self.radio_delay_s,
                 self.radio_jitter_s)
         return (all(float(v) == 0.0 for v in zero) and not self.onboard_estimate
-                and all(float(v) == 1.0 for v in self.battery_thrust))
+                and not self.integrates and all(float(v) == 1.0 for v in self.battery_thrust))
 
     def motor_factors(self) -> np.ndarray:
         """Per-motor thrust factors (4,), 1: fixed for the vehicle (its seed)."""
@@ -189,4 +211,7 @@ class Lab:
                 "radio_delay_s": float(self.radio_delay_s),
                 "radio_jitter_s": float(self.radio_jitter_s),
                 "onboard_estimate": bool(self.onboard_estimate),
+                **({"integrator_gain": [float(v) for v in self.integrator_gain],
+                    "integrator_limit": [float(v) for v in self.integrator_limit]}
+                   if self.integrates else {}),
                 "motor_factors": self.motor_factors().tolist()}

@@ -26,7 +26,8 @@ import numpy as np
 from knode_bench.codegen import BuildMemo
 from knode_bench.config.checks import (boolean, declare, enforce, field_value, list_of,
                                        non_negative, one_of, positive)
-from knode_bench.plants.base import SetPoint, step_each
+from knode_bench.plants.base import (ESTIMATE_POS, SETPOINT_ACC, SETPOINT_POS, SetPoint,
+                                      step_each)
 from knode_bench.plants.lab import Lab
 
 _INNER = BuildMemo(4)  # compiled inner periods of this process (~60 ms to build each)
@@ -110,6 +111,7 @@ class RotorPyPlant:
             raise ValueError(f"plant.engine={engine} is invalid with plant.lab={self.lab.name}; "
                              "allowed: compiled")
         self.run = None if self.lab is None else self.lab.conditions(None)
+        self._integral = np.zeros(3)  # the firmware's position integrator (Lab), m s
 
     # --- state -----------------------------------------------------------------------
     @property
@@ -126,6 +128,7 @@ class RotorPyPlant:
         run's conditions are drawn from ``rng`` (None: at their means, without noise)."""
         if self.lab is not None:
             self.run = self.lab.conditions(rng)
+        self._integral = np.zeros(3)
         state = {"x": np.asarray(pos, float), "v": np.zeros(3), "q": np.array([0.0, 0, 0, 1]),
                  "w": np.zeros(3), "wind": np.zeros(3),
                  "rotor_speeds": np.full(4, self.hover_rotor_speed)}
@@ -219,7 +222,22 @@ class RotorPyPlant:
         rows[:, rc.LAB_WIND] = self.run.wind(t)
         rows[:, rc.LAB_NOISE] = self.run.motor_noise(k)
         rows[:, rc.LAB_THRUST] = self.run.thrust_factor(t)
+        if self.lab.integrates:
+            rows[:, SETPOINT_ACC] += self._integrate(sps[:, SETPOINT_POS] - sps[:, ESTIMATE_POS])
         return rows
+
+    def _integrate(self, errors: np.ndarray) -> np.ndarray:
+        """The firmware's position integrator over k periods: set-point minus estimated
+        position errors (k, 3) m in, the acceleration it adds to each period's set-point
+        (k, 3) m/s^2 out (integrated, then clipped, then used, as the firmware's loop):
+        its force (N) over the on-board controller's mass."""
+        gain = np.asarray(self.lab.integrator_gain, dtype=float) / float(self.controller.mass)
+        limit = np.asarray(self.lab.integrator_limit, dtype=float)
+        out = np.empty_like(errors)
+        for j, err in enumerate(errors):
+            self._integral = np.clip(self._integral + err * self.sample_dt, -limit, limit)
+            out[j] = gain * self._integral
+        return out
 
     def _build_periods(self, k: int):
         from knode_bench.plants import rotorpy_compiled as rc

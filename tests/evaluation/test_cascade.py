@@ -240,15 +240,22 @@ def test_cascade_task_with_a_learned_model_records_where_it_may_be_trusted(tmp_p
 
 
 def test_recorded_plant_trains_and_predicts_from_logs(tmp_path, monkeypatch):
-    """Logs recorded from plant=rotorpy go through plant=recorded: data, training, open loop."""
+    """Logs recorded from plant=rotorpy_se3 in the calibrated lab (its default) go through
+    plant=recorded: data, training, open loop; the log carries the base station's view (mocap
+    pose, commands) beside the simulator's truth (true_* columns), and only the former is read."""
     from knode_bench.experiments.common import build
     from knode_bench.experiments.cascade import run_cascade_open_loop
 
     monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "cache"))
     paths = {}
+    lab_cfg = compose_cfg("cascade", [])
+    assert lab_cfg.plant.lab.name == "crazyflie"
     for name, radius, seed in (("train", 0.5, 0), ("val", 0.75, 1), ("test", 0.3, 2)):
-        flight = fly_cascade(RotorPyPlant(), MotionCapture(), cascade_mpc(20),
+        flight = fly_cascade(build(lab_cfg, "plant"), MotionCapture(), cascade_mpc(20),
                              Circle(radius, 0.5), 1.5, np.random.default_rng(seed))
+        assert {*logs.REQUIRED, "true_x", "true_vx"} <= set(flight.log.columns)
+        # the pose the base station saw is not the truth (mocap noise and latency, the lab)
+        assert np.abs(flight.log["x"] - flight.log["true_x"]).max() > 0
         paths[name] = logs.write_log(flight.log, tmp_path / f"{name}.parquet")
     flights = ",".join(f"{{path:{p},split:{s}}}" for s, p in paths.items())
     over = ["plant=recorded", f"plant.flights=[{flights}]", "model=cf_knode",

@@ -68,6 +68,33 @@ def test_trim_bias_offsets_a_hover_by_g_tan_trim_over_kp():
     assert pos[1] == pytest.approx(expected, rel=0.1)
 
 
+def test_position_integrator_removes_the_trim_offset_of_a_hover():
+    """The firmware's position integrator (Lab.integrator_gain) acts on the set-point's
+    acceleration: the trim bias's steady offset (previous test) shrinks towards zero, and
+    each period's integral is the clipped running sum of set-point minus estimate."""
+    trim = dict(trim_deg=(1.0, 0.0), onboard_estimate=True, name="trim")
+    plain = RotorPyPlant(lab=Lab(**trim))
+    held = RotorPyPlant(lab=Lab(**trim, integrator_gain=(0.05, 0.05, 0.05),
+                                integrator_limit=(2.0, 2.0, 0.4)))
+    offsets = {}
+    for name, plant in (("plain", plain), ("integrator", held)):
+        plant.reset(np.array([0.0, 0.0, 1.0]))
+        offsets[name] = abs(hold(plant, 12.0)[1])
+    assert offsets["integrator"] < 0.25 * offsets["plain"]
+    held.reset(np.array([0.0, 0.0, 1.0]))
+    errors = np.tile([1.0, -1.0, 1.0], (3, 1))  # m, three periods
+    dt, gain = held.sample_dt, 0.05 / held.controller.mass  # N/(m s) over kg: 1/s^3
+    acc = held._integrate(errors)
+    np.testing.assert_allclose(acc[:, 0], gain * dt * np.arange(1, 4), rtol=1e-12)
+    np.testing.assert_allclose(acc[:, 1], -acc[:, 0], rtol=1e-12)
+    held._integral = np.array([1.999, 0.0, 0.3995])
+    np.testing.assert_allclose(held._integrate(errors[:1])[0, [0, 2]], [gain * 2.0, gain * 0.4])
+    with pytest.raises(ValueError, match=r"integrator_gain=\[1.0, 0.0, 0.0\] is invalid; "
+                                         r"allowed: \[0, 0, 0\] unless onboard_estimate=true"):
+        Lab(integrator_gain=(1.0, 0.0, 0.0), onboard_estimate=False)
+    assert not Lab(integrator_gain=(1.0, 0.0, 0.0), onboard_estimate=True).adds_nothing
+
+
 def test_thrust_deficit_sags_a_hover():
     """Thrust 5 % low: the position loop alone (kp_z, no integrator) holds it ~g 0.05 / kp_z
     low (m), the marker mass aside (the plant's mass is the controller's here)."""

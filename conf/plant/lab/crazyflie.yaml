@@ -42,3 +42,10 @@ radio_jitter_s: 0.008
 # the on-board controller acts on the estimate (the last pose received, extrapolated with the
 # base station's velocity from differences), not the true state
 onboard_estimate: true
+# the firmware's position integrator on set-point minus estimate, per axis x, y, z: gain
+# N/(m s) and clip m s, the defaults of the Crazyflie firmware's Mellinger controller
+# (bitcraze/crazyflie-firmware, controller_mellinger.c: ki_xy = ki_z = 0.05, i_range_xy = 2.0,
+# i_range_z = 0.4). Its attitude integrator (ki_m_xy, 0 by default in several firmware
+# releases) and its yaw-moment integrator are not emulated.
+integrator_gain: [0.05, 0.05, 0.05]
+integrator_limit: [2.0, 2.0, 0.4]
