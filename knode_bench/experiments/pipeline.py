@@ -183,9 +183,12 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
         rows.append(row)
         print(f"[pipeline {k}/{len(studies)}] {study.name}: {status} in "
               f"{time.perf_counter() - t0:.0f} s", flush=True)
-    if only:  # --only: the other studies keep their rows (their last run's timing)
-        ran = {r["study"]: r for r in rows}
-        rows = [ran.pop(name, row) for name, row in earlier.items()] + list(ran.values())
+    # the studies this run left out (--only, or the other scope: reproduce-paper after
+    # reproduce-all) keep their rows, i.e. their last run's timing; removed studies go
+    known = {s.name for s in discover()}
+    ran = {r["study"]: r for r in rows}
+    rows = [ran.pop(name, row) for name, row in earlier.items() if name in known or name in ran]
+    rows += list(ran.values())
     table = pd.DataFrame(rows)
     # a run that only reused results leaves the table (and so the report) untouched
     changed = (list(earlier) != [r["study"] for r in rows]

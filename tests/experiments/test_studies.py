@@ -423,6 +423,32 @@ def test_a_pipeline_run_that_reuses_everything_leaves_its_timing_table(tmp_path,
     assert (tmp_path / "pipeline.parquet").stat().st_mtime_ns == before
 
 
+def test_a_paper_run_keeps_the_timing_of_the_studies_beyond_it(tmp_path, monkeypatch):
+    """make reproduce-paper after make reproduce-all: the beyond studies keep their rows
+    (their last run's time), the paper study's row is the new run's, in the table's order;
+    a study whose YAML is gone is dropped."""
+    from knode_bench.experiments import pipeline
+
+    paper = pipeline.StudySpec("fig5_trajectories", "closed_loop", "paper", 40, "Fig. 5")
+    beyond = pipeline.StudySpec("cross_plant", "closed_loop", "beyond", 300, "Cross-plant")
+    monkeypatch.setattr(pipeline, "discover", lambda: [paper, beyond])
+    monkeypatch.setattr(pipeline, "pending_jobs", lambda *a, **k: (9, 9))
+    monkeypatch.setattr(pipeline, "run_in_process", lambda cmd: 0)
+
+    def row(name, seconds):
+        return {"study": name, "scope": "paper", "task": "closed_loop", "quick": False,
+                "jobs": 9, "launched": 9, "status": "ok", "returncode": 0,
+                "seconds": seconds, "finished": 1.0}
+
+    write_parquet(pd.DataFrame([row("fig5_trajectories", 21.0), row("cross_plant", 118.0),
+                                row("removed_study", 5.0)]), tmp_path / "pipeline.parquet")
+    table = pipeline.run("paper", tmp_path)
+    assert table["study"].tolist() == ["fig5_trajectories", "cross_plant"]
+    assert table["seconds"].iloc[1] == 118.0 and table["seconds"].iloc[0] != 21.0
+    assert pd.read_parquet(tmp_path / "pipeline.parquet")["study"].tolist() == \
+        ["fig5_trajectories", "cross_plant"]
+
+
 def test_quick_grids_share_the_overrides_of_conf_quick_yaml(tmp_path):
     """--quick puts conf/quick.yaml's overrides (a small training budget) before each
     study's own quick grid; without --quick the command has neither."""
