@@ -151,7 +151,8 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
     # Hydra's plugin scan executes its core plugin modules again; scanned before the sweeper
     # module is imported, the sweeper's base class is the one Hydra then uses in this process
     Plugins.instance()
-    studies = [s for s in discover() if (scope == "all" or s.scope == scope)
+    found = discover()
+    studies = [s for s in found if (scope == "all" or s.scope == scope)
                and (not only or s.name in only)]
     root.mkdir(parents=True, exist_ok=True)
     timing = root / "pipeline.parquet"
@@ -185,7 +186,7 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
               f"{time.perf_counter() - t0:.0f} s", flush=True)
     # the studies this run left out (--only, or the other scope: reproduce-paper after
     # reproduce-all) keep their rows, i.e. their last run's timing; removed studies go
-    known = {s.name for s in discover()}
+    known = {s.name for s in found}
     ran = {r["study"]: r for r in rows}
     rows = [ran.pop(name, row) for name, row in earlier.items() if name in known or name in ran]
     rows += list(ran.values())

@@ -75,6 +75,10 @@ class RunConditions:
         return self.delay + float(self.rng.uniform(0.0, self.jitter))
 
 
+def _any_gain(gains: Sequence[float]) -> bool:
+    return any(float(g) != 0.0 for g in gains)
+
+
 def _range(unit: str):
     return list_of(non_negative(unit), length=2)
 
@@ -142,8 +146,7 @@ class Lab:
             if v is not None and len(v) == 2 and not v[0] <= v[1]:
                 return f"{key}={list(v)} is invalid; allowed: [low, high] with low <= high"
         gains = field_value(node, "integrator_gain")
-        if gains is not None and any(float(g) != 0 for g in gains) \
-                and field_value(node, "onboard_estimate") is False:
+        if gains is not None and _any_gain(gains) and not field_value(node, "onboard_estimate"):
             return (f"integrator_gain={list(gains)} is invalid; allowed: [0, 0, 0] unless "
                     "onboard_estimate=true (the integrator acts on the estimate)")
         return None
@@ -151,7 +154,7 @@ class Lab:
     @property
     def integrates(self) -> bool:
         """Whether the firmware's position integrator is on (any gain above zero)."""
-        return any(float(g) != 0.0 for g in self.integrator_gain)
+        return _any_gain(self.integrator_gain)
 
     @property
     def adds_nothing(self) -> bool:
