@@ -46,7 +46,11 @@ def cache_dir() -> Path:
     return Path(os.environ.get("KNODE_BENCH_CODE_CACHE") or cache_root() / "casadi")
 
 
+@functools.lru_cache(maxsize=1)
 def _compiler() -> str | None:
+    """The C compiler on PATH (gcc, else cc), or None; looked up once per process: the
+    lookup stats every PATH entry (~50 us here), and every MPC solve asks (through
+    :func:`subnormals_flushed`), which made it ~20 % of a nominal MPC step."""
     return shutil.which("gcc") or shutil.which("cc")
 
 
