@@ -35,8 +35,27 @@ def run_summary(studies: dict[str, Study], commits: list[str], root: Path,
                   "|---|---|---|---|"]
         lines += [f"| {r.study} | {r.scope} | {r.status} | {r.seconds:.0f} |"
                   for r in t.itertuples()]
-        lines += [f"| total | | | {t['seconds'].sum():.0f} |", ""]
+        lines += [f"| total | | | {covered_seconds(t):.0f} |", ""]
+        lanes = t["lanes"].dropna() if "lanes" in t else pd.Series(dtype=float)
+        if (lanes > 1).any():
+            lines += [f"Studies ran up to {int(lanes.max())} at a time (`--lanes`), the cores "
+                      "shared out among them: a study's wall time overlaps others', and the "
+                      "total counts the time any study ran once.", ""]
     return lines
+
+
+def covered_seconds(timing: pd.DataFrame) -> float:
+    """Wall-clock seconds in which at least one study ran: the union of the intervals
+    [finished - seconds, finished] of the timing table's rows (their sum when studies ran
+    one after another; overlaps counted once when they ran side by side)."""
+    spans = sorted((f - s, f) for s, f in zip(timing["seconds"], timing["finished"])
+                   if np.isfinite(s) and np.isfinite(f))
+    total, end = 0.0, -np.inf
+    for lo, hi in spans:
+        if hi > end:
+            total += hi - max(lo, end)
+            end = hi
+    return total
 
 
 def summary_section(study: Study, show: Display) -> list[str]:

@@ -1,9 +1,13 @@
 """The study pipeline behind ``make reproduce-paper / reproduce-all / reproduce-quick``.
 
 Finds every study from its own ``conf/experiment/<study>.yaml`` metadata (``meta``: scope,
-order, task, quick overrides) and runs each as its Hydra multirun, in order, all in this
-process (so the sweep workers and what they have loaded carry over from one study to the
-next; ``--isolated``: a process per study), with progress and a closing summary. A study
+order, task, quick overrides) and runs each as its Hydra multirun, in order, with progress
+and a closing summary. ``--lanes N`` (default 2) runs N studies at a time, each lane a
+long-lived process that runs study after study in itself (so what it has imported, compiled
+and loaded carries over; ``--isolated``: a process per study) with the cores shared out
+among the lanes (joblib workers per lane = cores // N). A study waits for nothing but the
+model cache: a model another lane is training is waited for (its lock), never trained
+twice, so the tables do not depend on the lanes (tested). A study
 whose every job is done for the same sources (the skipping sweeper's check) is not
 launched at all. Writes ``<root>/pipeline.parquet`` (study, scope, status, seconds) for the
 report's timing table. A study is added by its YAML alone. ``--quick`` runs each study's
@@ -17,6 +21,9 @@ the study's own ``meta.quick``.
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
+import multiprocessing
+import os
 import runpy
 import subprocess
 import sys
@@ -135,6 +142,28 @@ def run_in_process(cmd: Sequence[str]) -> int:
         sys.argv = saved
 
 
+def run_study(cmd: Sequence[str], isolated: bool = False) -> tuple[int, float, float]:
+    """Run one study's command line here (or in a process of its own); returns
+    (exit status, wall seconds, end time [s since the epoch])."""
+    t0 = time.perf_counter()
+    code = subprocess.run(cmd).returncode if isolated else run_in_process(cmd)
+    return code, time.perf_counter() - t0, time.time()
+
+
+def lane_workers(lanes: int, cores: Optional[int] = None) -> int:
+    """Joblib workers each of ``lanes`` lanes gets: the cores shared out, at least one."""
+    from joblib import cpu_count
+
+    return max(1, (cpu_count() if cores is None else cores) // max(1, lanes))
+
+
+def _lane_init(workers: int) -> None:
+    """Set up a lane process: its joblib sweeps use ``workers`` processes (one: the jobs run
+    in the lane itself), and Hydra's plugins are scanned before the sweeper is imported."""
+    os.environ["LOKY_MAX_CPU_COUNT"] = str(workers)
+    Plugins.instance()
+
+
 def _all_reused(root: Path, study: StudySpec) -> bool:
     """Whether the study's last sweep found every job done (its jobs.parquet says reused)."""
     path = root / study.name / "jobs.parquet"
@@ -145,9 +174,10 @@ def _all_reused(root: Path, study: StudySpec) -> bool:
 
 
 def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str]] = None,
-        extra: Sequence[str] = (), isolated: bool = False) -> pd.DataFrame:
+        extra: Sequence[str] = (), isolated: bool = False, lanes: int = 1) -> pd.DataFrame:
     """Run the studies of ``scope`` ('paper' or 'all'); returns the timing table.
-    ``isolated``: each study in a Python process of its own (else all in this one)."""
+    ``isolated``: each study in a Python process of its own (else in its lane's process:
+    this one for ``lanes=1``). ``lanes``: studies run at a time (module doc)."""
     # Hydra's plugin scan executes its core plugin modules again; scanned before the sweeper
     # module is imported, the sweeper's base class is the one Hydra then uses in this process
     Plugins.instance()
@@ -158,32 +188,61 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
     timing = root / "pipeline.parquet"
     earlier = ({r["study"]: r for r in pd.read_parquet(timing).to_dict("records")}
                if timing.exists() else {})
-    rows = []
+    rows: dict[str, dict] = {}
     start = time.perf_counter()
-    for k, study in enumerate(studies, 1):
-        print(f"[pipeline {k}/{len(studies)}] {study.name} ({study.scope}): {study.title}",
+    n = len(studies)
+    pool = None
+    if lanes > 1:
+        workers = lane_workers(lanes)
+        print(f"[pipeline] {lanes} studies at a time, {workers} sweep worker(s) each",
               flush=True)
-        t0 = time.perf_counter()
-        total, todo = pending_jobs(study, root, quick, extra)
-        if todo == 0:
-            print(f"[pipeline {k}/{len(studies)}] {study.name}: all {total} jobs done for the same "
-                  "sources: reused, not launched", flush=True)
-            status, code = "reused", 0
-            refresh_meta(study, root)
-        else:
-            cmd = command(study, root, quick, extra=extra)
-            code = subprocess.run(cmd).returncode if isolated else run_in_process(cmd)
-            status = "ok" if code == 0 else "failed"
-        row = {"study": study.name, "scope": study.scope, "task": study.task, "quick": quick,
-               "jobs": total, "launched": todo, "status": status, "returncode": code,
-               "seconds": time.perf_counter() - t0, "finished": time.time()}
+        pool = concurrent.futures.ProcessPoolExecutor(
+            lanes, mp_context=multiprocessing.get_context("spawn"), initializer=_lane_init,
+            initargs=(workers,))
+    running: dict[concurrent.futures.Future, tuple[int, StudySpec, dict]] = {}
+
+    def finish(k: int, study: StudySpec, row: dict, code: int, seconds: float,
+               finished: float) -> None:
+        status = "ok" if code == 0 else "failed"
+        row.update(status=status, returncode=code, seconds=seconds, finished=finished)
         if status == "ok" and _all_reused(root, study):
             status = "reused"
-        if status == "reused" and study.name in earlier:  # keep the time of the run that worked
-            row = earlier[study.name]
-        rows.append(row)
-        print(f"[pipeline {k}/{len(studies)}] {study.name}: {status} in "
-              f"{time.perf_counter() - t0:.0f} s", flush=True)
+        # a study whose every job was reused keeps the time of the run that did the work
+        rows[study.name] = earlier[study.name] if (status == "reused" and study.name
+                                                   in earlier) else row
+        print(f"[pipeline {k}/{n}] {study.name}: {status} in {seconds:.0f} s", flush=True)
+
+    try:
+        for k, study in enumerate(studies, 1):
+            print(f"[pipeline {k}/{n}] {study.name} ({study.scope}): {study.title}", flush=True)
+            t0 = time.perf_counter()
+            total, todo = pending_jobs(study, root, quick, extra)
+            row = {"study": study.name, "scope": study.scope, "task": study.task,
+                   "quick": quick, "jobs": total, "launched": todo, "lanes": lanes}
+            if todo == 0:
+                print(f"[pipeline {k}/{n}] {study.name}: all {total} jobs done for the same "
+                      "sources: reused, not launched", flush=True)
+                refresh_meta(study, root)
+                row.update(status="reused", returncode=0, seconds=time.perf_counter() - t0,
+                           finished=time.time())
+                rows[study.name] = earlier.get(study.name, row)
+                continue
+            cmd = command(study, root, quick, extra=extra)
+            if pool is None:
+                finish(k, study, row, *run_study(cmd, isolated))
+            else:
+                running[pool.submit(run_study, cmd, isolated)] = (k, study, row)
+        for future in concurrent.futures.as_completed(running):
+            k, study, row = running[future]
+            try:
+                finish(k, study, row, *future.result())
+            except Exception:  # noqa: BLE001 - a lane that died fails its study, not the rest
+                traceback.print_exc()
+                finish(k, study, row, 1, float("nan"), time.time())
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+    rows = [rows[s.name] for s in studies]
     # the studies this run left out (--only, or the other scope: reproduce-paper after
     # reproduce-all) keep their rows, i.e. their last run's timing; removed studies go
     known = {s.name for s in found}
@@ -213,6 +272,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("--list", action="store_true", help="print the studies and exit")
     parser.add_argument("--isolated", action="store_true",
                         help="each study in a Python process of its own (slower; same results)")
+    parser.add_argument("--lanes", type=int, default=2,
+                        help="studies run at a time, the cores shared out (1: one after another "
+                             "with every core; same results)")
     args, extra = parser.parse_known_args(argv)
     if args.scope not in (*SCOPES, "all"):
         print(f"error: --scope={args.scope} is invalid; allowed: {', '.join(SCOPES)}, all",
@@ -223,7 +285,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             if args.scope in ("all", s.scope):
                 print(f"{s.order:4d}  {s.name:20s} {s.scope:7s} tasks.{s.task:18s} {s.title}")
         return 0
-    table = run(args.scope, args.root, args.quick, args.only, extra, args.isolated)
+    if args.lanes < 1:
+        print(f"error: --lanes={args.lanes} is invalid; allowed: an integer >= 1",
+              file=sys.stderr)
+        return 2
+    lanes = args.lanes
+    if lanes > 1 and any(a.lstrip("+").startswith("hydra/launcher") for a in extra):
+        print("[pipeline] another launcher was chosen: one study at a time (--lanes share "
+              "out joblib's workers only)", flush=True)
+        lanes = 1
+    table = run(args.scope, args.root, args.quick, args.only, extra, args.isolated, lanes)
     return 0 if len(table) and (table["status"] != "failed").all() else 1
 
 

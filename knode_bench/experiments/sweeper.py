@@ -43,6 +43,7 @@ from typing import Any, Dict, Iterable, List, Optional, Sequence
 from hydra._internal.config_loader_impl import get_overrides_dirname
 from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.plugins.sweeper import Sweeper
 from hydra.types import HydraContext, TaskFunction
 from omegaconf import DictConfig, ListConfig, OmegaConf
 import yaml
@@ -183,7 +184,19 @@ class SkippingSweeper(BasicSweeper):
                  seed_free: Sequence[str] = (),
                  cell_keys: Sequence[str] = ("traj", "radius", "speed", "scenario",
                                              "event")) -> None:
-        super().__init__(max_batch_size=max_batch_size, params=params)
+        # Hydra's BasicSweeper.__init__ names its class through its module's globals
+        # (super(BasicSweeper, self)). A plugin scan later in this process re-executes that
+        # module (Hydra's Singleton.set_state does one whenever a launcher runs a job in the
+        # launching process: joblib with one worker), and the name then points to a new
+        # class that is not this one's base. So its fields are set here (hydra-core 1.3).
+        Sweeper.__init__(self)
+        self.overrides: Optional[Sequence[Sequence[Sequence[str]]]] = None
+        self.batch_index = 0
+        self.max_batch_size = max_batch_size
+        self.params = dict(params or {})
+        self.hydra_context: Optional[HydraContext] = None
+        self.config: Optional[DictConfig] = None
+        self.launcher = None
         self.seed_free = [str(s) for s in (seed_free or ())]
         self.cell_keys = [str(k) for k in (cell_keys or ())]
 

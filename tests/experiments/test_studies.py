@@ -481,16 +481,16 @@ def test_train_epochs_replaces_every_knode_models_epochs_and_leaves_paper_hashes
 
 @pytest.mark.slow  # ~90 s: two datasets and seven small models, twice
 def test_studies_in_one_process_give_the_tables_of_a_process_each(tmp_path):
-    """By default the pipeline runs every study in its own (the pipeline's) process and sweep
-    workers; with ``--isolated`` each study gets a fresh process. Two studies, the second training its
-    models in the workers the first left behind: the same metrics."""
+    """With ``--lanes 1`` the pipeline runs every study in its own (the pipeline's) process
+    and sweep workers; with ``--isolated`` each study gets a fresh process. Two studies, the
+    second training its models in the workers the first left behind: the same metrics."""
     tiny = ["seed=0", "duration=1.0", "rrd=false", "+train_epochs=2", "radius=3",
             "hydra.launcher.n_jobs=2"]
     tables = {}
     for mode in ("in_process", "isolated"):
         root = tmp_path / mode
         env = {**os.environ, "KNODE_BENCH_CACHE": str(root / "cache")}
-        args = ["--isolated"] if mode == "isolated" else []
+        args = ["--lanes", "1"] + (["--isolated"] if mode == "isolated" else [])
         proc = subprocess.run([sys.executable, "-m", "knode_bench.experiments.pipeline", *tiny,
                                *args, "--root", str(root), "--only", "fig5_trajectories",
                                "sample_complexity"],
@@ -506,6 +506,68 @@ def test_studies_in_one_process_give_the_tables_of_a_process_each(tmp_path):
         assert len(tables["in_process", study]) > 0
         pd.testing.assert_frame_equal(tables["in_process", study], tables["isolated", study],
                                       check_exact=True)
+
+
+def test_lanes_give_the_tables_of_one_study_at_a_time(tmp_path):
+    """``--lanes 2`` (the default: studies side by side, one sweep worker each on 2 cores,
+    so the jobs run in the lane processes themselves, study after study) gives the metrics
+    of ``--lanes 1`` (one study at a time, every worker); the timing table records the lanes
+    and the report's total counts overlapping studies once."""
+    from reports.summary import covered_seconds
+
+    tiny = ["seed=0", "duration=1.0", "rrd=false", "model=nominal", "radius=3", "speed=1.0"]
+    studies = ["closed_loop_grid", "fig5_trajectories", "rotorpy_lag"]
+    tables = {}
+    for lanes in ("1", "2"):
+        root = tmp_path / f"lanes{lanes}"
+        env = {**os.environ, "KNODE_BENCH_CACHE": str(tmp_path / "cache"),
+               "LOKY_MAX_CPU_COUNT": "2"}
+        proc = subprocess.run([sys.executable, "-m", "knode_bench.experiments.pipeline", *tiny,
+                               "--scope", "all", "--lanes", lanes, "--root", str(root),
+                               "--only", *studies],
+                              cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+        assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+        runs = pd.read_parquet(root / "pipeline.parquet")
+        assert runs["study"].tolist() == studies and (runs["status"] == "ok").all()
+        assert (runs["lanes"] == int(lanes)).all()
+        assert covered_seconds(runs) <= runs["seconds"].sum() + 1e-9
+        for study in studies:
+            m = pd.read_parquet(root / study / "metrics.parquet")
+            tables[lanes, study] = m[~m["metric"].isin(TIMING)] \
+                .sort_values(["job", "metric"]).reset_index(drop=True)
+    for study in studies:
+        assert len(tables["1", study]) > 0
+        pd.testing.assert_frame_equal(tables["1", study], tables["2", study], check_exact=True)
+
+
+@pytest.mark.unit
+def test_the_reports_total_counts_overlapping_studies_once():
+    """Studies one after another: their times add up; side by side: the time any ran."""
+    from reports.summary import covered_seconds
+
+    one_by_one = pd.DataFrame({"seconds": [10.0, 5.0], "finished": [110.0, 115.0]})
+    side_by_side = pd.DataFrame({"seconds": [10.0, 6.0, 3.0, np.nan],
+                                 "finished": [110.0, 106.0, 200.0, 300.0]})
+    assert covered_seconds(one_by_one) == 15.0
+    assert covered_seconds(side_by_side) == 13.0  # [100, 110] and [197, 200]
+
+
+@pytest.mark.unit
+def test_the_skipping_sweeper_survives_a_plugin_scan_in_its_process():
+    """A launcher that runs a job in the launching process (joblib with one worker: every
+    lane on 2 cores) restores Hydra's singletons, which scans the plugins again and
+    re-executes Hydra's BasicSweeper module; the next study's sweeper must still build."""
+    from hydra.core.plugins import Plugins
+    from hydra.core.singleton import Singleton
+
+    Plugins.instance()
+    from hydra_plugins.knode_bench_sweeper import SkippingSweeper
+
+    Singleton.set_state(Singleton.get_state())  # what the job in this process does
+    sweeper = SkippingSweeper(max_batch_size=None, params={"seed": "0,1"},
+                              seed_free=["model=nominal"])
+    assert sweeper.params == {"seed": "0,1"} and sweeper.seed_free == ["model=nominal"]
+    assert sweeper.batch_index == 0 and sweeper.overrides is None
 
 
 def test_a_study_run_in_process_reports_bad_input_as_its_exit_status(capsys):
