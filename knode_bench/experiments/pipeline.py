@@ -2,7 +2,8 @@
 
 Finds every study from its own ``conf/experiment/<study>.yaml`` metadata (``meta``: scope,
 order, task, quick overrides) and runs each as its Hydra multirun, in order, with progress
-and a closing summary. ``--lanes N`` (default 2) runs N studies at a time, each lane a
+and a closing summary. ``--lanes N`` runs N studies at a time (default 1; with
+``--quick``, ``lanes`` of ``conf/quick.yaml``), each lane a
 long-lived process that runs study after study in itself (so what it has imported, compiled
 and loaded carries over; ``--isolated``: a process per study) with the cores shared out
 among the lanes (joblib workers per lane = cores // N). A study waits for nothing but the
@@ -78,6 +79,16 @@ def quick_overrides(conf_dir: Path = CONF_DIR) -> tuple[str, ...]:
     path = conf_dir / "quick.yaml"
     items = OmegaConf.load(path).get("overrides") if path.exists() else None
     return tuple(str(item) for item in items or ())
+
+
+def quick_lanes(conf_dir: Path = CONF_DIR) -> int:
+    """Studies run at a time under ``--quick`` (``conf/quick.yaml``: ``lanes``, default 1).
+    Tiny grids leave cores idle (a few long jobs, preflights in one process), so side by
+    side they finish sooner; a full grid keeps every core busy and its last studies would
+    run on a lane's share of them (measured: docs/design.md, "Studies side by side")."""
+    path = conf_dir / "quick.yaml"
+    lanes = OmegaConf.load(path).get("lanes") if path.exists() else None
+    return int(lanes or 1)
 
 
 def command(study: StudySpec, root: Path, quick: bool, python: str = sys.executable,
@@ -272,9 +283,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("--list", action="store_true", help="print the studies and exit")
     parser.add_argument("--isolated", action="store_true",
                         help="each study in a Python process of its own (slower; same results)")
-    parser.add_argument("--lanes", type=int, default=2,
-                        help="studies run at a time, the cores shared out (1: one after another "
-                             "with every core; same results)")
+    parser.add_argument("--lanes", type=int, default=None,
+                        help="studies run at a time, the cores shared out (default 1: one after "
+                             "another on every core; --quick: conf/quick.yaml's lanes); same "
+                             "results")
     args, extra = parser.parse_known_args(argv)
     if args.scope not in (*SCOPES, "all"):
         print(f"error: --scope={args.scope} is invalid; allowed: {', '.join(SCOPES)}, all",
@@ -285,11 +297,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             if args.scope in ("all", s.scope):
                 print(f"{s.order:4d}  {s.name:20s} {s.scope:7s} tasks.{s.task:18s} {s.title}")
         return 0
-    if args.lanes < 1:
+    if args.lanes is not None and args.lanes < 1:
         print(f"error: --lanes={args.lanes} is invalid; allowed: an integer >= 1",
               file=sys.stderr)
         return 2
-    lanes = args.lanes
+    lanes = args.lanes or (quick_lanes() if args.quick else 1)
     if lanes > 1 and any(a.lstrip("+").startswith("hydra/launcher") for a in extra):
         print("[pipeline] another launcher was chosen: one study at a time (--lanes share "
               "out joblib's workers only)", flush=True)
