@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures
+import contextlib
 import multiprocessing
 import os
 import runpy
@@ -168,10 +169,37 @@ def lane_workers(lanes: int, cores: Optional[int] = None) -> int:
     return max(1, (cpu_count() if cores is None else cores) // max(1, lanes))
 
 
-def _lane_init(workers: int) -> None:
-    """Set up a lane process: its joblib sweeps use ``workers`` processes (one: the jobs run
-    in the lane itself), and Hydra's plugins are scanned before the sweeper is imported."""
-    os.environ["LOKY_MAX_CPU_COUNT"] = str(workers)
+# what joblib sets for its loky workers (threads per worker: cores // workers); a lane with
+# one worker runs its jobs in itself, so it needs the same limits, before its imports
+THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
+               "BLIS_NUM_THREADS", "VECLIB_MAXIMUM_THREADS", "NUMBA_NUM_THREADS",
+               "NUMEXPR_NUM_THREADS")
+
+
+@contextlib.contextmanager
+def lane_environment(lanes: int, workers: int):
+    """The environment the lane processes start in (set here, inherited when they spawn;
+    restored after): joblib workers per lane (loky's ``LOKY_MAX_CPU_COUNT``) and, as joblib
+    gives its workers, threads per process = the cores shared out among every worker."""
+    from joblib import cpu_count
+
+    threads = str(max(1, cpu_count() // max(1, lanes * workers)))
+    values = {"LOKY_MAX_CPU_COUNT": str(workers)}
+    values.update({v: os.environ.get(v) or threads for v in THREAD_VARS})  # a user's own wins
+    saved = {k: os.environ.get(k) for k in values}
+    os.environ.update(values)
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def _lane_init() -> None:
+    """Set up a lane process: Hydra's plugins are scanned before the sweeper is imported."""
     Plugins.instance()
 
 
@@ -202,14 +230,14 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
     rows: dict[str, dict] = {}
     start = time.perf_counter()
     n = len(studies)
-    pool = None
+    pool, stack = None, contextlib.ExitStack()
     if lanes > 1:
         workers = lane_workers(lanes)
         print(f"[pipeline] {lanes} studies at a time, {workers} sweep worker(s) each",
               flush=True)
+        stack.enter_context(lane_environment(lanes, workers))  # for the lanes' spawn
         pool = concurrent.futures.ProcessPoolExecutor(
-            lanes, mp_context=multiprocessing.get_context("spawn"), initializer=_lane_init,
-            initargs=(workers,))
+            lanes, mp_context=multiprocessing.get_context("spawn"), initializer=_lane_init)
     running: dict[concurrent.futures.Future, tuple[int, StudySpec, dict]] = {}
 
     def finish(k: int, study: StudySpec, row: dict, code: int, seconds: float,
@@ -253,6 +281,7 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
     finally:
         if pool is not None:
             pool.shutdown(cancel_futures=True)
+        stack.close()
     rows = [rows[s.name] for s in studies]
     # the studies this run left out (--only, or the other scope: reproduce-paper after
     # reproduce-all) keep their rows, i.e. their last run's timing; removed studies go
