@@ -20,5 +20,5 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    preflight(CONFIG)
+    preflight(CONFIG, task=main)
     main()

@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import re
 import sys
-from typing import Sequence
+from typing import Callable, Optional, Sequence
 
 from hydra import compose, initialize_config_dir
+from hydra._internal.utils import (detect_calling_file_or_module_from_task_function,
+                                   detect_task_name)
 from hydra.errors import HydraException, MissingConfigException
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
@@ -86,14 +88,29 @@ def _one_line(exc: Exception, config_name: str, overrides: Sequence[str]) -> str
     return ": ".join(lines[:2]) if lines else type(exc).__name__
 
 
-def preflight(config_name: str, argv: Sequence[str] | None = None) -> None:
-    """Check every job the command line asks for; on a bad input print one line, exit 2."""
+def job_name(task: Optional[Callable] = None) -> str:
+    """The ``hydra.job.name`` Hydra gives the jobs of ``task`` (a ``@hydra.main`` function),
+    found as ``hydra.main`` finds it; ``'app'`` (``initialize_config_dir``'s) without one."""
+    if task is None:
+        return "app"
+    function = getattr(task, "__wrapped__", task)  # hydra.main keeps it (functools.wraps)
+    return detect_task_name(*detect_calling_file_or_module_from_task_function(function))
+
+
+def preflight(config_name: str, argv: Sequence[str] | None = None,
+              task: Optional[Callable] = None) -> None:
+    """Check every job the command line asks for; on a bad input print one line, exit 2.
+
+    With ``task`` (the ``@hydra.main`` function that runs them) the checks compose under the
+    job name the launch will have, so the launch reuses their compositions (config/loader.py).
+    """
     register_configs()
     args = list(sys.argv[1:] if argv is None else argv)
     overrides = [a for a in args if not a.startswith("-") and (
         a.lstrip("+").startswith("hydra.searchpath") or not a.lstrip("+").startswith("hydra"))]
     try:
-        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3",
+                                   job_name=job_name(task)):
             memoise_compose()  # the covering jobs differ mostly in values (config/loader.py)
             for job in _cover(_jobs(config_name, overrides)):
                 try:

@@ -6,8 +6,14 @@ scratch: it builds the defaults tree, loads and merges every YAML, then applies 
 overrides. That costs ~0.3-1 s a job here, more than a whole 20 s flight.
 
 ``MemoConfigLoader`` composes only once per *base*: the config name plus every override
-that is not a plain value override (group choices, ``hydra.*`` overrides, deletions, sweeps).
-It keeps that composition in a small per-process memo. For each job it takes a copy (an unpickling),
+that is not a plain value override (group choices, deletions, sweeps, ``hydra.*`` overrides
+other than values of the nodes composition never reads: ``hydra.mode``, ``hydra.run.*``,
+``hydra.sweep.*``, ``hydra.launcher.*``, ``hydra.sweeper.*``), and the job name Hydra
+writes where the config names none. It keeps that composition in a per-process memo.
+So the preflight's compositions (``hydra.compose``, no ``hydra.mode``) serve the launch's
+(``load_sweep_config``, ``hydra.mode=MULTIRUN``): a study composes each base once, not twice.
+``from_shell`` is not part of the base: it changes only the wording of Hydra's error for an
+illegal sweep override, and a failed composition is never kept. For each job it takes a copy (an unpickling),
 applies the value overrides with Hydra's own code (``ConfigLoaderImpl._apply_overrides_to_config``),
 and then rewrites the fields Hydra derives from the override list (``hydra.overrides.task``
 and ``hydra.overrides.hydra`` in their given order, and ``hydra.job.override_dirname``).
@@ -35,10 +41,16 @@ from typing import List, Optional
 from hydra._internal.config_loader_impl import ConfigLoaderImpl, get_overrides_dirname
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.core.override_parser.types import Override, OverrideType, ValueType
+from hydra.core.utils import JobRuntime
 from hydra.types import HydraContext, RunMode
 from omegaconf import DictConfig, open_dict
 
-MEMO_SIZE = 8  # base compositions kept per process (a study has one base per group choice)
+# base compositions kept per process (a study has one base per combination of group choices,
+# up to a few dozen; one is ~30 kB pickled)
+MEMO_SIZE = 64
+# hydra.* value overrides that cannot change a composition but as values set after it (Hydra
+# applies them after the defaults tree and the merge, as every value override)
+HYDRA_VALUE_KEYS = ("hydra.mode", "hydra.run", "hydra.sweep", "hydra.launcher", "hydra.sweeper")
 # {search path: {base: composed config}}; a cache of Hydra's own output, per process
 _PROCESS_MEMO: "dict[tuple, OrderedDict[tuple, _Frozen]]" = {}
 
@@ -71,13 +83,16 @@ class MemoConfigLoader(ConfigLoaderImpl):
         return _PROCESS_MEMO.setdefault(where, OrderedDict())
 
     def _is_value(self, override: Override) -> bool:
-        if override.is_hydra_override() or override.package is not None:
+        if override.package is not None:
             return False
         if override.value_type != ValueType.ELEMENT or override.is_delete():
             return False
         if override.type not in (OverrideType.CHANGE, OverrideType.ADD):
             return False
         key = override.key_or_group
+        if override.is_hydra_override() and not any(
+                key == k or key.startswith(k + ".") for k in HYDRA_VALUE_KEYS):
+            return False
         return "/" not in key and not self.repository.group_exists(key)
 
     def _load_configuration_impl(self, config_name: Optional[str], overrides: List[str],
@@ -90,7 +105,7 @@ class MemoConfigLoader(ConfigLoaderImpl):
         is_value = [self._is_value(o) for o in parsed]
         values = [o for o, v in zip(parsed, is_value) if v]
         rest = [o.input_line for o, v in zip(parsed, is_value) if not v]
-        key = (config_name, tuple(rest), run_mode, from_shell, validate_sweep_overrides)
+        key = (config_name, tuple(rest), run_mode, validate_sweep_overrides, _job_name())
         memo = self._memo
         base = memo.get(key)
         if base is None:
@@ -112,6 +127,14 @@ class MemoConfigLoader(ConfigLoaderImpl):
                 overrides=app, kv_sep=od.kv_sep, item_sep=od.item_sep,
                 exclude_keys=od.exclude_keys)
         return cfg
+
+
+def _job_name() -> Optional[str]:
+    """The name Hydra gives ``hydra.job.name`` where the config sets none (its JobRuntime)."""
+    try:
+        return str(JobRuntime.instance().get("name"))
+    except KeyError:
+        return None
 
 
 def memo_loader(loader):

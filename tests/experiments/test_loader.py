@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import itertools
+import sys
 
+import pandas as pd
 import pytest
 from hydra._internal.config_loader_impl import ConfigLoaderImpl
 from hydra._internal.utils import create_config_search_path
@@ -101,3 +103,62 @@ def test_memo_skipped_for_searchpath_and_group_keys(tmp_path):
     parsed = memo.load_configuration("closed_loop", ["model=gp"], RunMode.RUN)
     assert parsed.model.name == "gp"
     assert len(memo._memo) == 1 and ("model=gp",) in [k[1] for k in memo._memo]
+
+
+def test_hydra_mode_from_shell_and_job_name_compose_as_hydra_does(tmp_path):
+    """The launch's compositions (``hydra.mode=MULTIRUN``, ``from_shell``) share the
+    preflight's bases and still equal Hydra's own; another job name is another base."""
+    from hydra.core.utils import JobRuntime
+
+    plain, memo = _loaders()
+    head = [f"+experiment=closed_loop_grid", f"study_root={tmp_path}"]
+    runtime = JobRuntime.instance()
+    saved = runtime.get("name")
+    try:
+        for name in ("closed_loop", "other"):
+            runtime.set("name", name)
+            for extra, from_shell in (([], False), (["hydra.mode=MULTIRUN"], True),
+                                      (["hydra.mode=MULTIRUN", "hydra.sweep.dir=x"], False)):
+                job = extra + head + ["model=gp", "radius=4"]
+                want = plain.load_configuration("closed_loop", job, RunMode.RUN, from_shell)
+                got = memo.load_configuration("closed_loop", job, RunMode.RUN, from_shell)
+                assert OmegaConf.to_yaml(got) == OmegaConf.to_yaml(want), (name, job)
+                same_tree(got, want)
+                assert got.hydra.job.name == name
+        assert len(memo._memo) == 2  # one base per job name, whatever hydra.mode and shell
+    finally:
+        runtime.set("name", saved)
+
+
+def test_a_sweep_composes_each_base_once(tmp_path, monkeypatch):
+    """A study composes each combination of group choices once: the preflight checks its
+    jobs under the job name the launch gives them, and the launch (Hydra's
+    load_sweep_config, with hydra.mode=MULTIRUN) copies those compositions."""
+    from knode_bench.experiments.pipeline import run_in_process
+
+    composed = []
+    hydras = ConfigLoaderImpl._load_configuration_impl
+
+    def counted(self, config_name, overrides, *args, **kwargs):
+        if isinstance(self, MemoConfigLoader):  # the memo's own compositions (its misses)
+            composed.append(tuple(overrides))
+        return hydras(self, config_name, overrides, *args, **kwargs)
+
+    monkeypatch.setattr(ConfigLoaderImpl, "_load_configuration_impl", counted)
+    monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "cache"))
+    monkeypatch.delitem(sys.modules, "tasks.closed_loop", raising=False)  # runpy runs it afresh
+    _loaders()  # an empty memo
+    code = run_in_process([sys.executable, "-m", "tasks.closed_loop", "-m",
+                           "+experiment=closed_loop_grid", f"study_root={tmp_path}",
+                           "model=nominal", "traj=circle,lemniscate", "radius=2,5", "speed=1.0",
+                           "seed=0", "duration=0.5", "hydra.launcher.n_jobs=1"])  # jobs here
+    assert code == 0
+    jobs = pd.read_parquet(tmp_path / "closed_loop_grid" / "jobs.parquet")
+    assert len(jobs) == 4 and (jobs["status"] == "ok").all()
+    names = [OmegaConf.load(f).hydra.job.name
+             for f in (tmp_path / "closed_loop_grid").glob("*/.hydra/hydra.yaml")]
+    assert names == ["closed_loop"] * 4  # the name hydra.main gives them
+    # the preflight's grid (the study's overrides alone) and one per traj; not again per job
+    assert composed == [("+experiment=closed_loop_grid", "model=nominal"),
+                        ("traj=circle", "model=nominal", "+experiment=closed_loop_grid"),
+                        ("traj=lemniscate", "model=nominal", "+experiment=closed_loop_grid")]
