@@ -6,10 +6,12 @@
    right-hand-side evaluations and the largest position difference (target <= 1e-6 m).
 2. KNODE kernel: KNODE-MPC (the ``model=knode`` architecture) with the MLP weights as a
    runtime input of the compiled Riccati step against weights compiled in as literals (the
-   kernel before); median solve time per step over interleaved flights (target: <= 10 %
-   extra), and how many libraries three models with different weights compile to.
+   kernel before): median solve time per step of flights flown in back-to-back pairs, the
+   extra cost the median of the pairs' ratios (a shared machine's load moves both flights
+   of a pair alike; target: <= 10 % extra), and how many libraries three models with
+   different weights compile to.
 
-    python -m benchmarks.speedups [--duration 20] [--repeats 3]
+    python -m benchmarks.speedups [--duration 20] [--repeats 3] [--pairs 7]
 """
 
 from __future__ import annotations
@@ -84,16 +86,17 @@ def knode_like(seed: int, vehicle: VehicleParams) -> KNODEModel:
     return KNODEModel(vehicle, spec, layers)
 
 
-def bench_kernel(duration: float, repeats: int) -> None:
+def bench_kernel(duration: float, pairs: int) -> None:
     vehicle = VehicleParams()
     model = knode_like(0, vehicle)
     med: dict[str, list] = {"literal": [], "runtime": []}
-    for _ in range(repeats):
+    for _ in range(pairs):  # a pair of flights back to back: the host's drift is shared
         for kind in med:
             mpc = MPC(model, vehicle, RTISolver(kernel_weights=kind))
             flight = fly(SimulatedPlant(vehicle, DragParams()), mpc, Circle(4.0, 1.0), duration)
             med[kind].append(1e3 * float(np.median(flight.solve_time)))
     lit, run = float(np.median(med["literal"])), float(np.median(med["runtime"]))
+    ratios = np.asarray(med["runtime"]) / np.asarray(med["literal"])
     with tempfile.TemporaryDirectory() as tmp:
 
         names = ("KNODE_BENCH_CACHE", "KNODE_BENCH_CODE_CACHE")
@@ -116,16 +119,18 @@ def bench_kernel(duration: float, repeats: int) -> None:
                 else:
                     os.environ[name] = value
     print(f"\nKNODE-MPC (3-64-16-3 MLP residual), {duration:g} s flights, median solve per step "
-          f"over {repeats} interleaved flights [ms]:")
+          f"of each of {pairs} back-to-back pairs of flights, median over the pairs [ms]:")
     print(f"  weights compiled in (literal)  {lit:7.3f}")
     print(f"  weights as a runtime input     {run:7.3f}")
     print(f"  3 models of one architecture, empty code cache: runtime weights build "
           f"{libraries['runtime'][0]} libraries in {libraries['runtime'][1]:.1f} s, literal "
           f"weights {libraries['literal'][0]} in {libraries['literal'][1]:.1f} s")
     print("targets")
-    extra = run / lit - 1.0
+    extra = float(np.median(ratios)) - 1.0  # within pairs: a busy host slows both alike
+    lo, hi = np.percentile(ratios, [25, 75]) - 1.0
     print(f"  runtime weights cost <= {100 * KERNEL_EXTRA:.0f} % extra solve time: "
-          f"{100 * extra:+.1f} % ({'PASS' if extra <= KERNEL_EXTRA else 'FAIL'})")
+          f"{100 * extra:+.1f} % (median of the pairs' ratios; quartiles {100 * lo:+.1f} to "
+          f"{100 * hi:+.1f} %) ({'PASS' if extra <= KERNEL_EXTRA else 'FAIL'})")
     ok = libraries["runtime"][0] <= 2  # the MLP kernel and the Riccati step
     print(f"  one library per architecture (not per model): {libraries['runtime'][0]} for 3 "
           f"models ({'PASS' if ok else 'FAIL'})")
@@ -134,13 +139,15 @@ def bench_kernel(duration: float, repeats: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=20.0, help="flight length, s")
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=3, help="plant flights per integrator")
+    parser.add_argument("--pairs", type=int, default=7,
+                        help="back-to-back pairs of KNODE-MPC flights (literal, runtime weights)")
     args = parser.parse_args()
     if not codegen.can_compile():
         print("no C compiler: the compiled plant and kernel are not available here")
         return
     bench_plant(args.duration, args.repeats)
-    bench_kernel(args.duration, args.repeats)
+    bench_kernel(args.duration, args.pairs)
 
 
 if __name__ == "__main__":
