@@ -570,11 +570,12 @@ def test_the_skipping_sweeper_survives_a_plugin_scan_in_its_process():
     assert sweeper.batch_index == 0 and sweeper.overrides is None
 
 
-def test_a_study_run_in_process_reports_bad_input_as_its_exit_status(capsys):
+def test_a_study_run_in_process_reports_bad_input_as_its_exit_status(capsys, monkeypatch):
     """In the pipeline's process a study's bad input is its exit status 2 (the one-line
     error), not the end of the pipeline."""
     from knode_bench.experiments.pipeline import run_in_process
 
+    monkeypatch.delitem(sys.modules, "tasks.closed_loop", raising=False)  # runpy runs it afresh
     argv = sys.argv[:]
     assert run_in_process([sys.executable, "-m", "tasks.closed_loop", "radius=-1"]) == 2
     assert sys.argv == argv
