@@ -21,6 +21,7 @@ import os
 import tempfile
 import time
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 
@@ -97,27 +98,18 @@ def bench_kernel(duration: float, pairs: int) -> None:
             med[kind].append(1e3 * float(np.median(flight.solve_time)))
     lit, run = float(np.median(med["literal"])), float(np.median(med["runtime"]))
     ratios = np.asarray(med["runtime"]) / np.asarray(med["literal"])
-    with tempfile.TemporaryDirectory() as tmp:
-
-        names = ("KNODE_BENCH_CACHE", "KNODE_BENCH_CODE_CACHE")
-        saved = {n: os.environ.get(n) for n in names}
-        os.environ["KNODE_BENCH_CACHE"] = tmp  # an empty code cache too
+    # an empty model and code cache; the environment restored after (patch.dict)
+    with tempfile.TemporaryDirectory() as tmp, mock.patch.dict(os.environ,
+                                                               {"KNODE_BENCH_CACHE": tmp}):
         os.environ.pop("KNODE_BENCH_CODE_CACHE", None)
-        try:
-            libraries = {}
-            for kind in ("runtime", "literal"):
-                before = set(Path(tmp).rglob("*.so"))
-                t0 = time.perf_counter()
-                for seed in range(3):
-                    MPC(knode_like(seed, vehicle), vehicle, RTISolver(kernel_weights=kind))
-                libraries[kind] = (len(set(Path(tmp).rglob("*.so")) - before),
-                                   time.perf_counter() - t0)
-        finally:
-            for name, value in saved.items():
-                if value is None:
-                    os.environ.pop(name, None)
-                else:
-                    os.environ[name] = value
+        libraries = {}
+        for kind in ("runtime", "literal"):
+            before = set(Path(tmp).rglob("*.so"))
+            t0 = time.perf_counter()
+            for seed in range(3):
+                MPC(knode_like(seed, vehicle), vehicle, RTISolver(kernel_weights=kind))
+            libraries[kind] = (len(set(Path(tmp).rglob("*.so")) - before),
+                               time.perf_counter() - t0)
     print(f"\nKNODE-MPC (3-64-16-3 MLP residual), {duration:g} s flights, median solve per step "
           f"of each of {pairs} back-to-back pairs of flights, median over the pairs [ms]:")
     print(f"  weights compiled in (literal)  {lit:7.3f}")

@@ -34,6 +34,7 @@ import traceback
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional, Sequence
+from unittest import mock
 
 import pandas as pd
 from hydra.core.plugins import Plugins
@@ -186,16 +187,8 @@ def lane_environment(lanes: int, workers: int):
     threads = str(max(1, cpu_count() // max(1, lanes * workers)))
     values = {"LOKY_MAX_CPU_COUNT": str(workers)}
     values.update({v: os.environ.get(v) or threads for v in THREAD_VARS})  # a user's own wins
-    saved = {k: os.environ.get(k) for k in values}
-    os.environ.update(values)
-    try:
+    with mock.patch.dict(os.environ, values):  # restores the environment as it was
         yield
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
 
 
 def _lane_init() -> None:

@@ -530,7 +530,9 @@ def test_lanes_give_the_tables_of_one_study_at_a_time(tmp_path):
         runs = pd.read_parquet(root / "pipeline.parquet")
         assert runs["study"].tolist() == studies and (runs["status"] == "ok").all()
         assert (runs["lanes"] == int(lanes)).all()
-        assert covered_seconds(runs) <= runs["seconds"].sum() + 1e-9
+        # finished is an epoch time (~1.8e9 s): float64 resolves it to ~2.4e-7 s, so the
+        # union of intervals built from it may exceed the sum by that much
+        assert covered_seconds(runs) <= runs["seconds"].sum() + 1e-3
         for study in studies:
             m = pd.read_parquet(root / study / "metrics.parquet")
             tables[lanes, study] = m[~m["metric"].isin(TIMING)] \
