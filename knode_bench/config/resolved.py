@@ -1,7 +1,8 @@
 """A job's config, read-only and resolved once while the job runs.
 
-Hashing a job (its id, its skip key), validating it and writing its ``config.yaml`` each
-need the whole config resolved to plain data: ~10-20 ms apiece with OmegaConf. Inside
+Hashing a job (its id, its skip key), validating it, writing its ``config.yaml`` and
+building its components (vehicle, trajectory, plant, model, MPC) each need the config or a
+node of it resolved to plain data: ~3-20 ms apiece with OmegaConf. Inside
 :func:`frozen_job` the config is read-only, so the resolved copy cannot go stale and is
 computed once; outside it :func:`resolved` resolves afresh every time.
 """
@@ -41,3 +42,14 @@ def resolved(cfg: DictConfig) -> dict[str, Any]:
     if not entry[1]:
         entry[1].append(OmegaConf.to_container(cfg, resolve=True, enum_to_str=True))
     return entry[1][0]
+
+
+def resolved_node(cfg: DictConfig, key: str) -> Any:
+    """``cfg[key]`` resolved to plain data (``OmegaConf.to_container(cfg[key],
+    resolve=True)`` for a node, the value itself otherwise). Inside :func:`frozen_job` it is
+    the subtree of :func:`resolved`'s dict (resolved once for the job; do not change it)."""
+    entry = _FROZEN.get(id(cfg))
+    if entry is not None and entry[0] is cfg:
+        return resolved(cfg)[key]
+    node = cfg[key]
+    return OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node

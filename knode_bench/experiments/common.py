@@ -12,6 +12,7 @@ from typing import Any
 from hydra.utils import get_object, instantiate
 from omegaconf import DictConfig, OmegaConf
 
+from knode_bench.config.resolved import resolved_node
 from knode_bench.config.validation import validate
 from knode_bench.records.cache import METADATA_KEYS, cache_root
 
@@ -85,8 +86,9 @@ def build_node(node: DictConfig, **kwargs):
 
 
 def build(cfg: DictConfig, key: str, **kwargs):
-    """Instantiate cfg[key] (see :func:`build_node`)."""
-    return build_node(cfg[key], **kwargs)
+    """Instantiate cfg[key] (see :func:`build_node`); inside a job (``frozen_job``) from the
+    job's config resolved once, not resolved again per component (~3-5 ms each)."""
+    return build_node(resolved_node(cfg, key), **kwargs)
 
 
 def prepare(cfg: DictConfig) -> None:

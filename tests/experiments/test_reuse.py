@@ -11,7 +11,7 @@ from omegaconf import OmegaConf
 from omegaconf.errors import ReadonlyConfigError
 
 from knode_bench import codegen
-from knode_bench.config.resolved import frozen_job, resolved
+from knode_bench.config.resolved import frozen_job, resolved, resolved_node
 from knode_bench.control.mpc import MPC
 from knode_bench.control.ocp import CostWeights, build_ocp
 from knode_bench.control.solvers import RTISolver
@@ -109,6 +109,23 @@ def test_a_job_config_is_read_only_and_resolved_once():
     cfg.radius = 2.0  # writable again afterwards, and resolved afresh
     assert resolved(cfg)["radius"] == 2.0 and config_hash(cfg) != inside
     assert config_yaml(cfg) == OmegaConf.to_yaml(cfg, resolve=True)
+
+
+def test_components_are_built_from_the_job_config_resolved_once():
+    """Inside a job a component's node is the subtree of the job's resolved config (no
+    second resolution), equal to resolving the node alone; outside, resolved afresh."""
+    cfg = compose_cfg(overrides=["model=knode", "traj=lemniscate", "radius=5"])
+    keys = ("vehicle", "traj", "plant", "model", "mpc")
+    alone = {k: OmegaConf.to_container(cfg[k], resolve=True) for k in keys}
+    assert {k: resolved_node(cfg, k) for k in keys} == alone
+    with frozen_job(cfg):
+        for k in keys:
+            assert resolved_node(cfg, k) is resolved(cfg)[k] and resolved_node(cfg, k) == alone[k]
+        built = build(cfg, "traj")
+    assert resolved_node(cfg, "radius") == 5.0 and build(cfg, "traj") is built  # reusable
+    with frozen_job(cfg):
+        assert build(cfg, "mpc").func is MPC
+    assert resolved(cfg)["model"] == alone["model"]  # nothing built changed the job's config
 
 
 def test_cached_arrays_are_made_once(tmp_path, monkeypatch):
