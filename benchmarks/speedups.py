@@ -17,13 +17,12 @@
 from __future__ import annotations
 
 import argparse
-import os
 import tempfile
 import time
 from pathlib import Path
-from unittest import mock
 
 import numpy as np
+from hydra.core.utils import env_override
 
 from knode_bench import codegen
 from knode_bench.control.mpc import MPC
@@ -98,10 +97,10 @@ def bench_kernel(duration: float, pairs: int) -> None:
             med[kind].append(1e3 * float(np.median(flight.solve_time)))
     lit, run = float(np.median(med["literal"])), float(np.median(med["runtime"]))
     ratios = np.asarray(med["runtime"]) / np.asarray(med["literal"])
-    # an empty model and code cache; the environment restored after (patch.dict)
-    with tempfile.TemporaryDirectory() as tmp, mock.patch.dict(os.environ,
-                                                               {"KNODE_BENCH_CACHE": tmp}):
-        os.environ.pop("KNODE_BENCH_CODE_CACHE", None)
+    # an empty model and code cache (an empty KNODE_BENCH_CODE_CACHE: the code cache under
+    # the model cache); the two variables restored after, as Hydra restores a job's env_set
+    with tempfile.TemporaryDirectory() as tmp, env_override(
+            {"KNODE_BENCH_CACHE": tmp, "KNODE_BENCH_CODE_CACHE": ""}):
         libraries = {}
         for kind in ("runtime", "literal"):
             before = set(Path(tmp).rglob("*.so"))

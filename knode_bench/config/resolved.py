@@ -33,11 +33,18 @@ def frozen_job(cfg: DictConfig) -> Iterator[DictConfig]:
         OmegaConf.set_readonly(cfg, flag)
 
 
+def _frozen(cfg: DictConfig) -> tuple[DictConfig, list] | None:
+    """``cfg``'s entry while it is inside :func:`frozen_job` (None otherwise, or when
+    another config has since taken its id)."""
+    entry = _FROZEN.get(id(cfg))
+    return entry if entry is not None and entry[0] is cfg else None
+
+
 def resolved(cfg: DictConfig) -> dict[str, Any]:
     """``OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)`` (a value not set
     stays '???'). Inside :func:`frozen_job` the same dict every time: do not change it."""
-    entry = _FROZEN.get(id(cfg))
-    if entry is None or entry[0] is not cfg:
+    entry = _frozen(cfg)
+    if entry is None:
         return OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
     if not entry[1]:
         entry[1].append(OmegaConf.to_container(cfg, resolve=True, enum_to_str=True))
@@ -48,8 +55,7 @@ def resolved_node(cfg: DictConfig, key: str) -> Any:
     """``cfg[key]`` resolved to plain data (``OmegaConf.to_container(cfg[key],
     resolve=True)`` for a node, the value itself otherwise). Inside :func:`frozen_job` it is
     the subtree of :func:`resolved`'s dict (resolved once for the job; do not change it)."""
-    entry = _FROZEN.get(id(cfg))
-    if entry is not None and entry[0] is cfg:
+    if _frozen(cfg) is not None:
         return resolved(cfg)[key]
     node = cfg[key]
     return OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node

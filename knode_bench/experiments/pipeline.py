@@ -34,10 +34,10 @@ import traceback
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional, Sequence
-from unittest import mock
 
 import pandas as pd
 from hydra.core.plugins import Plugins
+from hydra.core.utils import env_override
 from omegaconf import OmegaConf
 
 from knode_bench.config import CONF_DIR
@@ -177,18 +177,17 @@ THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
                "NUMEXPR_NUM_THREADS")
 
 
-@contextlib.contextmanager
-def lane_environment(lanes: int, workers: int):
-    """The environment the lane processes start in (set here, inherited when they spawn;
-    restored after): joblib workers per lane (loky's ``LOKY_MAX_CPU_COUNT``) and, as joblib
-    gives its workers, threads per process = the cores shared out among every worker."""
+def lane_environment(lanes: int, workers: int) -> contextlib.AbstractContextManager:
+    """The environment the lane processes start in (set on entry, inherited when they spawn;
+    restored after, by Hydra's ``env_override`` as for a job's ``env_set``): joblib workers
+    per lane (loky's ``LOKY_MAX_CPU_COUNT``) and, as joblib gives its workers, threads per
+    process = the cores shared out among every worker."""
     from joblib import cpu_count
 
     threads = str(max(1, cpu_count() // max(1, lanes * workers)))
     values = {"LOKY_MAX_CPU_COUNT": str(workers)}
     values.update({v: os.environ.get(v) or threads for v in THREAD_VARS})  # a user's own wins
-    with mock.patch.dict(os.environ, values):  # restores the environment as it was
-        yield
+    return env_override(values)
 
 
 def _lane_init() -> None:
