@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import platform
+import time
 
 import numpy as np
 from hydra import compose, initialize_config_dir
@@ -123,34 +124,38 @@ def bench_online(duration: float, repeats: int = 3) -> None:
           f"({'PASS' if np.percentile(updates, 99) <= 1e3 * delay else 'FAIL'})")
 
 
-def bench_training(model: str, factor: int) -> None:
-    """KNODE training time on a model's full dataset, and its validation loss against a
-    run ``factor`` times longer (same everything else)."""
+def bench_training(model: str, factor: int, seeds: tuple[int, ...] = (0, 1, 2)) -> None:
+    """KNODE training time on a model's full dataset, its seeds trained together as one
+    ensemble (as train_models trains them), and seed 0's validation loss against a run
+    ``factor`` times longer (same everything else)."""
     import dataclasses
 
     from knode_bench.training.data import load_or_generate
-    from knode_bench.training.knode import train_knode
+    from knode_bench.training.knode import train_knode, train_knode_ensemble
 
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = compose(config_name="train", overrides=[f"model={model}"])
     ds = load_or_generate(cfg.model.data)
     vehicle, arch = instantiate(cfg.vehicle), cfg.model.architecture
     base = instantiate(cfg.model.training)
-    out = {}
-    for mult in (1, factor):
-        tcfg = dataclasses.replace(base, epochs=base.epochs * mult, val_every=base.val_every * mult)
-        res = train_knode(ds, vehicle, list(arch.inputs), list(arch.outputs), list(arch.hidden),
-                          arch.activation, tcfg, seed=0)
-        out[mult] = res
-        print(f"  {tcfg.epochs:5d} epochs on {len(ds.frame[ds.frame.split == 'train'])} samples: "
-              f"{res.seconds:6.1f} s, best validation loss {res.best_val:.4e}")
-    short, long_ = out[1], out[factor]
-    ratio = short.best_val / long_.best_val
-    print("targets")
-    print(f"  KNODE training <= 30 s: {short.seconds:.1f} s ({'PASS' if short.seconds <= 30 else 'FAIL'}); "
-          f"paper Table I: 1890 s")
-    print(f"  validation loss within 5 % of a {factor}x longer run: {ratio:.3f}x "
-          f"({'PASS' if ratio <= 1.05 else 'FAIL'})")
+    args = (ds, vehicle, list(arch.inputs), list(arch.outputs), list(arch.hidden),
+            arch.activation)
+    start = time.perf_counter()
+    together = train_knode_ensemble(*args, base, seeds=list(seeds))
+    wall = time.perf_counter() - start
+    n = len(ds.frame[ds.frame.split == "train"])
+    label = f"seeds {seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else f"seed {seeds[0]}"
+    limit = 10.0 * len(seeds)  # s: 10 s per seed-model
+    print(f"  {model}, {label} trained together: {wall:.1f} s ({base.epochs} epochs on {n} "
+          f"samples, {wall / len(seeds):.1f} s per seed-model; <= {limit:.0f} s: "
+          f"{'PASS' if wall <= limit else 'FAIL'}; paper Table I: 1890 s for one)")
+    long_cfg = dataclasses.replace(base, epochs=base.epochs * factor,
+                                   val_every=base.val_every * factor)
+    long_ = train_knode(*args, long_cfg, seed=seeds[0])
+    ratio = together[0].best_val / long_.best_val
+    print(f"  validation loss within 5 % of a {factor}x longer run (seed {seeds[0]}): "
+          f"{ratio:.3f}x ({'PASS' if ratio <= 1.05 else 'FAIL'}; best {together[0].best_val:.4e} "
+          f"against {long_.best_val:.4e} in {long_.seconds:.0f} s)")
 
 
 def main() -> None:
@@ -159,7 +164,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="skip the slow exact NLP")
     parser.add_argument("--skip-training", action="store_true",
                         help="skip the training benchmark (its 10x runs take minutes)")
-    parser.add_argument("--train-models", nargs="+", default=["knode_paper", "knode"],
+    parser.add_argument("--train-models", nargs="+", default=["knode_paper"],
                         help="models whose training is benchmarked")
     parser.add_argument("--only-training", action="store_true", help="only the training part")
     parser.add_argument("--only-online", action="store_true", help="only the online-KNODE part")

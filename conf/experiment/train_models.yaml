@@ -1,6 +1,8 @@
 # @package _global_
 # The learned models of the paper studies, 3 seeds each (trained afresh; later studies
 # reuse them from the model cache).   python -m tasks.train -m +experiment=train_models
+# One job per model: a KNODE's three seeds train together as one vectorised ensemble
+# (each member equals its lone training: tests/training/test_ensemble.py), the GP's in turn.
 defaults:
   - /protocol: paper   # the paper's protocol first (conf/protocol/paper.yaml; #13)
   - override /hydra/launcher: joblib
@@ -8,6 +10,7 @@ defaults:
 
 study: train_models
 progress: false
+seeds: [0, 1, 2]
 
 meta:                 # study metadata: the pipeline and the report read it (in no hash)
   title: "Training the simulation models (3 seeds each)"
@@ -16,7 +19,7 @@ meta:                 # study metadata: the pipeline and the report read it (in 
   order: 10
   task: "train"
   description: "KNODE (ours and the paper's recipe) and the GP, trained once per seed; later studies reuse them from the model cache."
-  quick: ["seed=0"]   # make reproduce-quick
+  quick: ["seeds=[0]"]   # make reproduce-quick
 
 hydra:
   sweep:
@@ -27,9 +30,8 @@ hydra:
       override_dirname:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
-    # Longest jobs first (the paper recipe's ~100 s, then KNODE, then the GP's seconds), so
+    # Longest jobs first (the paper recipe's three seeds, then KNODE's, then the GP's), so
     # that the two workers end together instead of one finishing a long training alone.
-    # The order changes no result: each job trains its own model into the cache.
+    # The order changes no result: each job trains its own models into the cache.
     params:
       model: knode_paper,knode,gp
-      seed: 0,1,2

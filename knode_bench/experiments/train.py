@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+import inspect
 import json
 import logging
 import shutil
 
 import numpy as np
 import pandas as pd
-from omegaconf import DictConfig
+from hydra.utils import get_object
+from omegaconf import DictConfig, OmegaConf
 
-from knode_bench.experiments.common import build, output_dir
+from knode_bench.config.resolved import resolved_node
+from knode_bench.experiments.common import build_node, output_dir
 from knode_bench.models.io import read_meta
 from knode_bench.physics.layout import T_VEL, TRANSLATIONAL_LAYOUT
 from knode_bench.records.provenance import write_provenance
@@ -62,32 +65,64 @@ def _coverage(cfg: DictConfig, dataset_hash: str, model) -> tuple[dict, pd.DataF
     return metrics, training_histograms(dataset)
 
 
-def run_train(cfg: DictConfig) -> dict:
-    """Train cfg.model afresh (also refreshing the cache) and copy the model file here."""
-    out = output_dir(cfg)
-    model = build(cfg, "model", force=True, progress=bool(cfg.progress))
+def _train_one(cfg: DictConfig, out, seed: int, together: list[int], stem_name: str):
+    """Train (force) or, when an ensemble sibling just trained it, load the model of one
+    seed; copy its files into ``out`` as ``stem_name``.npz/.json; its result frames."""
+    node = dict(resolved_node(cfg, "model"))
+    node["seed"] = int(seed)
+    kwargs = {"progress": bool(cfg.progress)}
+    if together is not None:  # a KNODE ensemble: its first seed trains the rest with it
+        kwargs["together"] = together
+    model = build_node(node, force=together is None or bool(together), **kwargs)
     kind = type(model).__name__
-    stem = cached_model_path(kind, cfg.model)
-    out.mkdir(parents=True, exist_ok=True)
+    stem = cached_model_path(kind, OmegaConf.create(node))
     for suffix in (".npz", ".json"):
-        shutil.copyfile(stem.with_suffix(suffix), out / f"model{suffix}")
-    meta = read_meta(out / "model")
+        shutil.copyfile(stem.with_suffix(suffix), out / f"{stem_name}{suffix}")
+    meta = read_meta(out / stem_name)
     ids = {"run_id": f"train-{meta['config_hash']}", "task": "train", "model": model.name,
            "traj": "circle", "radius": float("nan"), "speed": float("nan"),
-           "plant": str(cfg.plant.name), "seed": int(cfg.seed)}
+           "plant": str(cfg.plant.name), "seed": int(seed)}
     covered, histograms = _coverage(cfg, meta["dataset_hash"], model)
     metrics = {"train_seconds": meta["train_seconds"], **model.describe(), **covered}
     if histograms is not None:
         histograms.insert(0, "model", model.name)
-        histograms.insert(1, "seed", int(cfg.seed))
-        write_parquet(histograms, out / "coverage.parquet")
+        histograms.insert(1, "seed", int(seed))
+    hist = None
     if "best_val_loss" in meta:
         metrics["best_val_loss"] = meta["best_val_loss"]
         hist = pd.DataFrame(meta["history"], columns=["epoch", "train_loss", "val_loss"])
-        hist.insert(0, "seed", int(cfg.seed))
-        write_parquet(hist, out / "history.parquet")
-    write_parquet(metrics_frame(ids, metrics), out / "metrics.parquet")
+        hist.insert(0, "seed", int(seed))
+    log.info(f"{model.name} seed {seed}: {json.dumps(metrics)} -> {out / stem_name}.npz")
+    return model, meta, metrics_frame(ids, metrics), histograms, hist, metrics
+
+
+def run_train(cfg: DictConfig) -> dict:
+    """Train cfg.model afresh (also refreshing the cache) and copy the model file here.
+
+    ``seeds=[...]``: train those seeds of the model in one job; a KNODE's seeds train
+    together as one vectorised ensemble (each equals its lone training; files
+    ``model_seed<s>.npz``), a GP's one after another."""
+    out = output_dir(cfg)
+    out.mkdir(parents=True, exist_ok=True)
+    seeds = [int(s) for s in cfg.seeds] if cfg.get("seeds") else [int(cfg.seed)]
+    ensemble = "together" in inspect.signature(
+        get_object(cfg.model._target_)).parameters and len(seeds) > 1
+    results = []
+    for i, seed in enumerate(seeds):
+        together = (seeds[1:] if i == 0 else []) if ensemble else None
+        stem_name = "model" if len(seeds) == 1 else f"model_seed{seed}"
+        results.append(_train_one(cfg, out, seed, together, stem_name))
+    frames = [r[2] for r in results]
+    write_parquet(pd.concat(frames, ignore_index=True), out / "metrics.parquet")
+    for k, name in ((3, "coverage.parquet"), (4, "history.parquet")):
+        parts = [r[k] for r in results if r[k] is not None]
+        if parts:
+            write_parquet(pd.concat(parts, ignore_index=True), out / name)
+    model, meta = results[0][0], results[0][1]
     write_provenance(out, cfg, {"model_hash": meta["config_hash"],
-                                "dataset_hash": meta["dataset_hash"]})
-    log.info(f"{model.name}: {json.dumps(metrics)} -> {out / 'model.npz'}")
-    return {"out_dir": out, "model": model, "metrics": metrics}
+                                "dataset_hash": meta["dataset_hash"],
+                                **({"seeds": seeds,
+                                    "model_hashes": [r[1]["config_hash"] for r in results]}
+                                   if len(seeds) > 1 else {})})
+    return {"out_dir": out, "model": model, "metrics": results[0][5],
+            "models": [r[0] for r in results]}

@@ -250,8 +250,9 @@ class KNODEModel(ResidualModel):
         self.act = act
         self.name = name
         activation(ops_for(np.zeros(1)), act)  # unknown activations fail here
-        if (tuple(self.layers[0][0].shape)[1] != len(spec.inputs)
-                or tuple(self.layers[-1][0].shape)[0] != len(spec.outputs)):
+        # W (m, k); while an ensemble trains, (E, m, k) (training.knode)
+        if (tuple(self.layers[0][0].shape)[-1] != len(spec.inputs)
+                or tuple(self.layers[-1][0].shape)[-2] != len(spec.outputs)):
             raise ValueError(f"KNODE layer shapes do not match the residual's {len(spec.inputs)} "
                              f"inputs and {len(spec.outputs)} outputs")
 

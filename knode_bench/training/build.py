@@ -25,7 +25,7 @@ from knode_bench.models.io import load_model, model_file_exists, read_meta, save
 from knode_bench.models.physical import NominalModel
 from knode_bench.models.residual import ACTIVATIONS, ResidualModel
 from knode_bench.records.cache import cache_root, spec_hash
-from knode_bench.records.locks import exclusive
+from knode_bench.records.locks import exclusive, try_exclusive
 from knode_bench.records.progress import Progress
 from knode_bench.training.data import cached_content_hash, dataset_meta_path, load_or_generate
 from knode_bench.training.knode import BUDGETS, SUBSAMPLES
@@ -121,6 +121,54 @@ def _cached_or_built(kind, cfg, build, force, key, path, vehicle, base) -> Resid
     return load_model(path, vehicle, expect_kind=kind, base=base)
 
 
+def _build_together(cfg: DictConfig, seeds: list[int], force: bool, progress: bool):
+    """Train the KNODE models of ``cfg`` for every seed of ``seeds`` that its cache lacks
+    (all of them with ``force``) as one vectorised ensemble (training.knode.
+    train_knode_ensemble), save each under its own training setup's cache entry, and return
+    the build of ``cfg.seed``'s (model, metadata), for :func:`load_or_build`. The other
+    seeds' entries are locked while they train; one that another process holds is left to
+    it (no wait, so two such builds never wait on each other)."""
+    from contextlib import ExitStack
+
+    from knode_bench.training.knode import train_knode_ensemble  # torch: only when training
+
+    own = int(cfg.seed)
+    others = {}
+    for s in sorted(set(int(v) for v in seeds) - {own}):
+        node = cfg.copy()
+        node.seed = s
+        others[s] = node
+    with ExitStack() as stack:
+        held = [s for s, node in others.items()
+                if stack.enter_context(try_exclusive(cached_model_path("KNODEModel", node)))]
+        todo = [s for s in held if force or not
+                cached_model_path("KNODEModel", others[s]).with_suffix(".json").exists()]
+        name, arch = str(cfg.name), cfg.architecture
+        dataset = load_or_generate(cfg.data)
+        members = [own, *todo]
+        results = train_knode_ensemble(
+            dataset, instantiate(cfg.vehicle), list(arch.inputs), list(arch.outputs),
+            list(arch.hidden), arch.activation, instantiate(cfg.training), members, name,
+            Progress(f"train {name} seed{'s' if len(members) > 1 else ''} "
+                     f"{', '.join(map(str, members))}", progress),
+            float(cfg.data_fraction), base_model(cfg), str(cfg.subsample), str(cfg.budget))
+        built = {}
+        for s, res in zip(members, results):
+            log.info(f"trained {name} seed {s} in {res.seconds:.1f} s (an ensemble of "
+                     f"{len(members)}: its wall time per member), best validation loss "
+                     f"{res.best_val:.4e}")
+            built[s] = (res.model, {"dataset_hash": dataset.content_hash,
+                                    "train_seconds": res.seconds, "best_val_loss": res.best_val,
+                                    "seed": s, "history": res.history,
+                                    "trained_with": members})
+        for s in todo:
+            node = others[s]
+            save_model(built[s][0], cached_model_path("KNODEModel", node),
+                       {"config_hash": model_key("KNODEModel", node), **built[s][1],
+                        "setup": _setup(node)})
+    return built[own]
+
+
 @declare(checkpoint=CHECKPOINT, data_fraction=in_range(0, 1, lo_open=True),
          subsample=one_of(*SUBSAMPLES), budget=one_of(*BUDGETS),
          **{"architecture.hidden": list_of(integer(1)),
@@ -128,32 +176,22 @@ def _cached_or_built(kind, cfg, build, force, key, path, vehicle, base) -> Resid
 def knode_model(name: str, vehicle: DictConfig, checkpoint, seed: int, data_fraction: float,
                 subsample: str, budget: str, architecture: DictConfig, training: DictConfig,
                 data: DictConfig, base: Optional[DictConfig] = None, force: bool = False,
-                progress: bool = True) -> ResidualModel:
+                progress: bool = True, together: Optional[list] = None) -> ResidualModel:
     """KNODE (Sec. III-D): train an MLP residual on the data spec's flights, or reuse it.
 
     ``data_fraction`` < 1 (Table I): ``subsample`` and ``budget`` say how the fraction is
     drawn and trained (training.knode.fraction_pairs, epochs_for); on the full data they do
-    nothing and are left out of the model's training setup (its hash: FRACTION_KEYS)."""
+    nothing and are left out of the model's training setup (its hash: FRACTION_KEYS).
+    ``together``: other seeds of the same setup to train with this one, as one ensemble,
+    when this one has to be built (those the cache lacks; every one with ``force``); each
+    member keeps its own cache entry and equals its lone training. A runtime argument, in no
+    hash: the train task passes it for ``seeds=[...]``."""
     cfg = setup_node(name=name, vehicle=vehicle, checkpoint=checkpoint, seed=seed,
                      data_fraction=data_fraction, subsample=subsample, budget=budget,
                      architecture=architecture, training=training, data=data, base=base)
-
-    def build():
-        from knode_bench.training.knode import train_knode  # torch: only when training
-
-        dataset = load_or_generate(cfg.data)
-        arch = cfg.architecture
-        res = train_knode(dataset, instantiate(cfg.vehicle), list(arch.inputs),
-                          list(arch.outputs), list(arch.hidden), arch.activation,
-                          instantiate(cfg.training), int(seed), name,
-                          Progress(f"train {name}", progress), float(data_fraction),
-                          base_model(cfg), str(subsample), str(budget))
-        log.info(f"trained {name} in {res.seconds:.1f} s, best validation loss {res.best_val:.4e}")
-        return res.model, {"dataset_hash": dataset.content_hash, "train_seconds": res.seconds,
-                           "best_val_loss": res.best_val, "seed": int(seed),
-                           "history": res.history}
-
-    return load_or_build("KNODEModel", cfg, build, force)
+    return load_or_build("KNODEModel", cfg,
+                         lambda: _build_together(cfg, list(together or []), force, progress),
+                         force)
 
 
 knode_model.__config_cross__ = residual_names  # type: ignore[attr-defined]

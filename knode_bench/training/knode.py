@@ -145,93 +145,187 @@ def residual_labels(x, u, y, dt, base: DynamicsModel, outputs: Sequence[str]) ->
     return res[:, [base.layout.state.index(n) for n in outputs]]
 
 
+class OneStepLoss:
+    """The paper's loss (Eq. 10): the mean squared one-step RK4 error, each state component
+    divided by its group's increment scale (:func:`increment_scales`).
+
+    A training loss is pluggable (``train_knode(..., loss=...)``): it says which samples a
+    flight gives (:meth:`samples`: arrays with the sample on axis 0) and how a batch of them
+    scores a predictor (:meth:`value`); a multi-step loss gives windows of recorded inputs
+    and states instead of pairs. The state layout is the base model's.
+    """
+
+    def samples(self, trajs: Sequence[Trajectory], fraction: float = 1.0,
+                how: str = "strided", seed: int = 0) -> tuple[dict[str, np.ndarray], float]:
+        """{"x": (N, nx), "u": (N, nu), "y": (N, nx)} one-step pairs of a fraction of the
+        flights (:func:`fraction_pairs`), and the sample dt in s."""
+        x, u, y, dt = fraction_pairs(trajs, fraction, how, seed)
+        return {"x": x, "u": u, "y": y}, dt
+
+    def value(self, step: Callable, batch: dict, scale):
+        """Per-member loss (E,) of a batch {"x": (E, B, nx), "u": (E, B, nu), "y": ...};
+        ``step(x, u)`` is one RK4 step of every member's model, ``scale`` (E, 1, nx)."""
+        import torch
+
+        return torch.mean(((step(batch["x"], batch["u"]) - batch["y"]) / scale) ** 2,
+                          dim=(-2, -1))
+
+
+def _init_layers(sizes: Sequence[int], gen, last_layer_init: float) -> list:
+    """Initial (W (m, k), b (m,)) per layer: W uniform in +-1/sqrt(k) (the last layer scaled
+    by ``last_layer_init``), b zero; drawn from ``gen`` in layer order."""
+    import torch
+
+    layers = []
+    for k in range(len(sizes) - 1):
+        bound = 1.0 / np.sqrt(sizes[k])
+        W = (torch.rand(sizes[k + 1], sizes[k], generator=gen, dtype=torch.float64) * 2 - 1) * bound
+        if k == len(sizes) - 2:
+            W = W * last_layer_init
+        layers.append((W, torch.zeros(sizes[k + 1], dtype=torch.float64)))
+    return layers
+
+
 def train_knode(data: Dataset, vehicle: VehicleParams, inputs: Sequence[str],
                 outputs: Sequence[str], hidden: Sequence[int], act: str,
                 cfg: KNODETraining, seed: int, name: str = "knode",
                 progress: Optional[Callable[[int, int, str], None]] = None,
                 fraction: float = 1.0, base: Optional[DynamicsModel] = None,
-                subsample: str = "strided", budget: str = "steps") -> TrainResult:
+                subsample: str = "strided", budget: str = "steps",
+                loss: Optional[OneStepLoss] = None) -> TrainResult:
     """Train a KNODE model on data's train split, validating on its val split.
 
     ``base``: the physics part (default the 12-D nominal model); its layout must be the
     dataset's. ``fraction`` < 1 (Table I): train on that fraction of every flight's pairs,
     drawn as ``subsample`` says (:func:`fraction_pairs`), with the full data's gradient
-    steps (``budget="steps"``) or its epochs (``"epochs"``, fewer steps).
+    steps (``budget="steps"``) or its epochs (``"epochs"``, fewer steps). One seed is an
+    ensemble of one (:func:`train_knode_ensemble`).
+    """
+    return train_knode_ensemble(data, vehicle, inputs, outputs, hidden, act, cfg, [seed], name,
+                                progress, fraction, base, subsample, budget, loss)[0]
+
+
+def train_knode_ensemble(data: Dataset, vehicle: VehicleParams, inputs: Sequence[str],
+                         outputs: Sequence[str], hidden: Sequence[int], act: str,
+                         cfg: KNODETraining, seeds: Sequence[int], name: str = "knode",
+                         progress: Optional[Callable[[int, int, str], None]] = None,
+                         fraction: float = 1.0, base: Optional[DynamicsModel] = None,
+                         subsample: str = "strided", budget: str = "steps",
+                         loss: Optional[OneStepLoss] = None) -> list[TrainResult]:
+    """Train one KNODE model per seed together, as one vectorised ensemble.
+
+    Member e is exactly the training :func:`train_knode` gives for ``seeds[e]``: its own
+    generator (initial weights, then each epoch's batch order), its own data draw and
+    normalisation, its own best checkpoint; the members share only the arithmetic. Every
+    tensor carries the member on axis 0 ((E, B, nx) states, (E, m, k) weights), the loss is
+    the sum of the members' losses (so each member's gradient is its own), and Adam is
+    elementwise. A member equals its lone training to rounding (tests/training/
+    test_ensemble.py holds the tolerance). Returns one TrainResult per seed, in order; each
+    one's ``seconds`` is the ensemble's wall time divided by the number of members.
     """
     import torch  # here, not at import: a run with no KNODE to train never loads torch
     import torch._dynamo  # noqa: F401  the first optimizer of a process loads it (~2 s): not training
 
     base = base if base is not None else NominalModel(vehicle)
+    loss = loss if loss is not None else OneStepLoss()
     start = time.perf_counter()
     saved_threads = torch.get_num_threads()
     torch.set_num_threads(int(cfg.threads))
     try:
-        return _train(data, vehicle, inputs, outputs, hidden, act, cfg, seed, name, progress,
-                      fraction, base, start, subsample, budget)
+        return _train(data, vehicle, inputs, outputs, hidden, act, cfg, [int(s) for s in seeds],
+                      name, progress, fraction, base, start, subsample, budget, loss)
     finally:
         torch.set_num_threads(saved_threads)
 
 
-def _train(data, vehicle, inputs, outputs, hidden, act, cfg, seed, name, progress, fraction,
-           base, start, subsample, budget) -> TrainResult:
+def _stacked(arrays: Sequence[np.ndarray]):
+    """(E, ...) float64 tensor of per-member arrays of one shape."""
     import torch
 
-    gen = torch.Generator().manual_seed(int(seed))
-    train = data.trajectories("train")
-    x, u, y, dt = fraction_pairs(train, fraction, subsample, seed)
-    epochs, val_every = epochs_for(cfg, sum(len(t.t) - 1 for t in train), len(x), budget)
-    xv, uv, yv, _ = pairs(data.trajectories("val"))
-    labels = residual_labels(x, u, y, dt, base, outputs)
-    spec = ResidualSpec.fit(inputs, outputs, np.hstack([x, u]), labels, base.layout)
-    sigma = increment_scales(y - x, base.layout)
+    return torch.as_tensor(np.stack(arrays), dtype=torch.float64)
 
+
+def _train(data, vehicle, inputs, outputs, hidden, act, cfg, seeds, name, progress, fraction,
+           base, start, subsample, budget, loss) -> list[TrainResult]:
+    import torch
+
+    E = len(seeds)
+    gens = [torch.Generator().manual_seed(s) for s in seeds]
+    train = data.trajectories("train")
+    members = [loss.samples(train, fraction, subsample, s) for s in seeds]
+    dt = members[0][1]
+    n = len(members[0][0]["x"])
+    epochs, val_every = epochs_for(cfg, sum(len(t.t) - 1 for t in train), n, budget)
+    val, _ = loss.samples(data.trajectories("val"))
+    specs, sigmas = [], []
+    for samples, _ in members:
+        x, u, y, _ = pairs_of(samples)
+        labels = residual_labels(x, u, y, dt, base, outputs)
+        specs.append(ResidualSpec.fit(inputs, outputs, np.hstack([x, u]), labels, base.layout))
+        sigmas.append(increment_scales(y - x, base.layout))
+    # the normalisation per member, as (k, E, 1) columns: component j of every member
+    # broadcasts against (E, B) components in ResidualModel.residual
+    spec = ResidualSpec(specs[0].inputs, specs[0].outputs,
+                        *(_stacked([getattr(s, a) for s in specs]).T[..., None]
+                          for a in ("in_offset", "in_scale", "out_scale")))
     sizes = [len(inputs), *hidden, len(outputs)]
+    inits = [_init_layers(sizes, g, cfg.last_layer_init) for g in gens]
     params = []
-    for k in range(len(sizes) - 1):
-        bound = 1.0 / np.sqrt(sizes[k])
-        W = (torch.rand(sizes[k + 1], sizes[k], generator=gen, dtype=torch.float64) * 2 - 1) * bound
-        if k == len(sizes) - 2:
-            W = W * cfg.last_layer_init
-        b = torch.zeros(sizes[k + 1], dtype=torch.float64)
-        params += [W.requires_grad_(), b.requires_grad_()]
+    for k in range(len(sizes) - 1):  # W (E, m, k), b (E, 1, m)
+        params += [torch.stack([m[k][0] for m in inits]).requires_grad_(),
+                   torch.stack([m[k][1] for m in inits])[:, None, :].requires_grad_()]
     layers = [(params[2 * k], params[2 * k + 1]) for k in range(len(sizes) - 1)]
     net = KNODEModel(vehicle, spec, layers, act, name, base)  # torch parameters while training
     ops = torch_ops()
 
-    def predict(xb, ub):
+    def step(xb, ub):
         return rk4_step(lambda xx, uu: net.xdot(xx, uu, ops), xb, ub, dt)
 
-    T = {k: torch.as_tensor(v, dtype=torch.float64) for k, v in
-         dict(x=x, u=u, y=y, xv=xv, uv=uv, yv=yv, s=sigma).items()}
-
-    def loss_fn(xb, ub, yb):
-        return torch.mean(((predict(xb, ub) - yb) / T["s"]) ** 2)
-
+    T = {key: _stacked([m[0][key] for m in members]) for key in members[0][0]}
+    V = {key: torch.as_tensor(v, dtype=torch.float64).expand(E, *v.shape)
+         for key, v in val.items()}
+    scale = _stacked(sigmas)[:, None, :]  # (E, 1, nx): each member's own data's
     opt = torch.optim.Adam(params, lr=cfg.lr, weight_decay=cfg.weight_decay)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(1, epochs),
                                                        eta_min=cfg.lr_final)
-    n = len(x)
     bs = n if cfg.batch_size <= 0 else min(cfg.batch_size, n)
-    history, best, best_state = [], float("inf"), None
+    rows = torch.arange(E)[:, None]
+    history = [[] for _ in seeds]
+    best, best_state = [float("inf")] * E, [None] * E
     for epoch in range(1, epochs + 1):
-        perm = torch.randperm(n, generator=gen) if bs < n else torch.arange(n)
-        total = 0.0
+        perm = (torch.stack([torch.randperm(n, generator=g) for g in gens]) if bs < n
+                else torch.arange(n).expand(E, n))
+        total = np.zeros(E)
         for i in range(0, n, bs):
-            idx = perm[i:i + bs]
+            idx = perm[:, i:i + bs]
             opt.zero_grad()
-            loss = loss_fn(T["x"][idx], T["u"][idx], T["y"][idx])
-            loss.backward()
+            per_member = loss.value(step, {key: v[rows, idx] for key, v in T.items()}, scale)
+            per_member.sum().backward()
             opt.step()
-            total += float(loss.detach()) * len(idx)
+            total += per_member.detach().numpy() * idx.shape[1]
         sched.step()
         if epoch % val_every == 0 or epoch == epochs:
             with torch.no_grad():
-                val = float(loss_fn(T["xv"], T["uv"], T["yv"]))
-            history.append((epoch, total / n, val))
-            if val < best:
-                best, best_state = val, [p.detach().clone() for p in params]
+                vals = loss.value(step, V, scale).numpy()
+            for e in range(E):
+                history[e].append((epoch, total[e] / n, float(vals[e])))
+                if vals[e] < best[e]:
+                    best[e] = float(vals[e])
+                    best_state[e] = [p[e].detach().clone() for p in params]
             if progress is not None:
-                progress(epoch, epochs, f"train {total / n:.3e} val {val:.3e} best {best:.3e}")
-    final = [(best_state[2 * k].numpy(), best_state[2 * k + 1].numpy()) for k in range(len(sizes) - 1)]
-    return TrainResult(KNODEModel(vehicle, spec, final, act, name, base), history, best,
-                       time.perf_counter() - start)
+                progress(epoch, epochs, f"train {np.mean(total) / n:.3e} val "
+                         f"{np.mean(vals):.3e} best {np.mean(best):.3e}")
+    seconds = (time.perf_counter() - start) / E
+    out = []
+    for e in range(E):
+        final = [(best_state[e][2 * k].numpy(), best_state[e][2 * k + 1].numpy()[0])
+                 for k in range(len(sizes) - 1)]
+        out.append(TrainResult(KNODEModel(vehicle, specs[e], final, act, name, base),
+                               history[e], best[e], seconds))
+    return out
+
+
+def pairs_of(samples: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray, None]:
+    """(x, u, y, None): the one-step pairs of a loss's samples (the normalisation and the
+    loss scale are fitted on one-step pairs whatever the loss)."""
+    return samples["x"], samples["u"], samples["y"], None

@@ -34,7 +34,7 @@ EXPERIMENT_TASK = {"train_models": "train", "open_loop_grid": "open_loop",
                    "online_adaptation": "closed_loop",
                    "rotational_uncertainty": "closed_loop", "cross_plant": "closed_loop",
                    "rotorpy_lag": "closed_loop"}
-GRID_SIZE = {"train_models": 9, "open_loop_grid": 648, "closed_loop_grid": 864,
+GRID_SIZE = {"train_models": 3, "open_loop_grid": 648, "closed_loop_grid": 864,
              "fig5_trajectories": 9, "sample_complexity": 30, "physical_models": 18,
              "physical_analog": 300, "physical_reference": 30, "sample_complexity_steps": 120,
              "sample_complexity_draws": 60, "protocol_ablation": 1944,
