@@ -40,7 +40,7 @@ test: $(STAMP)  ## run the test suite (fast tiers; slow tests excluded)
 	$(PYTEST)
 
 test-all: $(STAMP)  ## run every test, including those marked slow (installs the Ray launcher)
-	$(PYTHON) -m pip install -q hydra-ray-launcher 'ray[default]>=2.9,<3'
+	$(PYTHON) -m pip install -q --no-compile -e '.[dev,cluster]'
 	$(PYTEST) -m ""
 
 bench: $(STAMP)  ## performance figures and ratios (MPC solve times, per-job overhead, training)

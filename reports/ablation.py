@@ -1,4 +1,4 @@
-"""Gap analysis (#13): the paper's headline numbers at each level of a one-factor-at-a-time
+"""Gap analysis: the paper's headline numbers at each level of a one-factor-at-a-time
 screening around the paper's protocol, and whether any level meets every claim.
 
 Reads the two ablation studies' tables (closed loop: ``section: protocol_ablation``; open

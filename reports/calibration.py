@@ -1,6 +1,6 @@
 """Report subsection of the physical analog: its calibration (is there something to learn?).
 
-Computed from the study's tables (#15's targets): the baseline's time-aligned planar RMSE
+Computed from the study's tables: the baseline's time-aligned planar RMSE
 per scenario against the band a real Crazyflie under motion capture reaches, the clean-data
 reference model's gain over the baseline with paired intervals, the spread of the run
 conditions each run drew, and each learned model's command gain from its training job;
@@ -19,8 +19,8 @@ from reports.physical import (Roles, _pct, _values, paired, roles, runs, scenari
                               training_metrics)
 from reports.tables import Display, Study
 
-CALIBRATION_CM = (1.0, 3.0)  # cm: nominal's planar RMSE on the training circle (#15's target)
-REFERENCE_GAIN = 50.0  # %: what the clean-data reference must gain over nominal (#15)
+CALIBRATION_CM = (1.0, 3.0)  # cm: nominal's planar RMSE on the training circle
+REFERENCE_GAIN = 50.0  # %: what the clean-data reference must gain over nominal
 SECTION = "physical_reference"  # the reference candidates' study
 GAIN_METRICS = (("dtw_planar", "planar DTW"), ("rmse_planar", "planar RMSE"),
                 ("dtw_3d", "3-D DTW"))
@@ -44,7 +44,7 @@ def section(study: Study, show: Display, trained: Sequence[Study] = (),
 
 def calibration(study: Study, table: pd.DataFrame, who: Roles, scen: dict,
                 show: Display) -> list[str]:
-    """Is there something to learn (#15's calibration targets, computed): the baseline's
+    """Is there something to learn (the calibration targets, computed): the baseline's
     planar RMSE per scenario against CALIBRATION_CM, and the clean-data reference model's
     (study meta ``reference``) gain over the baseline, with paired intervals; with the
     spread of the run conditions drawn per run (lab_* metrics)."""

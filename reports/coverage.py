@@ -1,4 +1,4 @@
-"""What each model's training data covers, against the flights it is judged on (#14).
+"""What each model's training data covers, against the flights it is judged on.
 
 The train task writes each model's ``coverage.parquet``: long-form shares of its training
 flights' samples (v_x, v_y, v_z in m/s, |a| in m/s^2) per histogram bin (variable, lo, hi,

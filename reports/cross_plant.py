@@ -1,4 +1,4 @@
-"""The cross-plant section (#15): models trained on our simulated plant flown on RotorPy's
+"""The cross-plant section: models trained on our simulated plant flown on RotorPy's
 Crazyflie (plant=rotorpy), against the same recipe trained on RotorPy, and nominal MPC on
 RotorPy against the motors' time constant.
 

@@ -1,4 +1,4 @@
-"""Generalisation (#14): where each model may be trusted, per trajectory family and drag.
+"""Generalisation: where each model may be trusted, per trajectory family and drag.
 
 Reads the two generalisation studies' tables (closed loop: ``section: generalisation``;
 open loop: ``generalisation_open_loop``); a job's drag is its ``drag=<option>`` override.
@@ -25,7 +25,7 @@ from reports.text import fmt, plant_drag
 SECTION = "generalisation"
 OPEN_SECTION = "generalisation_open_loop"
 LOFO_SECTION = "generalisation_lofo"  # leave one family out (conf/experiment/generalisation_lofo)
-TARGET = 0.5  # #14: closed-loop median DTW and RMSE / nominal's at most this on every family
+TARGET = 0.5  # closed-loop median DTW and RMSE / nominal's at most this on every family
 PLANAR = ("circle", "lemniscate")  # the paper's families: the training data's plane
 
 
@@ -188,7 +188,7 @@ def _one(study: Study, loop: str, normalise: bool, fig_dir: Path, show: Display,
                          + " | ".join(_cell(mine.loc[f]) if f in mine.index else "no runs"
                                       for f in fams) + f" | {verdict(table, model)} |")
         lines += ["", "By speed [m/s], all families and radii: median DTW / RMSE over nominal's "
-                  "(#14 also asks for every speed column):", ""]
+                  "(every speed column):", ""]
         lines += speed_rows(sub, normalise, values, show)
         name = f"generalisation_{'closed' if normalise else 'open'}_{drag or 'run'}.png"
         reference = baseline_cells(sub, baseline(sub)) if normalise else None
@@ -219,7 +219,7 @@ def section(open_study: Study, closed: Study, fig_dir: Path, show: Display,
              "family's cells in which the model beats nominal (its median over seeds of DTW "
              "/ nominal's below 1) [95 % CI, two-stage bootstrap] · median DTW / RMSE over "
              "nominal's · median share of the flight outside the model's training data "
-             f"(out_of_envelope: 0 interpolation, 1 extrapolation). Verdict: #14's target, "
+             f"(out_of_envelope: 0 interpolation, 1 extrapolation). Verdict: the generalisation target, "
              f"median DTW and RMSE / nominal's <= {TARGET:g} on every family.", ""]
     if closed.ran:
         lines += _one(closed, "Closed loop", True, fig_dir, show, heatmaps)

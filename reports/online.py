@@ -1,4 +1,4 @@
-"""The online-adaptation section (#16): tracking after an in-flight change of the plant.
+"""The online-adaptation section: tracking after an in-flight change of the plant.
 
 Reads the study's metrics (``pre_rmse``, ``post_rmse``, ``peak_error``, ``recovery_s``,
 ``recovered``, ``after_s``, ``event_time``, ``update_ms_median``; evaluation.metrics

@@ -1,4 +1,4 @@
-"""The rotational-uncertainty section (#16): which models help when the true vehicle's
+"""The rotational-uncertainty section: which models help when the true vehicle's
 rotational dynamics differ from the nominal model's.
 
 Per mismatch level (the job's ``rotational=`` override) and model: the closed-loop RMSE over

@@ -3,7 +3,7 @@
 # lemniscates, r 2-7 m, 0.5-1.75 m/s, 3 seeds of each learned model.
 #   python -m tasks.closed_loop -m +experiment=closed_loop_grid
 defaults:
-  - /protocol: paper   # the paper's protocol first (conf/protocol/paper.yaml; #13)
+  - /protocol: paper   # the paper's protocol first (conf/protocol/paper.yaml)
   - override /hydra/launcher: joblib_batched   # short jobs: 4 per dispatch
   - override /hydra/sweeper: skipping   # done jobs left out before launch
 

@@ -1,5 +1,5 @@
 # @package _global_
-# Cross-plant transfer (#15): the 12-D MPC flown directly on RotorPy's Crazyflie
+# Cross-plant transfer: the 12-D MPC flown directly on RotorPy's Crazyflie
 # (plant=rotorpy: RotorPy's allocation, first-order motors and aerodynamics; a plant nobody
 # here wrote). model=knode_sim is model=knode trained on our simulated plant (plant=sim_drag:
 # the model every other study flies); model=knode is the same recipe trained on RotorPy (its

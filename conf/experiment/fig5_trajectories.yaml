@@ -2,7 +2,7 @@
 # Paper Fig. 5: 3-D flights of the three frameworks on the 6 m circle at 1 m/s.
 #   python -m tasks.closed_loop -m +experiment=fig5_trajectories
 defaults:
-  - /protocol: paper   # the paper's protocol first (conf/protocol/paper.yaml; #13)
+  - /protocol: paper   # the paper's protocol first (conf/protocol/paper.yaml)
   - override /traj: circle
   - override /hydra/launcher: joblib
   - override /hydra/sweeper: skipping   # done jobs left out before launch

@@ -1,5 +1,5 @@
 # @package _global_
-# Generalisation (#14), closed loop: every model on every trajectory family, the paper's two
+# Generalisation, closed loop: every model on every trajectory family, the paper's two
 # and the four with vertical motion (conf/traj/), at 2 radii x 3 speeds x 3 seeds, under our
 # default drag and under the paper protocol's (drag=paper_closest, conf/protocol/paper.yaml).
 # The models are the grids' (each trained on its YAML's data spec: knode on data=envelope,

@@ -1,5 +1,5 @@
 # @package _global_
-# Leave one family out (#14), closed loop, default drag: how much seeing a shape helps.
+# Leave one family out, closed loop, default drag: how much seeing a shape helps.
 # model=knode_lofo is trained on the envelope data plus one flight along every trajectory
 # family but the one it flies (six models: its data.leave_out follows traj); knode_shapes saw
 # all six; knode (the recommended model) saw none. Same cells as the generalisation study.

@@ -1,5 +1,5 @@
 # @package _global_
-# Generalisation (#14), open loop: the closed-loop study's grid (generalisation.yaml), each
+# Generalisation, open loop: the closed-loop study's grid (generalisation.yaml), each
 # learned model predicting nominal MPC's recorded flight (DTW over nominal's prediction).
 #   python -m tasks.open_loop -m +experiment=generalisation_open_loop
 defaults:

@@ -1,5 +1,5 @@
 # @package _global_
-# Online adaptation (#16): the plant changes in flight (conf/event/: a payload picked up, a
+# Online adaptation: the plant changes in flight (conf/event/: a payload picked up, a
 # steady wind, one motor weakening; 8 s into a 20 s flight) and nobody tells the controllers.
 # Nominal MPC, the offline KNODE (model=knode), the same KNODE refined in flight
 # (model=knode_online: training/online.py), GP-MPC, and the KNODE with an angular part

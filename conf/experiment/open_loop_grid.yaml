@@ -4,7 +4,7 @@
 # the nominal model and with the job's learned model (DTW normalised by nominal's).
 #   python -m tasks.open_loop -m +experiment=open_loop_grid
 defaults:
-  - /protocol: paper   # the paper's protocol first (conf/protocol/paper.yaml; #13)
+  - /protocol: paper   # the paper's protocol first (conf/protocol/paper.yaml)
   - override /hydra/launcher: joblib_batched   # short jobs: 4 per dispatch
   - override /hydra/sweeper: skipping   # done jobs left out before launch
 

@@ -1,5 +1,5 @@
 # @package _global_
-# The calibration's reference candidates (#15): members of cf_knode's class fitted on the
+# The calibration's reference candidates: members of cf_knode's class fitted on the
 # clean data of cf_knode_ref (conf/model/cf_knode_ref_*.yaml) flown as physical_analog flies
 # (its lab, cascade, run seeds and training-seed cycle, taken from it below), on the
 # training circle only. The report sets them beside physical_analog's reference and nominal

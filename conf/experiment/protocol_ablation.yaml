@@ -1,5 +1,5 @@
 # @package _global_
-# Gap analysis, closed loop (#13): one factor at a time around the paper's protocol, then a
+# Gap analysis, closed loop: one factor at a time around the paper's protocol, then a
 # 2 x 2 factorial on the two plant factors that can be crossed (meta.factorial)
 # (conf/protocol/paper.yaml; each ablation=<level> changes one factor: conf/ablation/), for
 # the paper's method (its KNODE recipe and its GP) against nominal MPC, on a reduced grid

@@ -1,5 +1,5 @@
 # @package _global_
-# Gap analysis, open loop (#13): one factor at a time around the paper's protocol
+# Gap analysis, open loop: one factor at a time around the paper's protocol
 # (conf/protocol/paper.yaml; each ablation=<level> changes one factor: conf/ablation/), for
 # the paper's method (its KNODE recipe and its GP) against nominal, on a reduced grid
 # (both families x r 2, 4, 7 m x 0.5, 1, 1.75 m/s) x 3 seeds. Each level that changes the

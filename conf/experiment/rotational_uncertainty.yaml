@@ -1,5 +1,5 @@
 # @package _global_
-# Rotational uncertainty (#16; the paper's future work): the true vehicle differs from the
+# Rotational uncertainty (the paper's future work): the true vehicle differs from the
 # nominal model in its rotational dynamics (conf/rotational/: the centre of mass 1 or 2 mm
 # off the rotors' centre, one motor at 97 or 94 % of its command; plant.mismatch,
 # physics.params.RotationalMismatch), on top of the default drag. Each level's models are

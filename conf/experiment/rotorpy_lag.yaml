@@ -1,5 +1,5 @@
 # @package _global_
-# Nominal MPC on RotorPy's Crazyflie against the motors' time constant (#15): RotorPy's file
+# Nominal MPC on RotorPy's Crazyflie against the motors' time constant: RotorPy's file
 # has tau_m = 0.072 s, longer than the MPC's 50 ms step; the MPC's model has no motor
 # dynamics. One circle (4 m, 1 m/s, 20 s) per tau_m; a flight that flips or leaves the
 # reference by more than the divergence bound is recorded as diverged.

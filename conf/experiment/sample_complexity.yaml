@@ -8,7 +8,7 @@
 # every model is trained once, by the r = 3 m job, and reused from the cache at r = 4 m.
 #   python -m tasks.closed_loop -m +experiment=sample_complexity
 defaults:
-  - /protocol: paper   # the paper's protocol first (conf/protocol/paper.yaml; #13)
+  - /protocol: paper   # the paper's protocol first (conf/protocol/paper.yaml)
   - override /traj: circle
   - override /model: knode_paper
   - override /hydra/launcher: joblib

@@ -5,7 +5,7 @@
 # (sample_complexity). Normalised by nominal MPC of closed_loop_grid.
 #   python -m tasks.closed_loop -m +experiment=sample_complexity_draws
 defaults:
-  - /protocol: paper   # the paper's protocol first (conf/protocol/paper.yaml; #13)
+  - /protocol: paper   # the paper's protocol first (conf/protocol/paper.yaml)
   - override /traj: circle
   - override /model: knode_paper
   - override /hydra/launcher: joblib

@@ -4,7 +4,7 @@
 # One job per model: a KNODE's three seeds train together as one vectorised ensemble
 # (each member equals its lone training: tests/training/test_ensemble.py), the GP's in turn.
 defaults:
-  - /protocol: paper   # the paper's protocol first (conf/protocol/paper.yaml; #13)
+  - /protocol: paper   # the paper's protocol first (conf/protocol/paper.yaml)
   - override /hydra/launcher: joblib
   - override /hydra/sweeper: skipping   # done jobs left out before launch
 

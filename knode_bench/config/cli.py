@@ -11,13 +11,13 @@ import sys
 from typing import Callable, Optional, Sequence
 
 from hydra import compose, initialize_config_dir
-from hydra._internal.utils import (detect_calling_file_or_module_from_task_function,
-                                   detect_task_name)
 from hydra.errors import HydraException, MissingConfigException
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from knode_bench.config import CONF_DIR
+from knode_bench.config.hydra_private import (detect_calling_file_or_module_from_task_function,
+                                              detect_task_name)
 from knode_bench.config.loader import memoise_compose
 from knode_bench.config.schema import register_configs
 from knode_bench.config.sweep import is_sweep, sweep_jobs

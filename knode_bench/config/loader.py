@@ -38,12 +38,13 @@ import pickle
 from collections import OrderedDict
 from typing import List, Optional
 
-from hydra._internal.config_loader_impl import ConfigLoaderImpl, get_overrides_dirname
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.core.override_parser.types import Override, OverrideType, ValueType
 from hydra.core.utils import JobRuntime
 from hydra.types import HydraContext, RunMode
 from omegaconf import DictConfig, open_dict
+
+from knode_bench.config.hydra_private import ConfigLoaderImpl, get_overrides_dirname
 
 # base compositions kept per process (a study has one base per combination of group choices,
 # up to a few dozen; one is ~30 kB pickled)

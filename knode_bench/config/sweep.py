@@ -72,7 +72,7 @@ def sweep_jobs(params: Mapping[str, object] | None, overrides: Sequence[str],
                seed_free: Sequence[str] = ()) -> list[list[str]]:
     """Override lists of every job of the sweep (params first, command line on top), less
     the seed repeats of ``seed_free`` jobs (:func:`drop_seed_repeats`)."""
-    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from knode_bench.config.hydra_private import BasicSweeper
 
     merged = [f"{k}={v}" for k, v in (params or {}).items()] + list(overrides)
     parsed = OverridesParser.create().parse_overrides(merged)

@@ -40,8 +40,6 @@ import logging
 from pathlib import Path
 from typing import Any, Dict, Iterable, List, Optional, Sequence
 
-from hydra._internal.config_loader_impl import get_overrides_dirname
-from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.plugins.sweeper import Sweeper
 from hydra.types import HydraContext, TaskFunction
@@ -49,6 +47,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 import yaml
 
 from knode_bench.config import CONF_DIR
+from knode_bench.config.hydra_private import BasicSweeper, get_overrides_dirname
 from knode_bench.config.loader import memo_context
 from knode_bench.config.sweep import drop_seed_repeats, leaders_first
 from knode_bench.records.cache import spec_hash

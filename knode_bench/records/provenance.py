@@ -48,7 +48,7 @@ def git_commit(cwd: Path | None = None) -> str:
 
 
 # Packages whose version can change a run's numbers (floating point paths, solvers, defaults).
-_NUMERIC_PACKAGES = ("numpy", "scipy", "casadi", "torch", "scikit-learn", "tslearn", "rotorpy")
+_NUMERIC_PACKAGES = ("numpy", "scipy", "casadi", "torch", "scikit-learn", "rotorpy")
 
 
 @functools.cache
