@@ -42,6 +42,7 @@ from omegaconf import OmegaConf
 
 from knode_bench.config import CONF_DIR
 from knode_bench.config.sweep import grid_jobs
+from knode_bench.records.progress import StudyProgress, clock, watch_study
 from knode_bench.records.tables import write_parquet
 
 SCOPES = ("paper", "beyond")
@@ -118,6 +119,28 @@ def pending_jobs(study: StudySpec, root: Path, quick: bool,
     return len(jobs), len(pending(jobs, root / str(node.study), study.task, exclude))
 
 
+def study_progress(study: StudySpec, root: Path, quick: bool,
+                   extra: Sequence[str] = ()) -> watch_study:
+    """The live line of a launched study (records.progress): its pending jobs by directory
+    name, weighted by their seconds in the study's last ``jobs.parquet`` where it has one."""
+    from knode_bench.experiments.sweeper import job_dirname, pending
+
+    node = OmegaConf.load(CONF_DIR / "experiment" / f"{study.name}.yaml")
+    sweep_dir = root / str(node.study)
+    args = command(study, root, quick, extra=extra)[4:]
+    jobs = grid_jobs(node.hydra.sweeper,
+                     [a for a in args if not a.lstrip("+").startswith("hydra")])
+    exclude = list(node.hydra.job.config.override_dirname.exclude_keys)
+    names = [job_dirname(j, exclude) for j in pending(jobs, sweep_dir, study.task, exclude)]
+    weights = {}
+    last = sweep_dir / "jobs.parquet"
+    if last.exists():
+        table = pd.read_parquet(last, columns=["job", "seconds", "reused"])
+        ran = table[~table["reused"].astype(bool)]
+        weights = dict(zip(ran["job"].astype(str), ran["seconds"].astype(float)))
+    return watch_study(StudyProgress(study.name, names, weights), sweep_dir)
+
+
 def refresh_meta(study: StudySpec, root: Path) -> None:
     """Rewrite a reused study's ``study.parquet`` from its experiment YAML's current ``meta``
     (metadata is in no job's hash: an edit to it reruns nothing but reaches the report)."""
@@ -190,6 +213,50 @@ def lane_environment(lanes: int, workers: int) -> contextlib.AbstractContextMana
     return env_override(values)
 
 
+class _watched:
+    """A launched study's live line (:func:`study_progress`), closed once (whichever of the
+    study's end and the pipeline's comes first); the row gets its failures and the peak
+    resident memory of the pipeline and its workers. A display that fails to start is
+    reported in one line and the study runs without it."""
+
+    def __init__(self, study, root, quick, extra, row: dict) -> None:
+        self.row, self.watch = row, None
+        try:
+            self.watch = study_progress(study, root, quick, extra)
+        except Exception as err:  # noqa: BLE001 - progress never stops a study
+            print(f"[progress] {study.name}: no live line ({type(err).__name__}: {err})",
+                  flush=True)
+
+    def __enter__(self) -> "_watched":
+        if self.watch is not None:
+            self.watch.__enter__()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.watch is None:
+            return
+        watch, self.watch = self.watch, None
+        watch.__exit__(*exc)
+        self.row.update(failures=watch.progress.failures,
+                        peak_rss_mb=watch.peak_rss / 2**20)
+
+
+def summary_table(rows: Sequence[dict]) -> str:
+    """The closing table: per study its wall time, jobs, failures and peak resident memory
+    (the pipeline and its workers, MiB)."""
+    head = f"{'study':28s} {'status':8s} {'wall':>9s} {'jobs':>6s} {'launched':>8s} " \
+           f"{'failed':>6s} {'peak RSS':>9s}"
+    lines = ["", head, "-" * len(head)]
+    for r in rows:
+        rss = r.get("peak_rss_mb")
+        rss = f"{rss:.0f} MiB" if isinstance(rss, float) and rss == rss else "-"
+        lines.append(f"{r['study']:28s} {str(r.get('status')):8s} "
+                     f"{clock(float(r.get('seconds', float('nan')))):>9s} "
+                     f"{int(r.get('jobs', 0)):6d} {int(r.get('launched', 0)):8d} "
+                     f"{int(r.get('failures', 0) or 0):6d} {rss:>9s}")
+    return "\n".join(lines)
+
+
 def _lane_init() -> None:
     """Set up a lane process: Hydra's plugins are scanned before the sweeper is imported."""
     Plugins.instance()
@@ -259,22 +326,26 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
                 rows[study.name] = earlier.get(study.name, row)
                 continue
             cmd = command(study, root, quick, extra=extra)
+            watch = stack.enter_context(_watched(study, root, quick, extra, row))
             if pool is None:
                 finish(k, study, row, *run_study(cmd, isolated))
+                watch.__exit__(None, None, None)
             else:
-                running[pool.submit(run_study, cmd, isolated)] = (k, study, row)
+                running[pool.submit(run_study, cmd, isolated)] = (k, study, row, watch)
         for future in concurrent.futures.as_completed(running):
-            k, study, row = running[future]
+            k, study, row, watch = running[future]
             try:
                 finish(k, study, row, *future.result())
             except Exception:  # noqa: BLE001 - a lane that died fails its study, not the rest
                 traceback.print_exc()
                 finish(k, study, row, 1, float("nan"), time.time())
+            watch.__exit__(None, None, None)
     finally:
         if pool is not None:
             pool.shutdown(cancel_futures=True)
         stack.close()
     rows = [rows[s.name] for s in studies]
+    rows_by = {r["study"]: r for r in rows}
     # the studies this run left out (--only, or the other scope: reproduce-paper after
     # reproduce-all) keep their rows, i.e. their last run's timing; removed studies go
     known = {s.name for s in found}
@@ -288,6 +359,7 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
     if len(table) and changed:
         write_parquet(table, timing)
     total = time.perf_counter() - start
+    print(summary_table([rows_by[s.name] for s in studies if s.name in rows_by]), flush=True)
     failed = table[table["status"] == "failed"]["study"].tolist() if len(table) else []
     print(f"pipeline: {len(studies)} studies in {total:.0f} s"
           + (f"; FAILED: {', '.join(failed)}" if failed else "; all ok"), flush=True)
