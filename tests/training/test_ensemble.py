@@ -12,30 +12,16 @@ import json
 
 import numpy as np
 import pytest
-from hydra.utils import instantiate
 
 from knode_bench.experiments.train import run_train
-from knode_bench.training.data import load_or_generate
 from knode_bench.training.knode import KNODETraining, train_knode, train_knode_ensemble
 from tests.conftest import compose_cfg
+from tests.training.test_learned import TINY_DATA, cache, dataset  # noqa: F401  (fixtures)
 
 pytestmark = pytest.mark.integration
 
 TOL = 1e-12  # absolute, on every trained number (float64)
-TINY = ["model.data.duration=2.0",
-        "model.data.train=[{radius:3.0,speed:1.0},{radius:2.0,speed:1.5}]"]
-
-
-@pytest.fixture
-def cache(tmp_path, monkeypatch):
-    monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "cache"))
-    return tmp_path / "cache"
-
-
-@pytest.fixture
-def dataset(cache):
-    cfg = compose_cfg(overrides=["model=knode_extended", *TINY])
-    return load_or_generate(cfg.model.data), instantiate(cfg.vehicle)
+TINY = TINY_DATA
 
 
 def _same(a, b) -> None:
@@ -55,7 +41,7 @@ def _same(a, b) -> None:
 def test_member_equals_its_lone_training(dataset, fraction, subsample):
     """Each seed of an ensemble equals train_knode with that seed alone, also where every
     member draws its own data (a random fraction: its own normalisation and loss scale)."""
-    ds, vehicle = dataset
+    ds, vehicle, _ = dataset
     cfg = KNODETraining(epochs=6, lr=0.03, batch_size=300, val_every=2)
     args = (ds, vehicle, ["vx", "vy", "vz", "phi"], ["vx", "vy", "vz"], [16, 8], "tanh", cfg)
     together = train_knode_ensemble(*args, seeds=[2, 0, 1], fraction=fraction,
