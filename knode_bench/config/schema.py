@@ -20,8 +20,7 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 
 from knode_bench.config.resolvers import register_resolvers
 from knode_bench.config.checks import (Rule, event_rule as _event_rule, flight_duration, integer,
-                                       list_of,
-                                       is_multiple as _multiple, optional, positive)
+                                       list_of, is_multiple as _multiple, optional, positive)
 from knode_bench.config.structured import (budgeted, builds, make_importable,
                                            signature_defaults)
 
@@ -314,8 +313,7 @@ class TrainConf(TaskConf):
                                            "seeds": optional(list_of(integer(0), min_length=1))}
     task: str = "train"
     model: Any = MISSING
-    # train these seeds in one job (a KNODE's together, as one ensemble); null: [seed]
-    seeds: Optional[List[int]] = None
+    seeds: Optional[List[int]] = None  # in one job (a KNODE's as one ensemble); null: [seed]
 
 
 @dataclass

@@ -42,7 +42,7 @@ from omegaconf import OmegaConf
 
 from knode_bench.config import CONF_DIR
 from knode_bench.config.sweep import grid_jobs
-from knode_bench.records.progress import StudyProgress, clock, watch_study
+from knode_bench.records.progress import StudyProgress, summary_table, watch_study
 from knode_bench.records.tables import write_parquet
 
 SCOPES = ("paper", "beyond")
@@ -102,43 +102,34 @@ def command(study: StudySpec, root: Path, quick: bool, python: str = sys.executa
     return args + ([*quick_overrides(), *study.quick] if quick else []) + list(extra)
 
 
-def pending_jobs(study: StudySpec, root: Path, quick: bool,
-                 extra: Sequence[str] = ()) -> tuple[int, int]:
-    """(jobs, jobs without an ok result for their source key) of a study, without launching
-    anything: the skipping sweeper's check, made here so that a study with nothing to redo
-    costs no process start (with ``hydra.searchpath`` every job counts as pending)."""
-    from knode_bench.experiments.sweeper import pending  # after Hydra's plugin scan (run)
+def pending_dirnames(study: StudySpec, root: Path, quick: bool,
+                     extra: Sequence[str] = ()) -> tuple[int, list[str]]:
+    """(jobs, directory names of the jobs without an ok result for their source key) of a
+    study, without launching anything: the skipping sweeper's check, made here so that a
+    study with nothing to redo costs no process start (with ``hydra.searchpath`` every job
+    counts as pending)."""
+    from knode_bench.experiments.sweeper import job_dirname, pending  # after Hydra's scan (run)
 
     node = OmegaConf.load(CONF_DIR / "experiment" / f"{study.name}.yaml")
     args = command(study, root, quick, extra=extra)[4:]
     jobs = grid_jobs(node.hydra.sweeper,
                      [a for a in args if not a.lstrip("+").startswith("hydra")])
-    if any(a.lstrip("+").startswith("hydra.searchpath") for a in args):
-        return len(jobs), len(jobs)  # configs from elsewhere: let the sweep decide
     exclude = list(node.hydra.job.config.override_dirname.exclude_keys)
-    return len(jobs), len(pending(jobs, root / str(node.study), study.task, exclude))
+    todo = (jobs if any(a.lstrip("+").startswith("hydra.searchpath") for a in args)
+            else pending(jobs, root / str(node.study), study.task, exclude))
+    return len(jobs), [job_dirname(j, exclude) for j in todo]
 
 
-def study_progress(study: StudySpec, root: Path, quick: bool,
-                   extra: Sequence[str] = ()) -> watch_study:
-    """The live line of a launched study (records.progress): its pending jobs by directory
-    name, weighted by their seconds in the study's last ``jobs.parquet`` where it has one."""
-    from knode_bench.experiments.sweeper import job_dirname, pending
-
-    node = OmegaConf.load(CONF_DIR / "experiment" / f"{study.name}.yaml")
-    sweep_dir = root / str(node.study)
-    args = command(study, root, quick, extra=extra)[4:]
-    jobs = grid_jobs(node.hydra.sweeper,
-                     [a for a in args if not a.lstrip("+").startswith("hydra")])
-    exclude = list(node.hydra.job.config.override_dirname.exclude_keys)
-    names = [job_dirname(j, exclude) for j in pending(jobs, sweep_dir, study.task, exclude)]
+def study_progress(study: StudySpec, sweep_dir: Path, names: Sequence[str]) -> watch_study:
+    """The live line of a launched study (records.progress) over its pending jobs (by
+    directory name), weighted by their seconds in the study's last ``jobs.parquet``."""
     weights = {}
     last = sweep_dir / "jobs.parquet"
     if last.exists():
         table = pd.read_parquet(last, columns=["job", "seconds", "reused"])
         ran = table[~table["reused"].astype(bool)]
         weights = dict(zip(ran["job"].astype(str), ran["seconds"].astype(float)))
-    return watch_study(StudyProgress(study.name, names, weights), sweep_dir)
+    return watch_study(StudyProgress(study.name, list(names), weights), sweep_dir)
 
 
 def refresh_meta(study: StudySpec, root: Path) -> None:
@@ -219,10 +210,11 @@ class _watched:
     resident memory of the pipeline and its workers. A display that fails to start is
     reported in one line and the study runs without it."""
 
-    def __init__(self, study, root, quick, extra, row: dict) -> None:
+    def __init__(self, study: StudySpec, sweep_dir: Path, names: Sequence[str],
+                 row: dict) -> None:
         self.row, self.watch = row, None
         try:
-            self.watch = study_progress(study, root, quick, extra)
+            self.watch = study_progress(study, sweep_dir, names)
         except Exception as err:  # noqa: BLE001 - progress never stops a study
             print(f"[progress] {study.name}: no live line ({type(err).__name__}: {err})",
                   flush=True)
@@ -239,22 +231,6 @@ class _watched:
         watch.__exit__(*exc)
         self.row.update(failures=watch.progress.failures,
                         peak_rss_mb=watch.peak_rss / 2**20)
-
-
-def summary_table(rows: Sequence[dict]) -> str:
-    """The closing table: per study its wall time, jobs, failures and peak resident memory
-    (the pipeline and its workers, MiB)."""
-    head = f"{'study':28s} {'status':8s} {'wall':>9s} {'jobs':>6s} {'launched':>8s} " \
-           f"{'failed':>6s} {'peak RSS':>9s}"
-    lines = ["", head, "-" * len(head)]
-    for r in rows:
-        rss = r.get("peak_rss_mb")
-        rss = f"{rss:.0f} MiB" if isinstance(rss, float) and rss == rss else "-"
-        lines.append(f"{r['study']:28s} {str(r.get('status')):8s} "
-                     f"{clock(float(r.get('seconds', float('nan')))):>9s} "
-                     f"{int(r.get('jobs', 0)):6d} {int(r.get('launched', 0)):8d} "
-                     f"{int(r.get('failures', 0) or 0):6d} {rss:>9s}")
-    return "\n".join(lines)
 
 
 def _lane_init() -> None:
@@ -314,7 +290,8 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
         for k, study in enumerate(studies, 1):
             print(f"[pipeline {k}/{n}] {study.name} ({study.scope}): {study.title}", flush=True)
             t0 = time.perf_counter()
-            total, todo = pending_jobs(study, root, quick, extra)
+            total, names = pending_dirnames(study, root, quick, extra)
+            todo = len(names)
             row = {"study": study.name, "scope": study.scope, "task": study.task,
                    "quick": quick, "jobs": total, "launched": todo, "lanes": lanes}
             if todo == 0:
@@ -326,7 +303,7 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
                 rows[study.name] = earlier.get(study.name, row)
                 continue
             cmd = command(study, root, quick, extra=extra)
-            watch = stack.enter_context(_watched(study, root, quick, extra, row))
+            watch = stack.enter_context(_watched(study, root / study.name, names, row))
             if pool is None:
                 finish(k, study, row, *run_study(cmd, isolated))
                 watch.__exit__(None, None, None)

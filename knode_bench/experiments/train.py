@@ -6,6 +6,9 @@ import inspect
 import json
 import logging
 import shutil
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
 
 import numpy as np
 import pandas as pd
@@ -65,17 +68,28 @@ def _coverage(cfg: DictConfig, dataset_hash: str, model) -> tuple[dict, pd.DataF
     return metrics, training_histograms(dataset)
 
 
-def _train_one(cfg: DictConfig, out, seed: int, together: list[int], stem_name: str):
-    """Train (force) or, when an ensemble sibling just trained it, load the model of one
-    seed; copy its files into ``out`` as ``stem_name``.npz/.json; its result frames."""
+@dataclass(frozen=True)
+class _Trained:
+    """One seed's model as the train task records it."""
+
+    model: object
+    meta: dict  # the model file's JSON
+    metrics: dict
+    rows: pd.DataFrame  # metrics.parquet rows
+    coverage: Optional[pd.DataFrame]  # coverage.parquet rows (None without data)
+    history: Optional[pd.DataFrame]  # history.parquet rows (None for a GP)
+
+
+def _train_one(cfg: DictConfig, out: Path, seed: int, force: bool,
+               together: Optional[list[int]], stem_name: str) -> _Trained:
+    """Build the model of one seed (``force``: afresh; else an ensemble sibling's fresh
+    cache entry) with ``together`` (a KNODE's other seeds, trained with it), and copy its
+    files into ``out`` as ``stem_name``.npz/.json."""
     node = dict(resolved_node(cfg, "model"))
     node["seed"] = int(seed)
-    kwargs = {"progress": bool(cfg.progress)}
-    if together is not None:  # a KNODE ensemble: its first seed trains the rest with it
-        kwargs["together"] = together
-    model = build_node(node, force=together is None or bool(together), **kwargs)
-    kind = type(model).__name__
-    stem = cached_model_path(kind, OmegaConf.create(node))
+    kwargs = {} if together is None else {"together": together}
+    model = build_node(node, force=force, progress=bool(cfg.progress), **kwargs)
+    stem = cached_model_path(type(model).__name__, OmegaConf.create(node))
     for suffix in (".npz", ".json"):
         shutil.copyfile(stem.with_suffix(suffix), out / f"{stem_name}{suffix}")
     meta = read_meta(out / stem_name)
@@ -93,7 +107,7 @@ def _train_one(cfg: DictConfig, out, seed: int, together: list[int], stem_name: 
         hist = pd.DataFrame(meta["history"], columns=["epoch", "train_loss", "val_loss"])
         hist.insert(0, "seed", int(seed))
     log.info(f"{model.name} seed {seed}: {json.dumps(metrics)} -> {out / stem_name}.npz")
-    return model, meta, metrics_frame(ids, metrics), histograms, hist, metrics
+    return _Trained(model, meta, metrics, metrics_frame(ids, metrics), histograms, hist)
 
 
 def run_train(cfg: DictConfig) -> dict:
@@ -105,24 +119,26 @@ def run_train(cfg: DictConfig) -> dict:
     out = output_dir(cfg)
     out.mkdir(parents=True, exist_ok=True)
     seeds = [int(s) for s in cfg.seeds] if cfg.get("seeds") else [int(cfg.seed)]
-    ensemble = "together" in inspect.signature(
-        get_object(cfg.model._target_)).parameters and len(seeds) > 1
-    results = []
+    ensemble = len(seeds) > 1 and "together" in inspect.signature(
+        get_object(cfg.model._target_)).parameters
+    done = []
     for i, seed in enumerate(seeds):
-        together = (seeds[1:] if i == 0 else []) if ensemble else None
-        stem_name = "model" if len(seeds) == 1 else f"model_seed{seed}"
-        results.append(_train_one(cfg, out, seed, together, stem_name))
-    frames = [r[2] for r in results]
-    write_parquet(pd.concat(frames, ignore_index=True), out / "metrics.parquet")
-    for k, name in ((3, "coverage.parquet"), (4, "history.parquet")):
-        parts = [r[k] for r in results if r[k] is not None]
+        # an ensemble's first seed trains every seed afresh; the others read their entries
+        first = i == 0 or not ensemble
+        done.append(_train_one(cfg, out, seed, force=first,
+                               together=seeds[1:] if ensemble and first else None,
+                               stem_name="model" if len(seeds) == 1 else f"model_seed{seed}"))
+    write_parquet(pd.concat([d.rows for d in done], ignore_index=True), out / "metrics.parquet")
+    for name, parts in (("coverage.parquet", [d.coverage for d in done]),
+                        ("history.parquet", [d.history for d in done])):
+        parts = [p for p in parts if p is not None]
         if parts:
             write_parquet(pd.concat(parts, ignore_index=True), out / name)
-    model, meta = results[0][0], results[0][1]
+    meta = done[0].meta
     write_provenance(out, cfg, {"model_hash": meta["config_hash"],
                                 "dataset_hash": meta["dataset_hash"],
                                 **({"seeds": seeds,
-                                    "model_hashes": [r[1]["config_hash"] for r in results]}
+                                    "model_hashes": [d.meta["config_hash"] for d in done]}
                                    if len(seeds) > 1 else {})})
-    return {"out_dir": out, "model": model, "metrics": results[0][5],
-            "models": [r[0] for r in results]}
+    return {"out_dir": out, "model": done[0].model, "metrics": done[0].metrics,
+            "models": [d.model for d in done]}

@@ -17,7 +17,7 @@ import sys
 import threading
 import time
 from pathlib import Path
-from typing import Mapping, Optional, TextIO
+from typing import Mapping, Optional, Sequence, TextIO
 
 from tqdm import tqdm
 
@@ -196,3 +196,19 @@ class watch_study:
         self._stop.set()
         self._thread.join()
         self._tick(final=True)
+
+
+def summary_table(rows: Sequence[dict]) -> str:
+    """The closing table: per study its wall time, jobs, failures and peak resident memory
+    (the pipeline and its workers, MiB)."""
+    head = f"{'study':28s} {'status':8s} {'wall':>9s} {'jobs':>6s} {'launched':>8s} " \
+           f"{'failed':>6s} {'peak RSS':>9s}"
+    lines = ["", head, "-" * len(head)]
+    for r in rows:
+        rss = r.get("peak_rss_mb")
+        rss = f"{rss:.0f} MiB" if isinstance(rss, float) and rss == rss else "-"
+        lines.append(f"{r['study']:28s} {str(r.get('status')):8s} "
+                     f"{clock(float(r.get('seconds', float('nan')))):>9s} "
+                     f"{int(r.get('jobs', 0)):6d} {int(r.get('launched', 0)):8d} "
+                     f"{int(r.get('failures', 0) or 0):6d} {rss:>9s}")
+    return "\n".join(lines)

@@ -133,16 +133,15 @@ def _build_together(cfg: DictConfig, seeds: list[int], force: bool, progress: bo
     from knode_bench.training.knode import train_knode_ensemble  # torch: only when training
 
     own = int(cfg.seed)
-    others = {}
+    others = {}  # seed -> (its training setup, its cache stem)
     for s in sorted(set(int(v) for v in seeds) - {own}):
         node = cfg.copy()
         node.seed = s
-        others[s] = node
+        others[s] = (node, cached_model_path("KNODEModel", node))
     with ExitStack() as stack:
-        held = [s for s, node in others.items()
-                if stack.enter_context(try_exclusive(cached_model_path("KNODEModel", node)))]
-        todo = [s for s in held if force or not
-                cached_model_path("KNODEModel", others[s]).with_suffix(".json").exists()]
+        todo = [s for s, (_, path) in others.items()
+                if stack.enter_context(try_exclusive(path))
+                and (force or not path.with_suffix(".json").exists())]
         name, arch = str(cfg.name), cfg.architecture
         dataset = load_or_generate(cfg.data)
         members = [own, *todo]
@@ -162,10 +161,9 @@ def _build_together(cfg: DictConfig, seeds: list[int], force: bool, progress: bo
                                     "seed": s, "history": res.history,
                                     "trained_with": members})
         for s in todo:
-            node = others[s]
-            save_model(built[s][0], cached_model_path("KNODEModel", node),
-                       {"config_hash": model_key("KNODEModel", node), **built[s][1],
-                        "setup": _setup(node)})
+            node, path = others[s]
+            save_model(built[s][0], path, {"config_hash": model_key("KNODEModel", node),
+                                           **built[s][1], "setup": _setup(node)})
     return built[own]
 
 

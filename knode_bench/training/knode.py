@@ -162,6 +162,12 @@ class OneStepLoss:
         x, u, y, dt = fraction_pairs(trajs, fraction, how, seed)
         return {"x": x, "u": u, "y": y}, dt
 
+    def pairs(self, samples: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(x, u, y) one-step pairs of :meth:`samples`' output, on which the residual's
+        normalisation and the loss scale are fitted (a multi-step loss takes them from
+        its windows)."""
+        return samples["x"], samples["u"], samples["y"]
+
     def value(self, step: Callable, batch: dict, scale):
         """Per-member loss (E,) of a batch {"x": (E, B, nx), "u": (E, B, nu), "y": ...};
         ``step(x, u)`` is one RK4 step of every member's model, ``scale`` (E, 1, nx)."""
@@ -259,7 +265,7 @@ def _train(data, vehicle, inputs, outputs, hidden, act, cfg, seeds, name, progre
     val, _ = loss.samples(data.trajectories("val"))
     specs, sigmas = [], []
     for samples, _ in members:
-        x, u, y, _ = pairs_of(samples)
+        x, u, y = loss.pairs(samples)
         labels = residual_labels(x, u, y, dt, base, outputs)
         specs.append(ResidualSpec.fit(inputs, outputs, np.hstack([x, u]), labels, base.layout))
         sigmas.append(increment_scales(y - x, base.layout))
@@ -270,11 +276,10 @@ def _train(data, vehicle, inputs, outputs, hidden, act, cfg, seeds, name, progre
                           for a in ("in_offset", "in_scale", "out_scale")))
     sizes = [len(inputs), *hidden, len(outputs)]
     inits = [_init_layers(sizes, g, cfg.last_layer_init) for g in gens]
-    params = []
-    for k in range(len(sizes) - 1):  # W (E, m, k), b (E, 1, m)
-        params += [torch.stack([m[k][0] for m in inits]).requires_grad_(),
-                   torch.stack([m[k][1] for m in inits])[:, None, :].requires_grad_()]
-    layers = [(params[2 * k], params[2 * k + 1]) for k in range(len(sizes) - 1)]
+    layers = [(torch.stack([m[k][0] for m in inits]).requires_grad_(),  # W (E, m, k)
+               torch.stack([m[k][1] for m in inits])[:, None, :].requires_grad_())  # b (E, 1, m)
+              for k in range(len(sizes) - 1)]
+    params = [p for layer in layers for p in layer]
     net = KNODEModel(vehicle, spec, layers, act, name, base)  # torch parameters while training
     ops = torch_ops()
 
@@ -311,21 +316,16 @@ def _train(data, vehicle, inputs, outputs, hidden, act, cfg, seeds, name, progre
                 history[e].append((epoch, total[e] / n, float(vals[e])))
                 if vals[e] < best[e]:
                     best[e] = float(vals[e])
-                    best_state[e] = [p[e].detach().clone() for p in params]
+                    best_state[e] = [(W[e].detach().clone(), b[e, 0].detach().clone())
+                                     for W, b in layers]
             if progress is not None:
                 progress(epoch, epochs, f"train {np.mean(total) / n:.3e} val "
                          f"{np.mean(vals):.3e} best {np.mean(best):.3e}")
     seconds = (time.perf_counter() - start) / E
     out = []
     for e in range(E):
-        final = [(best_state[e][2 * k].numpy(), best_state[e][2 * k + 1].numpy()[0])
-                 for k in range(len(sizes) - 1)]
+        final = [(W.numpy(), b.numpy()) for W, b in best_state[e]]
         out.append(TrainResult(KNODEModel(vehicle, specs[e], final, act, name, base),
                                history[e], best[e], seconds))
     return out
 
-
-def pairs_of(samples: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray, None]:
-    """(x, u, y, None): the one-step pairs of a loss's samples (the normalisation and the
-    loss scale are fitted on one-step pairs whatever the loss)."""
-    return samples["x"], samples["u"], samples["y"], None

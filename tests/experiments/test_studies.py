@@ -394,7 +394,11 @@ def test_source_key_ignores_comments_but_not_values_schemas_or_package_headers(t
 
 def test_a_study_with_nothing_to_redo_is_not_launched(tmp_path):
     """The pipeline's check before launch agrees with the sweeper's markers."""
-    from knode_bench.experiments.pipeline import StudySpec, command, pending_jobs
+    from knode_bench.experiments.pipeline import StudySpec, command, pending_dirnames
+
+    def pending_jobs(*args, **kwargs):  # (jobs, pending jobs)
+        total, names = pending_dirnames(*args, **kwargs)
+        return total, len(names)
 
     grid = ("seed=0", "model=nominal", "duration=1.0", "rrd=false", "hydra/launcher=basic")
     spec = StudySpec("fig5_trajectories", "closed_loop", "paper", 40, "Fig. 5", grid)
@@ -413,7 +417,7 @@ def test_a_pipeline_run_that_reuses_everything_leaves_its_timing_table(tmp_path,
 
     spec = pipeline.StudySpec("fig5_trajectories", "closed_loop", "paper", 40, "Fig. 5")
     monkeypatch.setattr(pipeline, "discover", lambda: [spec])
-    monkeypatch.setattr(pipeline, "pending_jobs", lambda *a, **k: (9, 0))
+    monkeypatch.setattr(pipeline, "pending_dirnames", lambda *a, **k: (9, []))
     earlier = pd.DataFrame([{"study": spec.name, "scope": "paper", "task": spec.task,
                              "quick": False, "jobs": 9, "launched": 9, "status": "ok",
                              "returncode": 0, "seconds": 21.0, "finished": 1.0}])
@@ -433,7 +437,8 @@ def test_a_paper_run_keeps_the_timing_of_the_studies_beyond_it(tmp_path, monkeyp
     paper = pipeline.StudySpec("fig5_trajectories", "closed_loop", "paper", 40, "Fig. 5")
     beyond = pipeline.StudySpec("cross_plant", "closed_loop", "beyond", 300, "Cross-plant")
     monkeypatch.setattr(pipeline, "discover", lambda: [paper, beyond])
-    monkeypatch.setattr(pipeline, "pending_jobs", lambda *a, **k: (9, 9))
+    monkeypatch.setattr(pipeline, "pending_dirnames",
+                        lambda *a, **k: (9, [f"job{i}" for i in range(9)]))
     monkeypatch.setattr(pipeline, "run_in_process", lambda cmd: 0)
 
     def row(name, seconds):
