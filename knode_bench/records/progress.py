@@ -22,6 +22,7 @@ from typing import Mapping, Optional, Sequence, TextIO
 from tqdm import tqdm
 
 LOG_EVERY = 30.0  # s: at most one plain progress line this often without a terminal
+WINDOW_S = 10.0  # s: the shortest window the ETA's pace is taken over
 
 
 def _is_tty(stream: TextIO) -> bool:
@@ -74,8 +75,8 @@ class StudyProgress:
     """One study's line: jobs done/total, failures, elapsed, ETA.
 
     ``weights``: each job's expected cost (its seconds in the study's last run, by job
-    name); the ETA is elapsed x (cost of the jobs left / cost of the jobs done), the running
-    mean where every job costs the same. ``clock_fn`` gives the time (s; tests pass their own).
+    name); the ETA is the cost of the jobs left at the pace of those done (:meth:`eta`),
+    the running mean where every job costs the same. ``clock_fn`` gives the time (s; tests pass their own).
     """
 
     def __init__(self, label: str, jobs: list[str], weights: Optional[Mapping[str, float]] = None,
@@ -89,6 +90,7 @@ class StudyProgress:
         self.tty, self.every, self.clock = _is_tty(self.stream), float(log_every), clock_fn
         self.start = self.clock()
         self.done: dict[str, str] = {}  # job -> status
+        self._trail: list[tuple[float, float]] = []  # (time, cost done) at each update
         self._last = -float("inf")
         self._bar = (tqdm(total=len(self.jobs), desc=label, file=self.stream, leave=True,
                           dynamic_ncols=True, bar_format="{desc}: {n_fmt}/{total_fmt} "
@@ -99,10 +101,19 @@ class StudyProgress:
         return sum(1 for s in self.done.values() if s != "ok")
 
     def eta(self) -> float:
-        """Seconds left (nan before the first job ends)."""
-        done = sum(self.cost.get(j, 1.0) for j in self.done)
+        """Seconds left (nan before the first job ends): the cost left at the recent pace,
+        that of the last half of the elapsed time (at least ``WINDOW_S``), so that the
+        start-up (launching workers, building and compiling the models, which the first
+        jobs pay) is not spread over the jobs left; at the pace since the start while the
+        window holds no end."""
+        now = self.clock()
+        done = sum(self.cost[j] for j in self.done)
         left = sum(c for j, c in self.cost.items() if j not in self.done)
-        return (self.clock() - self.start) * left / done if done > 0 else float("nan")
+        since = now - max(WINDOW_S, 0.5 * (now - self.start))
+        then = next(((t, c) for t, c in self._trail if t >= since), None)
+        if then is not None and done > then[1] and now > then[0]:
+            return (now - then[0]) * left / (done - then[1])
+        return (now - self.start) * left / done if done > 0 else float("nan")
 
     def line(self) -> str:
         n, total = len(self.done), len(self.jobs)
@@ -113,6 +124,7 @@ class StudyProgress:
     def update(self, finished: Mapping[str, str], final: bool = False) -> None:
         """Record the jobs seen finished ({job: status}) and redraw or log."""
         self.done.update({j: s for j, s in finished.items() if j in self.cost})
+        self._trail.append((self.clock(), sum(self.cost[j] for j in self.done)))
         if self._bar is not None:
             self._bar.set_postfix_str(f"{self.failures} failed · {clock(self.clock() - self.start)}"
                                       f" elapsed · ETA {clock(self.eta())}", refresh=False)

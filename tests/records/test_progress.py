@@ -41,6 +41,24 @@ def test_eta_is_the_running_mean_or_the_last_runs_costs():
     assert weighted.failures == 1 and len(weighted.done) == 2
 
 
+def test_eta_takes_the_recent_pace():
+    """The start-up (workers, compiling) that the first jobs pay is not spread over the
+    jobs left: after a slow first job, the pace of the next ones sets the ETA; later, the
+    pace of the last half of the elapsed time does."""
+    t = FakeClock()
+    p = StudyProgress("s", ["a", "b", "c", "d"], stream=io.StringIO(), clock_fn=t)
+    t.now = 10.0
+    p.update({"a": "ok"})
+    t.now = 12.0
+    p.update({"b": "ok"})
+    assert p.eta() == pytest.approx(4.0)  # 2 s per job since the first; not 12 s / 2 * 2
+    for t.now in (20.0, 30.0):  # polls with nothing new
+        p.update({})
+    t.now = 40.0
+    p.update({"c": "ok"})  # the window, 20 s to 40 s, holds one job in 20 s
+    assert p.eta() == pytest.approx(20.0)
+
+
 def test_without_a_terminal_a_plain_line_at_most_every_30_s():
     t, out = FakeClock(), io.StringIO()
     p = StudyProgress("grid", ["a", "b", "c"], stream=out, clock_fn=t)
