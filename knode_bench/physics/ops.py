@@ -33,7 +33,8 @@ class Ops:
         sin, cos, tan, abs, sqrt, exp, tanh: elementwise functions.
         split: ``split(x, n)`` -> list of n components along the last axis (rows for CasADi).
         stack: ``stack(components)`` -> array with the components along the last axis.
-        linear: ``linear(h, W, b)`` -> h @ W.T + b for h (..., k), W (m, k), b (m,).
+        linear: ``linear(h, W, b)`` -> h @ W.T + b for h (..., k), W (m, k), b (m,); torch
+            also takes an ensemble, h (E, B, k), W (E, m, k), b (E, 1, m), member by member.
         sumsq: ``sumsq(h)`` -> sum of squares over the feature axis, keeping it (..., 1).
         const: ``const(c, like)`` -> the numpy constant c (k,) as a value of ``like``'s
             backend, to combine elementwise with a feature vector (torch: a tensor of like's
@@ -126,7 +127,9 @@ def torch_ops() -> Ops:
     def linear(h: Array, W: Any, b: Any) -> Array:
         W = W if isinstance(W, torch.Tensor) else torch.as_tensor(W, dtype=h.dtype)
         b = b if isinstance(b, torch.Tensor) else torch.as_tensor(b, dtype=h.dtype)
-        return h @ W.mT + b  # W (m, k), or (E, m, k) per ensemble member
+        if W.dim() == 3:  # (E, m, k): an ensemble, each member's product on its own
+            return torch.stack([h[e] @ W[e].T for e in range(W.shape[0])]) + b
+        return h @ W.T + b
 
     def tanh(h: Array) -> Array:
         # tanh(h) = 2 sigmoid(2 h) - 1: torch's float64 tanh is ~7x slower than its sigmoid
@@ -135,7 +138,7 @@ def torch_ops() -> Ops:
         return 2.0 * torch.sigmoid(2.0 * h) - 1.0
 
     return Ops("torch", torch.sin, torch.cos, torch.tan, torch.abs, torch.sqrt, torch.exp,
-               tanh, split, stack, linear,
+               torch.tanh, split, stack, linear,
                lambda h: torch.sum(h**2, dim=-1, keepdim=True),
                lambda c, like: torch.as_tensor(c, dtype=like.dtype, device=like.device))
 

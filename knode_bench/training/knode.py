@@ -224,9 +224,11 @@ def train_knode_ensemble(data: Dataset, vehicle: VehicleParams, inputs: Sequence
     generator (initial weights, then each epoch's batch order), its own data draw and
     normalisation, its own best checkpoint; the members share only the arithmetic. Every
     tensor carries the member on axis 0 ((E, B, nx) states, (E, m, k) weights), the loss is
-    the sum of the members' losses (so each member's gradient is its own), and Adam is
-    elementwise. A member equals its lone training to rounding (tests/training/
-    test_ensemble.py holds the tolerance). Returns one TrainResult per seed, in order; each
+    the sum of the members' losses (so each member's gradient is its own), each member's
+    layer products run on their own (Ops.linear: the same kernels as a lone model's; a
+    batched product would round differently) and Adam is elementwise. A member equals its
+    lone training, and a lone training the code before ensembles, bit for bit here
+    (tests/training/test_ensemble.py holds 1e-12). Returns one TrainResult per seed, in order; each
     one's ``seconds`` is the ensemble's wall time divided by the number of members.
     """
     import torch  # here, not at import: a run with no KNODE to train never loads torch

@@ -2,8 +2,8 @@
 
 Training is float64. The tolerance held here is 1e-12 absolute on every weight, bias and
 normalisation number and on the best validation loss; on this project's machines the two
-agree bit for bit (each member's arithmetic is its own: per-member reductions, Adam is
-elementwise).
+agree bit for bit (each member's arithmetic is its own: per-member products and reductions,
+and Adam is elementwise).
 """
 
 from __future__ import annotations
