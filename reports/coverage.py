@@ -27,8 +27,9 @@ EVALUATION = "evaluation flights"  # the label of the evaluation flights' histog
 
 
 def training_histograms(train: Study) -> pd.DataFrame:
-    """Each trained model's histograms (its first seed's job that wrote them): model,
-    variable, lo, hi, share; empty when no job wrote any."""
+    """Each trained model's histograms (its first seed's, from the first job that wrote
+    any; a job that trained several seeds holds a histogram per seed): model, variable,
+    lo, hi, share; empty when no job wrote any."""
     frames = []
     if train.ran and train.root is not None:
         ok = train.jobs[train.jobs["status"] == "ok"].sort_values(["model", "seed"])
@@ -37,6 +38,8 @@ def training_histograms(train: Study) -> pd.DataFrame:
                 path = train.root / str(job) / "coverage.parquet"
                 if path.exists():
                     frame = pd.read_parquet(path)
+                    if "seed" in frame:
+                        frame = frame[frame["seed"] == frame["seed"].min()]
                     frames.append(frame.assign(model=model))
                     break
     return (pd.concat(frames, ignore_index=True) if frames

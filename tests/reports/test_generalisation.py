@@ -133,3 +133,19 @@ def test_models_trained_on_the_same_flights_share_one_histogram():
                                                            ("kp", one)) for r in rows])
     groups = coverage.same_data(hist)
     assert [models for models, _ in groups] == [["gp", "kp"], ["k"]]
+
+
+def test_training_histograms_take_the_first_seed_of_a_job_that_trained_several(tmp_path):
+    """train_models trains a model's seeds in one job: its coverage.parquet holds a
+    histogram per seed, of which the report shows the first seed's, once."""
+    from reports import coverage
+
+    bins = pd.DataFrame({"variable": ["vx", "vx"], "lo": [0.0, 1.0], "hi": [1.0, 2.0]})
+    (tmp_path / "model=knode").mkdir()
+    pd.concat([bins.assign(model="knode", seed=s, share=[0.1 * (s + 1), 1 - 0.1 * (s + 1)])
+               for s in (2, 0, 1)]).to_parquet(tmp_path / "model=knode" / "coverage.parquet")
+    jobs = pd.DataFrame({"job": ["model=knode"], "status": ["ok"], "model": ["knode"],
+                         "seed": [0]})
+    hist = coverage.training_histograms(Study("train_models", jobs, pd.DataFrame(), tmp_path))
+    assert hist[["variable", "lo", "hi"]].duplicated().sum() == 0
+    assert hist["share"].tolist() == pytest.approx([0.1, 0.9])
