@@ -271,10 +271,11 @@ def _train(data, vehicle, inputs, outputs, hidden, act, cfg, seeds, name, progre
         labels = residual_labels(x, u, y, dt, base, outputs)
         specs.append(ResidualSpec.fit(inputs, outputs, np.hstack([x, u]), labels, base.layout))
         sigmas.append(increment_scales(y - x, base.layout))
-    # the normalisation per member, as (k, E, 1) columns: component j of every member
-    # broadcasts against (E, B) components in ResidualModel.residual
+    # the normalisation per member: for component j an (E, 1) column of every member's,
+    # which broadcasts against (E, B) components in ResidualModel.residual (a list: its
+    # items are read per component at every evaluation, a tensor would index each time)
     spec = ResidualSpec(specs[0].inputs, specs[0].outputs,
-                        *(_stacked([getattr(s, a) for s in specs]).T[..., None]
+                        *(list(_stacked([getattr(s, a) for s in specs]).T[..., None])
                           for a in ("in_offset", "in_scale", "out_scale")))
     sizes = [len(inputs), *hidden, len(outputs)]
     inits = [_init_layers(sizes, g, cfg.last_layer_init) for g in gens]
