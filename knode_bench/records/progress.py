@@ -4,9 +4,9 @@ one study of the pipeline (:class:`StudyProgress`, fed by :func:`watch_study`).
 On a terminal, a tqdm bar redrawn in place; without one (CI, a log file), a plain line at
 most every ``log_every`` seconds and at the end, so that a log is not one line of carriage
 returns. A study's line reads its jobs' ``job.json`` markers as they are written (any
-launcher, any lane): jobs done/total, failures, elapsed time and an ETA; its ETA weighs the
-jobs still to run by their cost in the study's last run (``jobs.parquet``: seconds per
-job), or counts them alike where there is none.
+launcher, any lane): jobs done/total, failures, elapsed time and an ETA: the cost of the
+jobs still to run (their seconds in the study's last run, ``jobs.parquet``; alike where
+there is none) at the recent pace (:meth:`StudyProgress.eta`).
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from tqdm import tqdm
 
 LOG_EVERY = 30.0  # s: at most one plain progress line this often without a terminal
 WINDOW_S = 10.0  # s: the shortest window the ETA's pace is taken over
+RECENT = 0.25  # share of the cost done (the latest) that the ETA's pace is taken over
 
 
 def _is_tty(stream: TextIO) -> bool:
@@ -102,15 +103,19 @@ class StudyProgress:
 
     def eta(self) -> float:
         """Seconds left (nan before the first job ends): the cost left at the recent pace,
-        that of the last half of the elapsed time (at least ``WINDOW_S``), so that the
-        start-up (launching workers, building and compiling the models, which the first
-        jobs pay) is not spread over the jobs left; at the pace since the start while the
-        window holds no end."""
+        that of the latest ``RECENT`` of the cost done (over at least ``WINDOW_S``). A study's
+        first jobs pay its start-up and often its trainings (launching workers, building
+        and compiling the models), and the jobs after them run at another pace; at the
+        pace since the start while the window holds no end."""
         now = self.clock()
         done = sum(self.cost[j] for j in self.done)
         left = sum(c for j, c in self.cost.items() if j not in self.done)
-        since = now - max(WINDOW_S, 0.5 * (now - self.start))
-        then = next(((t, c) for t, c in self._trail if t >= since), None)
+        # from when the cost done first reached its level before the latest share
+        level = max((c for _, c in self._trail if c <= (1 - RECENT) * done), default=None)
+        then = next(((t, c) for t, c in self._trail if c == level), None)
+        back = [(t, c) for t, c in self._trail if t <= now - WINDOW_S]
+        if back and (then is None or now - then[0] < WINDOW_S):
+            then = back[-1]
         if then is not None and done > then[1] and now > then[0]:
             return (now - then[0]) * left / (done - then[1])
         return (now - self.start) * left / done if done > 0 else float("nan")

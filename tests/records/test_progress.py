@@ -44,7 +44,7 @@ def test_eta_is_the_running_mean_or_the_last_runs_costs():
 def test_eta_takes_the_recent_pace():
     """The start-up (workers, compiling) that the first jobs pay is not spread over the
     jobs left: after a slow first job, the pace of the next ones sets the ETA; later, the
-    pace of the last half of the elapsed time does."""
+    pace of the latest quarter of the jobs done does."""
     t = FakeClock()
     p = StudyProgress("s", ["a", "b", "c", "d"], stream=io.StringIO(), clock_fn=t)
     t.now = 10.0
@@ -55,8 +55,8 @@ def test_eta_takes_the_recent_pace():
     for t.now in (20.0, 30.0):  # polls with nothing new
         p.update({})
     t.now = 40.0
-    p.update({"c": "ok"})  # the window, 20 s to 40 s, holds one job in 20 s
-    assert p.eta() == pytest.approx(20.0)
+    p.update({"c": "ok"})  # the latest quarter of 3 done: the third, 12 s to 40 s
+    assert p.eta() == pytest.approx(28.0)
 
 
 def test_without_a_terminal_a_plain_line_at_most_every_30_s():
