@@ -20,6 +20,11 @@ defaults:
 study: protocol_ablation
 progress: false
 rrd: false
+# a level's first KNODE job trains the three seeds' models as one ensemble (each equal to
+# its lone training); the seed 1 and 2 jobs load them. So the seed joins the sweeper's
+# cell_keys: one job per level and model is launched first, and the two workers train two
+# levels' ensembles side by side (not one ensemble while the other waits for it)
+train_together: [0, 1, 2]
 
 meta:                 # study metadata: the pipeline and the report read it (in no hash)
   title: "Gap analysis: the paper's headline numbers, one factor at a time (closed loop)"
@@ -59,3 +64,4 @@ hydra:
     # flights are the same for every seed (tests/test_seed_free.py): it runs for seed 0
     # only, and the report takes its one value per cell, as it does for several.
     seed_free: [model=nominal]
+    cell_keys: [traj, radius, speed, scenario, event, seed]

@@ -242,7 +242,8 @@ class TaskConf:
     by the data spec's generator).
     """
 
-    rules: ClassVar[Mapping[str, Rule]] = {"seed": integer(0)}
+    rules: ClassVar[Mapping[str, Rule]] = {
+        "seed": integer(0), "train_together": optional(list_of(integer(0), min_length=1))}
     plant_interfaces: ClassVar[Sequence[str]] = ()
 
     @classmethod
@@ -257,6 +258,9 @@ class TaskConf:
     meta: Any = None  # the study's metadata (title, scope, report section): in no hash
     study_root: str = "outputs/studies"  # where a study's sweep directory goes
     progress: bool = True
+    # a KNODE this job has to train trains with these seeds as one ensemble: how work is
+    # grouped, never what it computes (in no hash; experiments.common.build_model)
+    train_together: Optional[List[int]] = None
     vehicle: Any = MISSING
     drag: Any = MISSING
     plant: Any = MISSING

@@ -20,7 +20,7 @@ from omegaconf import DictConfig
 from knode_bench.evaluation.cascade import fly_cascade
 from knode_bench.evaluation.metrics import solver_metrics, tracking_metrics
 from knode_bench.evaluation.open_loop import score_models
-from knode_bench.experiments.common import build, output_dir
+from knode_bench.experiments.common import build, build_model, output_dir
 from knode_bench.models.physical import TranslationalModel
 from knode_bench.physics.layout import T_POS, T_VEL
 from knode_bench.records import flight_log as logs
@@ -107,7 +107,7 @@ def run_cascade(cfg: DictConfig) -> dict:
     vehicle = build(cfg, "vehicle")
     mocap = build(cfg, "mocap")
     reference = build(cfg, "traj")
-    model = build(cfg, "model")
+    model = build_model(cfg)
     mpc = build(cfg, "mpc")(model=model, vehicle=vehicle)
     ids = _ids(cfg, model.name, plant.name, reference.name)
     label = f"{model.name}-MPC {cfg.scenario} r={cfg.radius} v={cfg.speed} seed={cfg.seed}"
@@ -149,7 +149,7 @@ def run_cascade_open_loop(cfg: DictConfig) -> dict:
     out = output_dir(cfg)
     plant = build(cfg, "plant")
     vehicle = build(cfg, "vehicle")
-    model = build(cfg, "model")
+    model = build_model(cfg)
     nominal = TranslationalModel(vehicle)
     models = [nominal] if model.name == "nominal" else [nominal, model]
     window = None if cfg.window is None else float(cfg.window)

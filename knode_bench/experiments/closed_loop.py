@@ -12,7 +12,7 @@ from omegaconf import DictConfig
 from knode_bench.evaluation.closed_loop import Flight, fly
 from knode_bench.evaluation.metrics import (derivative_errors, event_metrics, solver_metrics,
                                             tracking_metrics)
-from knode_bench.experiments.common import build, output_dir
+from knode_bench.experiments.common import build, build_model, output_dir
 from knode_bench.experiments.envelope import envelope_metrics
 from knode_bench.records.progress import Progress
 from knode_bench.physics.layout import INPUT_NAMES, OMEGA, STATE_NAMES, VEL
@@ -49,7 +49,7 @@ def run_closed_loop(cfg: DictConfig) -> dict:
     plant = build(cfg, "plant")
     if cfg.get("event") is not None:  # the plant changes in flight (conf/event/)
         plant = EventPlant(plant, build(cfg, "event"))
-    model = build(cfg, "model")
+    model = build_model(cfg)
     mpc = build(cfg, "mpc")(model=model, vehicle=vehicle)
     chash = config_hash(cfg)
     ids = {"run_id": f"{cfg.task}-{chash}", "task": cfg.task, "model": model.name,

@@ -134,11 +134,14 @@ def in_multirun() -> bool:
 
 
 def _clear(job_dir: Path) -> None:
-    """Remove the marker first, then old result files: a half-redone job never looks done."""
+    """Remove the marker first, then old result files: a half-redone job never looks done;
+    and the temporary files of atomic writes that a killed run left behind."""
     for name in (MARKER,) + RESULT_FILES:
         path = job_dir / name
         if path.exists():
             path.unlink()
+    for stale in job_dir.glob(".*.tmp"):
+        stale.unlink(missing_ok=True)
 
 
 def run_job(cfg: DictConfig, body: Callable[[DictConfig], dict],

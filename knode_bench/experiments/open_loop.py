@@ -15,7 +15,7 @@ from omegaconf import DictConfig
 
 from knode_bench.evaluation.open_loop import score_models
 from knode_bench.config.resolved import resolved
-from knode_bench.experiments.common import build, output_dir
+from knode_bench.experiments.common import build, build_model, output_dir
 from knode_bench.experiments.envelope import envelope_metrics
 from knode_bench.models.physical import NominalModel
 from knode_bench.physics.layout import POS, VEL
@@ -70,7 +70,7 @@ def run_open_loop(cfg: DictConfig) -> dict:
     vehicle = build(cfg, "vehicle")
     reference = build(cfg, "traj")
     plant = build(cfg, "plant")
-    model = build(cfg, "model")
+    model = build_model(cfg)
     nominal = NominalModel(vehicle)
     t, x, u = recorded_flight(cfg, lambda: record_flight(
         plant, build(cfg, "mpc")(model=nominal, vehicle=vehicle), reference,

@@ -131,12 +131,6 @@ def torch_ops() -> Ops:
             return torch.stack([h[e] @ W[e].T for e in range(W.shape[0])]) + b
         return h @ W.T + b
 
-    def tanh(h: Array) -> Array:
-        # tanh(h) = 2 sigmoid(2 h) - 1: torch's float64 tanh is ~7x slower than its sigmoid
-        # on these CPUs (139 us against 20 us for 32 000 values), and training spends ~15 %
-        # of its time in it; agrees with torch.tanh to ~1e-16 absolute
-        return 2.0 * torch.sigmoid(2.0 * h) - 1.0
-
     return Ops("torch", torch.sin, torch.cos, torch.tan, torch.abs, torch.sqrt, torch.exp,
                torch.tanh, split, stack, linear,
                lambda h: torch.sum(h**2, dim=-1, keepdim=True),

@@ -18,10 +18,11 @@ from knode_bench.config.resolved import resolved
 from knode_bench.records.cache import spec_hash
 
 
-# Keys that change no result: where a run is written and how it reports progress. The
+# Keys that change no result: where a run is written, how it reports progress and which
+# trainings it groups (train_together: each member equals its lone training). The
 # content hash, and so the run id and the sweep's skip decision, ignore them, so the same
 # job has the same id wherever its study directory is and on whichever launcher it ran.
-VOLATILE_KEYS = ("progress", "output_dir", "study_root")
+VOLATILE_KEYS = ("progress", "output_dir", "study_root", "train_together")
 
 
 def config_hash(cfg: DictConfig) -> str:

@@ -73,3 +73,21 @@ def test_train_task_seeds_together_match_alone(cache, tmp_path, monkeypatch):
     assert set(a.files) == set(b.files)
     for key in a.files:
         np.testing.assert_allclose(a[key], b[key], rtol=0, atol=TOL)
+
+
+def test_a_study_job_trains_its_siblings_and_keeps_its_identity(cache):
+    """train_together (a study key): a closed-loop job whose KNODE is not built trains the
+    listed seeds with it, each under its own cache entry, and the key is in no hash (the
+    run id stays)."""
+    from knode_bench.experiments.common import build_model
+    from knode_bench.records.provenance import config_hash
+
+    tiny = ["model=knode_extended", *TINY, "model.training.epochs=2",
+            "model.architecture.hidden=[8]", "seed=1"]
+    cfg = compose_cfg("closed_loop", [*tiny, "train_together=[0,1,2]"])
+    assert config_hash(cfg) == config_hash(compose_cfg("closed_loop", tiny))
+    model = build_model(cfg)
+    metas = [json.loads(p.read_text()) for p in (cache / "models").glob("knode_extended_*.json")]
+    assert sorted(m["seed"] for m in metas) == [0, 1, 2]
+    assert all(m["trained_with"] == [1, 0, 2] for m in metas)
+    assert model.name == "knode_extended"
