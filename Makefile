@@ -6,7 +6,7 @@ STAMP   := $(VENV)/.installed
 TORCH   := torch==2.13.0
 WARM    := import sys; sys.dont_write_bytecode = False; import
 
-.PHONY: help venv test test-all bench acceptance closed-loop reproduce-quick reproduce-paper reproduce-all studies clean
+.PHONY: help venv test test-all bench acceptance closed-loop reproduce-quick reproduce-paper reproduce-all studies real-data clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -76,6 +76,9 @@ reproduce-quick: $(STAMP)  ## every study on its tiny grid (meta.quick), 1 seed 
 
 studies: $(STAMP)  ## list the studies the pipeline knows (from conf/experiment/*.yaml)
 	@$(PIPELINE) --scope all --list
+
+real-data: $(STAMP)  ## the real flights into data/nanodrone-sysid (from KNODE_BENCH_REAL_DATA, or the upstream's git-lfs)
+	$(PYTHON) -m knode_bench.plants.nanodrone_fetch --out data/nanodrone-sysid
 
 clean:  ## remove run outputs (keeps .venv and the committed report)
 	rm -rf outputs multirun .pytest_cache

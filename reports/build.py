@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from reports import (ablation, calibration, cross_plant, figures, generalisation, online,
-                     physical, rotational)
+                     physical, real_flights, rotational)
 from reports.headline import baseline as _baseline, headlines, learned_cells
 from reports.tables import (PAPER_TABLE1, Display, Study, baseline_cells, discover, display,
                             error_split, solve_times)
@@ -40,7 +40,8 @@ ABLATION = (ablation.SECTION, ablation.OPEN_SECTION)  # drawn by reports/ablatio
 GENERALISATION = (generalisation.SECTION, generalisation.OPEN_SECTION,  # reports/generalisation.py
                   generalisation.LOFO_SECTION)
 DRAWN = (*PAPER_SECTIONS, *ABLATION, *GENERALISATION, online.SECTION,  # the rest: summaries
-         rotational.SECTION, cross_plant.SECTION, cross_plant.LAG_SECTION, calibration.SECTION)
+         rotational.SECTION, cross_plant.SECTION, cross_plant.LAG_SECTION, calibration.SECTION,
+         real_flights.SECTION)
 BUDGET_MS = 50.0  # ms per MPC step at 20 Hz: the real-time budget
 
 
@@ -111,6 +112,16 @@ def write_recording(flights: dict[str, pd.DataFrame], path: Path, show: Display)
     return path
 
 
+def _absent(studies_dir: Path, study: str) -> str | None:
+    """Why the pipeline's last run recorded ``study`` as missing (pipeline.parquet), or None."""
+    path = Path(studies_dir) / "pipeline.parquet"
+    if not path.exists():
+        return None
+    table = pd.read_parquet(path)
+    row = table[(table["study"] == study) & (table["status"] == "missing")]
+    return str(row["error"].iloc[0]) if len(row) and "error" in row else None
+
+
 def _section(studies: dict[str, Study], section: str) -> Study:
     """The first study that draws ``section`` (an empty one when none ran)."""
     for st in studies.values():
@@ -166,6 +177,9 @@ def build(studies_dir: Path, out: Path) -> Path:
                                 figures.level_heatmap)
     lines += cross_plant.section(_section(studies, cross_plant.SECTION),
                                  _section(studies, cross_plant.LAG_SECTION), show)
+    lines += real_flights.section(_section(studies, real_flights.SECTION), fig_dir, show,
+                                  figures.horizon_curves,
+                                  _absent(studies_dir, real_flights.SECTION))
     for st in studies.values():
         if st.section not in DRAWN:
             lines += summary_section(st, show)

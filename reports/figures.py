@@ -290,3 +290,35 @@ def level_heatmap(table: pd.DataFrame, levels: Sequence[str], models: Sequence[s
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def horizon_curves(metrics: pd.DataFrame, published: Mapping, models: Sequence[str],
+                   show, path: Path) -> Path:
+    """One panel per error: each model's pooled MAE against the horizon h (lines, ours; a
+    long-form metrics table with traj "all" and a horizon column) and the published rows
+    at their horizons (points)."""
+    errors = {"position": "m", "velocity": "m/s", "rotation": "rad", "body_rate": "rad/s"}
+    fig, axes = plt.subplots(1, 4, figsize=(16, 3.6), constrained_layout=True)
+    pooled = metrics[(metrics["traj"] == "all") & metrics["horizon"].notna()]
+    markers = "osD^v<>"
+    for ax, (error, unit) in zip(axes, errors.items()):
+        for model in models:
+            sel = pooled[(pooled["model"] == model) & (pooled["metric"] == f"mae_{error}")]
+            sel = sel.sort_values("horizon")
+            ax.plot(sel["horizon"].astype(int), sel["value"], lw=1.4, color=show.colour(model),
+                    label=f"{show.label(model)} (ours)")
+        hs = list(published.get("horizons", []))
+        for k, (name, values) in enumerate(published.get("rows", {}).items()):
+            if values.get(error):
+                ax.plot(hs, values[error][:len(hs)], ls="none", marker=markers[k % 7],
+                        color="0.25", mfc="none", label=f"{name} (published)")
+        ax.set_yscale("log")
+        ax.set_title(f"{error.replace('_', ' ')} MAE [{unit}]")
+        ax.set_xlabel("horizon h [samples of 10 ms]")
+        ax.grid(alpha=0.3, which="both")
+    axes[0].legend(fontsize=7)
+    fig.suptitle("Real flights (melon test flights): multi-step prediction error against the "
+                 "horizon; points: the published table, processed differently")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

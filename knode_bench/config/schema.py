@@ -77,6 +77,10 @@ RotorPyPlantConf = builds(P + "plants.rotorpy.RotorPyPlant")
 LabConf = builds(P + "plants.lab.Lab")
 RotorPyMotorPlantConf = builds(P + "plants.rotorpy_motors.RotorPyMotorPlant")
 RecordedPlantConf = builds(P + "plants.recorded.RecordedPlant")
+NanodronePlantConf = builds(P + "plants.nanodrone_plant.NanodronePlant", root=(str, MISSING))
+HoldPredictorConf = builds(P + "models.multistep.HoldPredictor", display=(Any, None))
+RigidBodyPredictorConf = builds(P + "models.multistep.RigidBodyPredictor",
+                                vehicle=(Any, "${vehicle}"), display=(Any, None))
 MocapConf = builds(P + "sensors.mocap.MotionCapture")
 TranslationalWeightsConf = builds(P + "control.ocp.TranslationalWeights")
 AccelerationCommandConf = builds(P + "control.ocp.acceleration_command")
@@ -312,6 +316,32 @@ class OpenLoopConf(ClosedLoopConf):
 
 
 @dataclass
+class MultistepConf(TaskConf):
+    """Open-loop prediction of recorded flights h = 1...horizon samples ahead."""
+
+    rules: ClassVar[Mapping[str, Rule]] = {**TaskConf.rules, "horizon": integer(1),
+                                           "bootstrap": integer(1)}
+    plant_interfaces: ClassVar[Sequence[str]] = ("rotor_logs",)
+
+    task: str = "multistep"
+    horizon: int = 50  # samples (0.5 s at 100 Hz)
+    bootstrap: int = 1000  # block-bootstrap resamples of the intervals
+    drag: Any = None
+    model: Any = MISSING
+
+
+@dataclass
+class ImportFlightsConf(TaskConf):
+    """Import a source's recorded flights into the cache as flight logs v2."""
+
+    task: str = "import_flights"
+    vehicle: Any = None
+    drag: Any = None
+    plant: Any = None
+    source: Any = MISSING
+
+
+@dataclass
 class TrainConf(TaskConf):
     rules: ClassVar[Mapping[str, Rule]] = {**TaskConf.rules,
                                            "seeds": optional(list_of(integer(0), min_length=1))}
@@ -371,7 +401,8 @@ make_importable(globals(), __name__)  # the generated schemas pickle by referenc
 TASK_SCHEMAS: Mapping[str, type] = {
     "closed_loop": ClosedLoopConf, "open_loop": OpenLoopConf, "train": TrainConf,
     "generate_data": GenerateDataConf, "cascade": CascadeConf,
-    "cascade_open_loop": CascadeOpenLoopConf}
+    "cascade_open_loop": CascadeOpenLoopConf, "multistep": MultistepConf,
+    "import_flights": ImportFlightsConf}
 
 
 def register_configs() -> None:
@@ -384,6 +415,9 @@ def register_configs() -> None:
     cs.store(group="plant/lab", name="lab_schema", node=LabConf)
     cs.store(group="plant", name="rotorpy_motors_schema", node=RotorPyMotorPlantConf)
     cs.store(group="plant", name="recorded_schema", node=RecordedPlantConf)
+    cs.store(group="plant", name="nanodrone_schema", node=NanodronePlantConf)
+    cs.store(group="model", name="hold_schema", node=HoldPredictorConf)
+    cs.store(group="model", name="rigid_body_schema", node=RigidBodyPredictorConf)
     cs.store(group="mocap", name="mocap_schema", node=MocapConf)
     cs.store(group="mpc", name="cascade_mpc_schema", node=CascadeMPCConf)
     cs.store(group="data", name="cascade_data_schema", node=CascadeDataConf)

@@ -114,6 +114,11 @@ def validate(cfg: DictConfig, task_rules: Any = None) -> None:
         needs = getattr(target, "plant_interfaces", None)
         if needs and "plant" in node:  # a data generator: the plant it collects data from
             _check_plant(cfg, node["plant"], needs, f"the training data ({key or 'data'})")
+        only = getattr(target, "tasks", None)  # a component only some tasks can use
+        if only and schema is not None and str(cfg.get("task")) not in only:
+            raise ConfigError(f"{key}={node.get('name', target.__name__)} is invalid for "
+                              f"tasks.{cfg.task}; allowed: a {key} this task can use "
+                              f"({node.get('name')} is for tasks.{', tasks.'.join(only)} only)")
         check_node(node, rules_of(target), key)
         cross = getattr(target, "__config_cross__", None)
         message = cross(node) if cross is not None else None

@@ -58,6 +58,20 @@ class StudySpec:
     order: int
     title: str
     quick: tuple[str, ...] = ()
+    requires: Optional[dict] = None  # data the study reads from a path (meta.requires)
+
+    def missing(self) -> Optional[str]:
+        """Why the study cannot run here (its data is absent), or None. ``requires``: env
+        (the variable naming the directory), default (the directory without it), file
+        (what must exist inside), what (the data, in words)."""
+        if not self.requires:
+            return None
+        req = self.requires
+        root = Path(os.environ.get(str(req["env"])) or str(req["default"]))
+        if (root / str(req["file"])).exists():
+            return None
+        return (f"{req.get('what', 'its data')} not found at {root} (set {req['env']}, "
+                "or run `make real-data`)")
 
 
 def discover(conf_dir: Path = CONF_DIR) -> list[StudySpec]:
@@ -73,7 +87,9 @@ def discover(conf_dir: Path = CONF_DIR) -> list[StudySpec]:
                              f"{', '.join(SCOPES)} and a task name (tasks/<task>.py)")
         out.append(StudySpec(path.stem, str(meta.task), str(meta.scope),
                              int(meta.get("order", 1000)), str(meta.get("title", path.stem)),
-                             tuple(str(q) for q in meta.get("quick") or ())))
+                             tuple(str(q) for q in meta.get("quick") or ()),
+                             OmegaConf.to_container(meta.requires) if meta.get("requires")
+                             else None))
     return sorted(out, key=lambda s: (s.order, s.name))
 
 
@@ -290,6 +306,14 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
         for k, study in enumerate(studies, 1):
             print(f"[pipeline {k}/{n}] {study.name} ({study.scope}): {study.title}", flush=True)
             t0 = time.perf_counter()
+            absent = study.missing()
+            if absent:  # recorded as missing (the report says why), not as a failure
+                print(f"[pipeline {k}/{n}] {study.name}: missing: {absent}", flush=True)
+                rows[study.name] = {"study": study.name, "scope": study.scope,
+                                    "task": study.task, "quick": quick, "status": "missing",
+                                    "error": absent, "returncode": 0, "seconds": 0.0,
+                                    "finished": time.time(), "lanes": lanes}
+                continue
             total, names = pending_dirnames(study, root, quick, extra)
             todo = len(names)
             row = {"study": study.name, "scope": study.scope, "task": study.task,

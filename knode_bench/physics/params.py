@@ -15,7 +15,9 @@ from knode_bench.config.checks import (declare, enforce, field_value, is_number,
                                        non_negative, number, one_of, positive)
 
 ROTOR_FORMS = ("linear", "constant")
-ROTOR_LAYOUTS = ("plus", "x")  # Eq. 3's + (rotors on the body axes) | x (between them)
+# Eq. 3's + (rotors on the body axes) | x (between them, RotorPy's order) | x_crazyflie
+# (between them, Bitcraze's numbering: M1 front right, then clockwise seen from above)
+ROTOR_LAYOUTS = ("plus", "x", "x_crazyflie")
 
 
 @declare(mass=positive("kg"), Jxx=positive("kg*m^2"), Jyy=positive("kg*m^2"),
@@ -38,7 +40,7 @@ class VehicleParams:
     rotor_speed_min: float = 0.0  # rad/s
     rotor_speed_max: float = 2500.0  # rad/s
     gravity: float = 9.81  # m/s^2
-    rotor_layout: str = "plus"  # "plus" (Eq. 3) | "x" (RotorPy's Crazyflie; its allocation)
+    rotor_layout: str = "plus"  # "plus" (Eq. 3) | "x" (RotorPy's) | "x_crazyflie" (Bitcraze's)
 
     def __post_init__(self) -> None:
         enforce(self, "vehicle")
@@ -77,9 +79,18 @@ class VehicleParams:
         """(4, 4) matrix A with u = A @ F, F the motor forces in N (Eq. 3 plus u1 = sum F):
         roll = sum y_i F_i, pitch = -sum x_i F_i, yaw = gamma sum s_i F_i with the rotors at
         arm_length on the body axes (+: (L, 0), (0, L), (-L, 0), (0, -L)) or between them
-        (x: (d, d), (d, -d), (-d, -d), (-d, d), d = L / sqrt 2, RotorPy's order), spin
-        signs s = (1, -1, 1, -1)."""
+        (x: (d, d), (d, -d), (-d, -d), (-d, d), d = L / sqrt 2, RotorPy's order;
+        x_crazyflie: (d, -d), (-d, -d), (-d, d), (d, d), the Crazyflie firmware's M1..M4,
+        as the nano-drone benchmark's mixer), spin signs s = (1, -1, 1, -1)."""
         L, g = self.arm_length, self.gamma
+        if self.rotor_layout == "x_crazyflie":
+            d = L / np.sqrt(2.0)
+            return np.array([
+                [1.0, 1.0, 1.0, 1.0],
+                [-d, -d, d, d],
+                [-d, d, d, -d],
+                [g, -g, g, -g],
+            ])
         if self.rotor_layout == "x":
             d = L / np.sqrt(2.0)
             return np.array([

@@ -12,6 +12,8 @@ the attribute of the ``_target_`` class without building the plant):
   the cascade's training data).
 * ``logs`` (:class:`FlightLogPlant`): recorded flights only; nothing can be flown
   (the cascade's training data and tasks.cascade_open_loop).
+* ``rotor_logs`` (:class:`FlightLogPlant` of v2 logs): recorded flights with their rotor
+  speeds (real flights: tasks.multistep).
 
 A new plant is one class implementing one of these plus one ``conf/plant/<name>.yaml``.
 """
@@ -28,6 +30,7 @@ INTERFACES: dict[str, str] = {
     "sampled": "advanced with motor commands (SampledPlant)",
     "setpoint": "flown through an on-board set-point controller (SetpointPlant)",
     "logs": "recorded flight logs (FlightLogPlant)",
+    "rotor_logs": "recorded flights with rotor speeds, flight logs v2 (FlightLogPlant)",
 }
 
 

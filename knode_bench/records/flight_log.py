@@ -1,6 +1,9 @@
 """Flight logs: the parquet schema a real (or simulated) Crazyflie flight is read from.
 
-One row per motion-capture frame as the base station handled it:
+Two versions; the version is stored in the parquet file's metadata (pandas ``attrs``:
+``{"flight_log": {"version": 2, ...}}``); a file without it is version 1, read unchanged.
+
+Version 1, one row per motion-capture frame as the base station handled it:
 
     column            unit     required  meaning
     t                 s        yes       time the frame was received and the command sent;
@@ -12,6 +15,18 @@ One row per motion-capture frame as the base station handled it:
     ax_cmd, ay_cmd,   m/s^2    yes       acceleration command sent at t (world frame,
     az_cmd                               gravity excluded), held until the next row
 
+Version 2 (a vehicle whose rotor speeds are logged: real flights, RotorPy), one row per
+sample; what v1 requires except the acceleration command, plus:
+
+    column            unit     required  meaning
+    omega1..omega4    rad/s    yes       rotor speeds, in the vehicle's motor numbering
+    motor_cmd1..4     1        no        motor commands, 0-1
+    vbat              V        no        battery voltage
+    ax_cmd...az_cmd   m/s^2    no        (as in v1)
+
+and per-flight metadata under ``attrs["flight_log"]``: ``source`` (file), ``sha256``,
+``steps`` (each processing step with the rows it changed) and ``imu_lag`` (samples).
+
 Other columns are kept but ignored (logs from ``plant=rotorpy_se3`` add ``true_*`` columns
 with the simulator's state). Reading validates the file and raises :class:`FlightLogError`
 with one line naming the file and the column: missing columns, non-numeric values, NaNs,
@@ -21,6 +36,7 @@ non-monotonic or duplicated time, and values whose size suggests other units.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 import pandas as pd
@@ -31,11 +47,19 @@ ATTITUDE = ("qx", "qy", "qz", "qw")
 VELOCITY = ("vx", "vy", "vz")
 BODY_RATES = ("p", "q", "r")
 COMMAND = ("ax_cmd", "ay_cmd", "az_cmd")
+ROTOR_SPEEDS = ("omega1", "omega2", "omega3", "omega4")
+MOTOR_COMMANDS = ("motor_cmd1", "motor_cmd2", "motor_cmd3", "motor_cmd4")
+BATTERY = "vbat"
+VERSIONS = (1, 2)
+META_KEY = "flight_log"  # attrs key of the version and the per-flight metadata
 REQUIRED: tuple[str, ...] = (TIME, *POSITION, *ATTITUDE, *COMMAND)
 OPTIONAL: tuple[str, ...] = (*VELOCITY, *BODY_RATES)
+REQUIRED_V2: tuple[str, ...] = (TIME, *POSITION, *ATTITUDE, *ROTOR_SPEEDS)
+OPTIONAL_V2: tuple[str, ...] = (*VELOCITY, *BODY_RATES, *COMMAND, *MOTOR_COMMANDS, BATTERY)
 UNITS: dict[str, str] = {TIME: "s", **{c: "m" for c in POSITION}, **{c: "1" for c in ATTITUDE},
                          **{c: "m/s" for c in VELOCITY}, **{c: "rad/s" for c in BODY_RATES},
-                         **{c: "m/s^2" for c in COMMAND}}
+                         **{c: "m/s^2" for c in COMMAND}, **{c: "rad/s" for c in ROTOR_SPEEDS},
+                         **{c: "1" for c in MOTOR_COMMANDS}, BATTERY: "V"}
 
 # sizes beyond which a column is probably in other units: (limit, hint)
 UNIT_HINTS: dict[str, tuple[float, str]] = {
@@ -43,6 +67,9 @@ UNIT_HINTS: dict[str, tuple[float, str]] = {
     **{c: (20.0, "m/s (mm/s?)") for c in VELOCITY},
     **{c: (35.0, "rad/s (deg/s?)") for c in BODY_RATES},
     **{c: (60.0, "m/s^2 (cm/s^2, or gravity included in g units?)") for c in COMMAND},
+    **{c: (1e4, "rad/s (RPM or ERPM?)") for c in ROTOR_SPEEDS},
+    **{c: (1.0 + 1e-9, "a command in 0-1 (PWM counts?)") for c in MOTOR_COMMANDS},
+    BATTERY: (30.0, "V (mV?)"),
 }
 
 
@@ -50,13 +77,29 @@ class FlightLogError(ValueError):
     """A flight log that does not follow the schema; the message names file and column."""
 
 
+def log_version(frame: pd.DataFrame) -> int:
+    """The schema version of ``frame`` (its attrs; none: 1)."""
+    return int(frame.attrs.get(META_KEY, {}).get("version", 1))
+
+
+def log_meta(frame: pd.DataFrame) -> dict:
+    """The per-flight metadata of a v2 log (source, sha256, steps, imu_lag), {} for v1."""
+    return dict(frame.attrs.get(META_KEY, {}))
+
+
 def validate_log(frame: pd.DataFrame, source: str) -> pd.DataFrame:
-    """Check ``frame`` against the schema; returns it sorted columns-first (same rows)."""
-    missing = [c for c in REQUIRED if c not in frame.columns]
+    """Check ``frame`` against the schema of its version; returns it (same rows)."""
+    version = log_version(frame)
+    if version not in VERSIONS:
+        raise FlightLogError(f"{source}: flight-log version {version} is unknown; allowed: "
+                             f"{', '.join(map(str, VERSIONS))}")
+    required, optional = (REQUIRED, OPTIONAL) if version == 1 else (REQUIRED_V2, OPTIONAL_V2)
+    missing = [c for c in required if c not in frame.columns]
     if missing:
-        raise FlightLogError(f"{source}: missing column(s) {', '.join(missing)}; required: "
-                             f"{', '.join(REQUIRED)} (optional: {', '.join(OPTIONAL)})")
-    present = [c for c in REQUIRED + OPTIONAL if c in frame.columns]
+        raise FlightLogError(f"{source}: missing column(s) {', '.join(missing)}; required "
+                             f"(v{version}): {', '.join(required)} (optional: "
+                             f"{', '.join(optional)})")
+    present = [c for c in required + optional if c in frame.columns]
     for col in present:
         if not pd.api.types.is_numeric_dtype(frame[col]):
             raise FlightLogError(f"{source}: column {col} is not numeric ({frame[col].dtype}); "
@@ -105,10 +148,14 @@ def read_log(path: Path) -> pd.DataFrame:
     return validate_log(frame, str(path))
 
 
-def write_log(frame: pd.DataFrame, path: Path) -> Path:
-    """Validate and write a flight log atomically (the schema by example)."""
+def write_log(frame: pd.DataFrame, path: Path, meta: Optional[dict] = None) -> Path:
+    """Validate and write a flight log atomically (the schema by example). ``meta``: a v2
+    log's per-flight metadata (source, sha256, steps, imu_lag); given, the log is v2."""
     from knode_bench.records.tables import write_parquet
 
+    if meta is not None:
+        frame = frame.copy()
+        frame.attrs[META_KEY] = {**meta, "version": 2}
     validate_log(frame, str(path))
     write_parquet(frame, Path(path))
     return Path(path)

@@ -32,7 +32,8 @@ STUDY_COLUMNS = ("study", "task", "title", "scope", "section", "order", "baselin
                  "primary", "training", "metric", "description",
                  "factorial",  # the gap analysis's second-stage levels (reports/ablation.py)
                  "pairs",  # (online, offline) models to compare (reports/online.py)
-                 "reference")  # the physical analog's clean-data reference (reports/calibration.py)
+                 "reference",  # the physical analog's clean-data reference (reports/calibration.py)
+                 "published")  # a peer's published table, as JSON (reports/real_flights.py)
 IDENTITY = ("study", "job", "config_hash", "data_fraction", "subsample", "budget")
 
 
@@ -62,6 +63,8 @@ def write_study_meta(sweep_dir: Path, meta: dict) -> None:
     """``study.parquet``: one row of the study's metadata (STUDY_COLUMNS; in no hash, so a
     study whose jobs are all reused still gets its experiment's current metadata); written
     only when it differs from the file there."""
+    meta = {**meta, "published": json.dumps(meta["published"])
+            if isinstance(meta.get("published"), (dict, list)) else meta.get("published")}
     row = pd.DataFrame([{c: meta.get(c) for c in STUDY_COLUMNS}],
                        columns=list(STUDY_COLUMNS)).astype(object)
     path = Path(sweep_dir) / "study.parquet"
@@ -109,9 +112,10 @@ def collect_study(sweep_dir: Path, started: Optional[float] = None) -> dict:
     write_parquet(jobs, sweep_dir / "jobs.parquet")
     write_study_meta(sweep_dir, {"study": info.get("study") or sweep_dir.name,
                                  "task": info.get("task"), **(info.get("meta") or {})})
-    metrics = (pd.concat(frames, ignore_index=True).drop_duplicates(["job", "run_id", "model",
-                                                                    "metric"])
-               if frames else pd.DataFrame())
+    metrics = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+    if len(metrics):  # a multi-step table has a row per flight and horizon of each metric
+        per = ["traj", "horizon"] if "horizon" in metrics else []
+        metrics = metrics.drop_duplicates(["job", "run_id", "model", *per, "metric"])
     write_parquet(metrics, sweep_dir / "metrics.parquet")
     counts = jobs["status"].value_counts().to_dict()
     return {"jobs": len(jobs), "ok": counts.get("ok", 0), "failed": counts.get("failed", 0),

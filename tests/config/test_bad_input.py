@@ -143,6 +143,15 @@ BAD = [
     ("cascade_open_loop", ["plant=sim_drag"], "plant=sim_drag is invalid for tasks.cascade_open_loop; allowed: recorded, rotorpy_se3"),
     ("cascade_open_loop", ["window=0"], "window=0.0 is invalid"),
     ("cascade_open_loop", ["plant=recorded"], "plant.flights is not set; allowed: a list of {path, split} flight logs"),
+    # real flights: a wrong data path, prediction-only models, logs in closed loop
+    ("multistep", ["plant.root=/nonexistent"], "plant.root=/nonexistent is invalid; allowed: the nano-drone dataset's directory"),
+    ("multistep", ["horizon=0"], "horizon=0 is invalid; allowed: an integer >= 1"),
+    ("multistep", ["plant=sim_drag"], "plant=sim_drag is invalid for tasks.multistep; allowed: nanodrone"),
+    ("import_flights", ["source.root=/nonexistent"], "source.root=/nonexistent is invalid; allowed: the nano-drone dataset's directory"),
+    ("closed_loop", ["model=hold"], "model=hold is invalid for tasks.closed_loop"),
+    ("closed_loop", ["model=physics_rates_held"], "model=physics_rates_held is invalid for tasks.closed_loop"),
+    ("closed_loop", ["plant=nanodrone"], "plant=nanodrone is invalid for tasks.closed_loop"),
+    ("open_loop", ["model=hold"], "model=hold is invalid for tasks.open_loop"),
 ]
 
 

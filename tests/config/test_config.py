@@ -27,6 +27,9 @@ CASCADE = {("plant", "rotorpy_se3"), ("plant", "recorded"), ("model", "cf_nomina
            ("model", "cf_knode_ref"), ("model", "cf_knode_ref_state"),
            ("model", "cf_knode_ref_vel"),
            ("mpc", "cascade")}
+# options of the multi-step prediction of recorded flights: composed in conf/multistep.yaml
+MULTISTEP = {("plant", "nanodrone"), ("model", "hold"), ("model", "physics"),
+             ("model", "physics_rates_held")}
 
 
 def options(group: str) -> list[str]:
@@ -49,8 +52,16 @@ TINY_BY_TARGET = {
 @pytest.mark.parametrize("group,option", [(g, o) for g in GROUPS for o in options(g)])
 def test_every_option_composes_and_instantiates(group, option, tmp_path, monkeypatch):
     cascade = (group, option) in CASCADE or group == "mocap"
-    name = "cascade" if cascade else "closed_loop"
+    name = "cascade" if cascade else "multistep" if (group, option) in MULTISTEP else "closed_loop"
     base = [f"{group}={option}"]
+    if (group, option) == ("plant", "nanodrone"):  # a synthetic dataset in the raw format
+        from tests.plants.test_nanodrone import synthetic_raw, write_dataset
+
+        monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "cache"))
+        root = write_dataset(tmp_path / "data", {
+            f"{f}_20251017_run{i}": synthetic_raw(seed=i) for i in (1, 2)
+            for f in ("melon", "multisine", "random1", "random2", "square")})
+        base.append(f"plant.root={root}")
     if (group, option) == ("plant", "recorded"):
         from tests.helpers import synthetic_log
 

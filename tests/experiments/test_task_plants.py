@@ -16,6 +16,7 @@ from tests.conftest import CONF, ROOT, compose_cfg
 pytestmark = pytest.mark.integration
 
 TASKS = sorted(p.stem for p in (ROOT / "tasks").glob("*.py") if p.stem != "__init__")
+NO_PLANT = {"import_flights"}  # tasks that read a data source, not a plant
 PLANTS = sorted(p.stem for p in (CONF / "plant").glob("*.yaml"))
 # Tiny settings per task so that an accepted pair runs in seconds (not which pairs run).
 TINY = {
@@ -27,11 +28,22 @@ TINY = {
     "generate_data": ["data.duration=0.5", "data.train=[{radius:3.0,speed:1.0}]"],
     "cascade": ["model=cf_nominal", "duration=0.3"],
     "cascade_open_loop": ["model=cf_nominal", "duration=0.5", "window=0.2"],
+    "multistep": ["model=physics_rates_held", "bootstrap=20", "horizon=10"],
+    "import_flights": [],  # reads its source (a synthetic dataset: test_a_source_task_runs)
 }
 
 
 def test_every_task_and_plant_is_covered():
     assert set(TINY) == set(TASKS) and {"sim_drag", "rotorpy", "rotorpy_se3", "recorded"} <= set(PLANTS)
+
+
+def _nanodrone(tmp: Path) -> Path:
+    """A synthetic dataset in the real flights' raw format (tests/plants/test_nanodrone)."""
+    from tests.plants.test_nanodrone import synthetic_raw, write_dataset
+
+    return write_dataset(tmp / "data", {
+        f"{f}_20251017_run{i}": synthetic_raw(n=1200, seed=i) for i in (1, 2)
+        for f in ("melon", "multisine", "random1", "random2", "square")})
 
 
 def _recorded(tmp: Path) -> list[str]:
@@ -44,13 +56,15 @@ def _recorded(tmp: Path) -> list[str]:
     return [f"plant.flights=[{','.join(paths)}]"]
 
 
-@pytest.mark.parametrize("task", TASKS)
+@pytest.mark.parametrize("task", sorted(set(TASKS) - NO_PLANT))
 @pytest.mark.parametrize("plant", PLANTS)
 def test_task_plant_pair_runs_or_is_refused_in_one_line(task, plant, tmp_path, monkeypatch,
                                                         capsys):
     monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "cache"))
     module = importlib.import_module(f"tasks.{task}")
     argv = [f"plant={plant}", *TINY[task], *(_recorded(tmp_path) if plant == "recorded" else [])]
+    if plant == "nanodrone":
+        argv.append(f"plant.root={_nanodrone(tmp_path)}")
     try:
         preflight(module.CONFIG, argv)
     except SystemExit as exc:
@@ -66,6 +80,17 @@ def test_task_plant_pair_runs_or_is_refused_in_one_line(task, plant, tmp_path, m
                       else [*argv, f"output_dir={tmp_path / 'out'}", "progress=false"])
     result = run_job(cfg, module.BODY)
     assert result["status"] == "ok" and (tmp_path / "out" / "job.json").exists()
+
+
+@pytest.mark.parametrize("task", sorted(NO_PLANT))
+def test_a_source_task_runs(task, tmp_path, monkeypatch):
+    monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "cache"))
+    module = importlib.import_module(f"tasks.{task}")
+    argv = [f"source.root={_nanodrone(tmp_path)}", *TINY[task]]
+    preflight(module.CONFIG, argv)
+    cfg = compose_cfg(module.CONFIG, [*argv, f"output_dir={tmp_path / 'out'}", "progress=false"])
+    result = run_job(cfg, module.BODY)
+    assert result["status"] == "ok" and (tmp_path / "out" / "flights.parquet").exists()
 
 
 def test_plant_options_follow_the_declared_interfaces():

@@ -1,0 +1,93 @@
+"""Multi-step task: predict a plant's recorded test flights h = 1...H samples ahead.
+
+The task asks the plant for its test logs (the ``logs`` interface: real flights, or logs a
+simulated plant wrote), rolls cfg.model open loop on the recorded rotor speeds from every
+valid start (evaluation.multistep) and writes:
+
+* metrics.parquet: per flight (``traj`` = its stem) and pooled over the test flights
+  (``traj`` = "all"), rows mae_<error> and rmse_<error> for every horizon h (column
+  ``horizon``, steps), and mae_<error>_sum (summed over h = 1...H; horizon empty). The
+  pooled MAE at h = 1, 10, H and summed carries a block-bootstrap 95 % interval (columns
+  ``lo``, ``hi``; resampling the test flights, then blocks of 50 start points).
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pandas as pd
+from omegaconf import DictConfig
+
+from knode_bench.evaluation.multistep import ERRORS, block_bootstrap, flight_errors, summary
+from knode_bench.experiments.common import build, build_model, output_dir
+from knode_bench.records.provenance import config_hash, write_provenance
+from knode_bench.records.tables import METRIC_COLUMNS, write_parquet
+
+log = logging.getLogger(__name__)
+REPORTED = (1, 10)  # horizons (steps) of the published table, besides H
+
+
+def _rows(ids: dict, traj: str, err: dict, horizon: int) -> list[dict]:
+    rows = []
+    for name, curve in summary(err).items():
+        rows += [{**ids, "traj": traj, "metric": name, "value": float(v), "horizon": h + 1}
+                 for h, v in enumerate(curve)]
+        if name.startswith("mae_"):
+            rows.append({**ids, "traj": traj, "metric": f"{name}_sum",
+                         "value": float(curve.sum()), "horizon": None})
+    return rows
+
+
+def _with_intervals(table: pd.DataFrame, intervals: pd.DataFrame) -> pd.DataFrame:
+    """The pooled rows of ``table`` with the bootstrap's lo/hi (a sum: horizon -1)."""
+    table = table.copy()
+    table["horizon"] = table["horizon"].astype("Int64")
+    table["lo"] = table["hi"] = np.nan
+    for r in intervals.itertuples():
+        pick = (table.traj == "all") & (
+            (table.metric == f"{r.metric}_sum") if r.horizon == -1 else
+            ((table.metric == r.metric) & (table.horizon == r.horizon)))
+        table.loc[pick, ["lo", "hi"]] = [r.lo, r.hi]
+    return table
+
+
+def run_multistep(cfg: DictConfig) -> dict:
+    """Metrics of cfg.model predicting the plant's test flights (see the module text)."""
+    out = output_dir(cfg)
+    plant = build(cfg, "plant")
+    model = build_model(cfg)
+    horizon = int(cfg.horizon)
+    ids = {"run_id": f"multistep-{config_hash(cfg)}", "task": "multistep", "model": model.name,
+           "radius": float("nan"), "speed": float("nan"), "plant": plant.name,
+           "seed": int(cfg.seed)}
+    per_flight, rows = {}, []
+    for _, meta, flight in plant.test_logs():
+        err = flight_errors(model, flight, horizon)
+        per_flight[meta["traj_id"]] = err
+        rows += _rows(ids, meta["traj_id"], err, horizon)
+        # the data's own floor at h = 1: a recorded position step minus v dt [m]
+        x = flight[["x", "y", "z"]].to_numpy(float)
+        v = flight[["vx", "vy", "vz"]].to_numpy(float)
+        dt = np.diff(flight["t"].to_numpy(float))[:, None]
+        rows.append({**ids, "traj": meta["traj_id"], "metric": "data_step_residual",
+                     "value": float(np.linalg.norm(np.diff(x, axis=0) - v[:-1] * dt,
+                                                   axis=1).mean()), "horizon": None})
+    if hasattr(plant, "data_facts"):  # aggregates of the import, per flight
+        rows += [{**ids, **{k: v for k, v in r.items() if k != "split"}, "horizon": None}
+                 for r in plant.data_facts()]
+    pooled = {m: np.concatenate([e[m] for e in per_flight.values()]) for m in ERRORS}
+    rows += _rows(ids, "all", pooled, horizon)
+    table = pd.DataFrame(rows, columns=[*METRIC_COLUMNS, "horizon"])
+    rng = np.random.default_rng(int(cfg.seed))
+    shown = sorted({h for h in (*REPORTED, horizon) if h <= horizon})
+    intervals = block_bootstrap(per_flight, shown, int(cfg.bootstrap), rng)
+    table = _with_intervals(table, intervals)
+    write_parquet(table, out / "metrics.parquet")
+    starts = {k: int(next(iter(v.values())).shape[0]) for k, v in per_flight.items()}
+    write_provenance(out, cfg, {"start_points": starts})
+    head = intervals[intervals.horizon == horizon].set_index("metric")["estimate"]
+    log.info(f"[multistep {model.name} on {plant.name}: {len(per_flight)} test flights, "
+             f"{sum(starts.values())} starts] MAE at h={horizon}: "
+             + ", ".join(f"{m} {head[f'mae_{m}']:.4f}" for m in ERRORS))
+    return {"out_dir": out, "metrics": table, "intervals": intervals}

@@ -1,0 +1,222 @@
+"""The real-flights section: multi-step prediction of a real Crazyflie (the nano-drone
+benchmark's flights and protocol), our rows beside the published table.
+
+Reads the study's metrics (tasks.multistep: MAE per horizon, pooled over the test flights
+with block-bootstrap intervals, per flight, and the import's aggregates) and its metadata's
+published table (``meta.published``, JSON in study.parquet).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Callable, Optional
+
+import numpy as np
+import pandas as pd
+
+from reports.tables import Display, Study
+
+SECTION = "real_flights"
+ERRORS = {"position": "m", "velocity": "m/s", "rotation": "rad", "body_rate": "rad/s"}
+HORIZONS = (1, 10, 50)
+
+
+def published(study: Study) -> dict:
+    """The study's published table: {source, horizons, rows: {model: {error: [h..., sum]}}}."""
+    raw = study.meta.get("published")
+    return json.loads(raw) if isinstance(raw, str) and raw else {}
+
+
+def pooled(study: Study) -> pd.DataFrame:
+    """Pooled rows (traj "all") of the MAE metrics: model, error, horizon (-1: the sum),
+    value, lo, hi."""
+    m = study.metrics
+    if m.empty or "horizon" not in m:
+        return pd.DataFrame(columns=["model", "error", "horizon", "value", "lo", "hi"])
+    m = m[(m["traj"] == "all") & m["metric"].str.startswith("mae_")].copy()
+    m["error"] = m["metric"].str.removeprefix("mae_").str.removesuffix("_sum")
+    m["horizon"] = np.where(m["metric"].str.endswith("_sum"), -1,
+                            m["horizon"].fillna(-1).astype(int))
+    cols = ["model", "error", "horizon", "value", *(c for c in ("lo", "hi") if c in m)]
+    return m[cols].reset_index(drop=True)
+
+
+def _cell(rows: pd.DataFrame, model: str, error: str, h: int) -> str:
+    sel = rows[(rows.model == model) & (rows.error == error) & (rows.horizon == h)]
+    if sel.empty:
+        return "n/a"
+    r = sel.iloc[0]
+    digits = 2 if h == -1 else 4
+    ci = (f" [{r.lo:.{digits}f}, {r.hi:.{digits}f}]"
+          if "lo" in r and np.isfinite(r.get("lo", np.nan)) else "")
+    return f"{r.value:.{digits}f}{ci}"
+
+
+def table_lines(rows: pd.DataFrame, pub: dict, models: list[str], show: Display) -> list[str]:
+    """One table per error: our models (with 95 % intervals), then the published rows."""
+    out = []
+    for error, unit in ERRORS.items():
+        out += ["", f"**{error.replace('_', ' ')}** MAE [{unit}]: h = 1 / 10 / 50 samples "
+                f"(10 ms each) and summed over h = 1...50", "",
+                "| model | h = 1 | h = 10 | h = 50 | sum |", "|---|---|---|---|---|"]
+        for model in models:
+            out.append(f"| {show.label(model)} (ours) | "
+                       + " | ".join(_cell(rows, model, error, h) for h in (*HORIZONS, -1))
+                       + " |")
+        for name, values in pub.get("rows", {}).items():
+            v = values.get(error)
+            if v:
+                out.append(f"| {name}, {pub.get('source', 'published')} | "
+                           + " | ".join(f"{x:.4f}" for x in v[:-1]) + f" | {v[-1]:.2f} |")
+    return out
+
+
+def _ratio(rows: pd.DataFrame, model: str, pub_row: Optional[list], error: str, h: int,
+           index: int) -> float:
+    sel = rows[(rows.model == model) & (rows.error == error) & (rows.horizon == h)]
+    if sel.empty or not pub_row:
+        return float("nan")
+    return float(sel.iloc[0].value) / float(pub_row[index]) - 1.0
+
+
+def checks(rows: pd.DataFrame, pub: dict) -> list[str]:
+    """Computed sentences: our hold row against the published naive row (h = 1, 10, 50,
+    sum; position, velocity, rotation), our rates-held physics against the published
+    physics row (h = 10, 50), and whether the rates-held row's body-rate errors equal the
+    hold row's, as the published physics row's equal its naive row's."""
+    prow = pub.get("rows", {})
+    naive = next((v for k, v in prow.items() if k.startswith("naive")), None)
+    physics = prow.get("physics")
+    out = []
+    if naive is not None and "hold" in set(rows.model):
+        dev = [abs(_ratio(rows, "hold", naive.get(e), e, h, i))
+               for e in ("position", "velocity", "rotation")
+               for i, h in enumerate((*HORIZONS, -1))]
+        worst = float(np.nanmax(dev))
+        out.append(f"- Import sanity: our hold row differs from the published naive row by "
+                   f"at most {100 * worst:.1f} % (position, velocity, rotation at h = 1, 10, "
+                   f"50 and summed; the target is 10 %: {'met' if worst <= 0.10 else 'not met'}).")
+    if physics is not None and "physics_rates_held" in set(rows.model):
+        dev = [abs(_ratio(rows, "physics_rates_held", physics.get(e), e, h, i))
+               for e in ("position", "velocity", "rotation")
+               for i, h in ((1, 10), (2, 50))]
+        worst = float(np.nanmax(dev))
+        out.append(f"- Physics: our rates-held physics differs from the published physics row "
+                   f"by at most {100 * worst:.1f} % at h = 10 and 50 (position, velocity, "
+                   f"rotation; the target is 30 %: {'met' if worst <= 0.30 else 'not met'}).")
+        held = rows[(rows.model == "physics_rates_held") & (rows.error == "body_rate")]
+        hold = rows[(rows.model == "hold") & (rows.error == "body_rate")]
+        if len(held) and len(hold):
+            same = np.allclose(held.sort_values("horizon").value.to_numpy(),
+                               hold.sort_values("horizon").value.to_numpy(), rtol=0, atol=0)
+            driven = rows[(rows.model == "physics") & (rows.error == "body_rate")
+                          & (rows.horizon == 50)]
+            worse = (f" Driven by the mixer's torques instead (our 'physics' row), the body "
+                     f"rates' h = 50 error is {float(driven.value.iloc[0]) / float(hold[hold.horizon == 50].value.iloc[0]):.1f}x the hold row's."
+                     if len(driven) and (hold.horizon == 50).any() else "")
+            out.append("- Body rates: our rates-held row's body-rate errors "
+                       + ("equal our hold row's exactly" if same else "differ from our hold "
+                          "row's") + ", as the published physics row's equal its naive row's: "
+                       "a physics model that holds the body rates predicts them as the naive "
+                       "model does." + worse)
+    return out
+
+
+def data_lines(study: Study, rows: pd.DataFrame, pub: dict) -> list[str]:
+    """The import's aggregates: lags, repeats, spikes, and the data's own h = 1 floor."""
+    m = study.metrics
+    facts = m[m["metric"].str.startswith("data_")] if len(m) else m
+    if facts.empty:
+        return []
+    one = facts[facts["job_model"] == facts["job_model"].iloc[0]] if "job_model" in facts \
+        else facts
+    per = one.pivot_table(index="traj", columns="metric", values="value", aggfunc="first")
+    out = ["", "What the import measured (aggregates per flight, all 21 flights):"]
+    if "data_imu_lag" in per:
+        weak = int(per.get("data_imu_lag_weak", pd.Series(dtype=float)).fillna(0).sum())
+        out.append(f"- Alignment of the rotor speeds to the IMU's thrust proxy (imu_lag): "
+                   f"{int(per.data_imu_lag.min())} to {int(per.data_imu_lag.max())} samples "
+                   f"(median {per.data_imu_lag.median():.0f}); correlation peak "
+                   f"{per.data_imu_lag_peak.min():.2f}-{per.data_imu_lag_peak.max():.2f}; "
+                   f"{weak} flight(s) below 0.3 took the others' median.")
+    if "data_repeats_row_pct" in per:
+        out.append(f"- Repeated rows (rows resampled from asynchronous messages): whole rows "
+                   f"{per.data_repeats_row_pct.min():.1f}-{per.data_repeats_row_pct.max():.1f} %"
+                   f" per flight; state {per.data_repeats_state_pct.min():.1f}-"
+                   f"{per.data_repeats_state_pct.max():.1f} %, motors "
+                   f"{per.data_repeats_motors_pct.min():.1f}-{per.data_repeats_motors_pct.max():.1f}"
+                   f" %, commands {per.data_repeats_commands_pct.min():.1f}-"
+                   f"{per.data_repeats_commands_pct.max():.1f} %. No rollout starts on a "
+                   "repeated state row.")
+    if "data_spikes" in per:
+        out.append(f"- Motor spikes (the upstream rule): {int(per.data_spikes.sum())} samples "
+                   f"flagged; missing ERPM samples filled: {int(per.data_missing.sum())}.")
+    if "data_step_residual" in per:
+        res = per.data_step_residual.dropna()
+        ours = rows[(rows.model == "physics_rates_held") & (rows.error == "position")
+                    & (rows.horizon == 1)]
+        theirs = pub.get("rows", {}).get("physics", {}).get("position")
+        gap = (f" Our rates-held physics row's h = 1 position error is "
+               f"{1e3 * (float(ours.value.iloc[0]) - theirs[0]):.1f} mm above the published "
+               "physics row's." if len(ours) and theirs else "")
+        out.append(f"- The data's own floor at h = 1: on the test flights a recorded position "
+                   f"step differs from v dt by {1e3 * res.mean():.1f} mm on average (repeated "
+                   "rows included; the dataset's README measures about 2 mm on the authors' "
+                   "processed, aligned square files, which have no repeats), an error no model "
+                   f"that integrates the recorded velocity can remove at h = 1.{gap}")
+    return out
+
+
+def spread_lines(study: Study, models: list[str], show: Display) -> list[str]:
+    """Per test flight: position MAE at h = 50 of each model (the spread across flights)."""
+    m = study.metrics
+    sel = m[(m["metric"] == "mae_position") & (m["horizon"] == 50) & (m["traj"] != "all")]
+    if sel.empty:
+        return []
+    wide = sel.pivot_table(index="model", columns="traj", values="value", aggfunc="first")
+    flights = list(wide.columns)
+    out = ["", "Per test flight, position MAE at h = 50 [m]:", "",
+           "| model | " + " | ".join(f.replace("_20251017", "") for f in flights) + " |",
+           "|---|" + "---|" * len(flights)]
+    for model in models:
+        if model in wide.index:
+            out.append(f"| {show.label(model)} | "
+                       + " | ".join(f"{wide.loc[model, f]:.4f}" for f in flights) + " |")
+    return out
+
+
+def section(study: Study, fig_dir: Path, show: Display, curves: Callable,
+            absent: Optional[str] = None) -> list[str]:
+    """The section's lines; ``curves``: the figure of error against horizon (figures.py);
+    ``absent``: why the study did not run (the pipeline's record), if it did not."""
+    title = study.meta.get("title") or "Real flights"
+    lines = ["", f"## {title}", ""]
+    if not study.ran:
+        return lines + [f"Not run here: {absent or 'the study has no results'}. The section "
+                        "needs the nano-drone flights (set KNODE_BENCH_REAL_DATA, or "
+                        "`make real-data`)."]
+    pub = published(study)
+    rows = pooled(study)
+    models = study.models()
+    lines += ["Open-loop prediction of a real Crazyflie 2.1 Brushless from every valid start "
+              "sample of the four held-out melon flights, h = 1...50 samples (0.5 s) ahead on "
+              "the recorded rotor speeds, models integrating the quaternion rigid body (the "
+              "benchmark's protocol and split). Our rows carry block-bootstrap 95 % intervals "
+              "(test flights x blocks of 50 start points); the published rows are the "
+              "benchmark's own, on data processed differently (their alignment to simulated "
+              "references and offset removal cannot be reproduced from the raw files)."]
+    lines += checks(rows, pub)
+    lines += table_lines(rows, pub, models, show)
+    path = fig_dir / "real_flights_horizon.png"
+    curves(study.metrics, pub, models, show, path)
+    lines += ["", f"![error against horizon](figures/{path.name})"]
+    lines += spread_lines(study, models, show)
+    lines += data_lines(study, rows, pub)
+    paper = [m for m in models if show.is_paper(m)]
+    lines += ["", (f"The paper's recipe ({', '.join(show.label(m) for m in paper)}) is in the "
+                   "rows above." if paper else
+                   "The paper's recipe: no KNODE model (the paper's or ours) has been trained "
+                   "on these flights yet, so whether it improves multi-step prediction on "
+                   "real flights is not measured here."), ""]
+    return lines
