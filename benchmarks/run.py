@@ -158,6 +158,38 @@ def bench_training(model: str, factor: int, seeds: tuple[int, ...] = (0, 1, 2)) 
           f"against {long_.best_val:.4e} in {long_.seconds:.0f} s)")
 
 
+def bench_real_training(model: str = "knode_real", seeds: tuple[int, ...] = (0, 1, 2),
+                        limit_per_seed: float = 60.0) -> None:
+    """One line: a KNODE's training on the real flights (plant=nanodrone), its seeds trained
+    together as the real_flights study trains them; skipped, in one line, without the data."""
+    import os
+    from pathlib import Path
+
+    from knode_bench.training.build import base_model
+    from knode_bench.training.data import load_or_generate
+    from knode_bench.training.knode import train_knode_ensemble
+
+    root = Path(os.environ.get("KNODE_BENCH_REAL_DATA") or "data/nanodrone-sysid")
+    if not (root / "raw" / "SHA256SUMS").exists():
+        print(f"  {model} on the real flights: skipped (no data at {root}; set "
+              "KNODE_BENCH_REAL_DATA or run make real-data)")
+        return
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose(config_name="train", overrides=[f"model={model}", "plant=nanodrone",
+                                                      f"plant.root={root}"])
+    ds = load_or_generate(cfg.model.data)
+    arch, m = cfg.model.architecture, cfg.model
+    loss = instantiate(m.loss) if m.get("loss") else None
+    start = time.perf_counter()
+    train_knode_ensemble(ds, instantiate(cfg.vehicle), list(arch.inputs), list(arch.outputs),
+                         list(arch.hidden), arch.activation, instantiate(m.training),
+                         list(seeds), model, base=base_model(m), loss=loss)
+    per = (time.perf_counter() - start) / len(seeds)
+    print(f"  {model} on the real flights, seeds {seeds[0]}-{seeds[-1]} trained together: "
+          f"{per * len(seeds):.1f} s, {per:.1f} s per seed (<= {limit_per_seed:.0f} s per "
+          f"seed: {'PASS' if per <= limit_per_seed else 'FAIL'})")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--duration", type=float, default=20.0, help="flight length, s")
@@ -180,6 +212,8 @@ def main() -> None:
         for model in args.train_models:
             print(f"\nKNODE training (model={model}, its full dataset)")
             bench_training(model, 10)
+        print("\nKNODE training on the real flights")
+        bench_real_training()
         return
     for name, overrides in SCHEMES:
         if args.quick and "exact" in name:
@@ -209,6 +243,8 @@ def main() -> None:
         for model in args.train_models:
             print(f"\nKNODE training (model={model}, its full dataset)")
             bench_training(model, 10)
+        print("\nKNODE training on the real flights")
+        bench_real_training()
 
 
 if __name__ == "__main__":

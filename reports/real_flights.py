@@ -28,18 +28,83 @@ def published(study: Study) -> dict:
     return json.loads(raw) if isinstance(raw, str) and raw else {}
 
 
-def pooled(study: Study) -> pd.DataFrame:
-    """Pooled rows (traj "all") of the MAE metrics: model, error, horizon (-1: the sum),
-    value, lo, hi."""
+def pooled(study: Study, split: str = "test") -> pd.DataFrame:
+    """Pooled rows (traj "all") of the MAE metrics on one split's flights: model, error,
+    horizon (-1: the sum), value, lo, hi; a model with several seeds: the median of its
+    seeds' values, the interval from the lowest lo to the highest hi (every seed's)."""
+    cols = ["model", "error", "horizon", "value", "lo", "hi", "seeds"]
     m = study.metrics
     if m.empty or "horizon" not in m:
-        return pd.DataFrame(columns=["model", "error", "horizon", "value", "lo", "hi"])
+        return pd.DataFrame(columns=cols)
     m = m[(m["traj"] == "all") & m["metric"].str.startswith("mae_")].copy()
+    if "split" in m:
+        m = m[m["split"].fillna("test") == split]
+    for c in ("lo", "hi"):
+        m[c] = m[c] if c in m else np.nan
     m["error"] = m["metric"].str.removeprefix("mae_").str.removesuffix("_sum")
     m["horizon"] = np.where(m["metric"].str.endswith("_sum"), -1,
                             m["horizon"].fillna(-1).astype(int))
-    cols = ["model", "error", "horizon", "value", *(c for c in ("lo", "hi") if c in m)]
-    return m[cols].reset_index(drop=True)
+    out = (m.groupby(["model", "error", "horizon"], sort=False)
+           .agg(value=("value", "median"), lo=("lo", "min"), hi=("hi", "max"),
+                seeds=("seed", "nunique")).reset_index())
+    return out[cols]
+
+
+def best_on_validation(study: Study, models: list[str]) -> Optional[str]:
+    """Our model with the lowest summed position and velocity MAE on the validation
+    flights, each over the hold row's (the median over a model's seeds); None without
+    validation rows."""
+    val = pooled(study, "val")
+    score = {}
+    for model in models:
+        parts = []
+        for error in ("position", "velocity"):
+            own = val[(val.model == model) & (val.error == error) & (val.horizon == -1)]
+            hold = val[(val.model == "hold") & (val.error == error) & (val.horizon == -1)]
+            if own.empty or hold.empty:
+                break
+            parts.append(float(own.value.iloc[0]) / float(hold.value.iloc[0]))
+        if len(parts) == 2:
+            score[model] = sum(parts)
+    return min(score, key=score.get) if score else None
+
+
+def verdict(rows: pd.DataFrame, pub: dict, best: str, show: Display) -> list[str]:
+    """Whether ``best`` beats the best published row at h = 50 and on the summed MAE for
+    position and velocity, its 95 % interval clear of the published value, and both of our
+    physics rows at every h >= 10 on position, velocity and rotation."""
+    out = [f"- The best of our models on the validation flights (summed position and "
+           f"velocity MAE over the hold row's): **{show.label(best)}**."]
+    names = list(pub.get("rows", {}))
+    for error in ("position", "velocity"):
+        for h, index, what in ((50, 2, "h = 50"), (-1, 3, "the summed MAE")):
+            ours = rows[(rows.model == best) & (rows.error == error) & (rows.horizon == h)]
+            values = {n: pub["rows"][n][error][index] for n in names if pub["rows"][n].get(error)}
+            if ours.empty or not values:
+                continue
+            top = min(values, key=values.get)
+            r = ours.iloc[0]
+            clear = bool(np.isfinite(r.hi) and r.hi < values[top])
+            out.append(f"- {error.capitalize()}, {what}: ours {r.value:.4g} [{r.lo:.4g}, "
+                       f"{r.hi:.4g}] against the best published row ({top}) {values[top]:.4g}:"
+                       + (" better, the interval clear of it." if clear else
+                          (" better, but the interval reaches it." if r.value < values[top]
+                           else f" not better ({100 * (r.value / values[top] - 1):+.1f} %).")))
+    worse = []
+    for error in ("position", "velocity", "rotation"):
+        own = rows[(rows.model == best) & (rows.error == error) & (rows.horizon >= 10)]
+        for phys in ("physics_rates_held", "physics"):
+            ref = rows[(rows.model == phys) & (rows.error == error) & (rows.horizon >= 10)]
+            if own.empty or ref.empty:
+                continue
+            merged = own.merge(ref, on="horizon", suffixes=("", "_ref"))
+            lost = merged[merged.value >= merged.value_ref]
+            if len(lost):
+                worse.append(f"{error} against {show.label(phys)} at {len(lost)} horizons")
+    out.append("- Against both of our physics rows at every h >= 10 (position, velocity, "
+               "rotation): " + ("better everywhere." if not worse else
+                                "not better for " + "; ".join(worse) + "."))
+    return out
 
 
 def _cell(rows: pd.DataFrame, model: str, error: str, h: int) -> str:
@@ -61,7 +126,9 @@ def table_lines(rows: pd.DataFrame, pub: dict, models: list[str], show: Display)
                 f"(10 ms each) and summed over h = 1...50", "",
                 "| model | h = 1 | h = 10 | h = 50 | sum |", "|---|---|---|---|---|"]
         for model in models:
-            out.append(f"| {show.label(model)} (ours) | "
+            seeds = rows[(rows.model == model) & (rows.error == error)]["seeds"]
+            tag = f", {int(seeds.max())} seeds" if len(seeds) and seeds.max() > 1 else ""
+            out.append(f"| {show.label(model)} (ours{tag}) | "
                        + " | ".join(_cell(rows, model, error, h) for h in (*HORIZONS, -1))
                        + " |")
         for name, values in pub.get("rows", {}).items():
@@ -207,16 +274,38 @@ def section(study: Study, fig_dir: Path, show: Display, curves: Callable,
               "benchmark's own, on data processed differently (their alignment to simulated "
               "references and offset removal cannot be reproduced from the raw files)."]
     lines += checks(rows, pub)
+    best = best_on_validation(study, [m for m in models if m != "hold"])
+    if best is not None:
+        lines += verdict(rows, pub, best, show)
     lines += table_lines(rows, pub, models, show)
     path = fig_dir / "real_flights_horizon.png"
     curves(study.metrics, pub, models, show, path)
     lines += ["", f"![error against horizon](figures/{path.name})"]
     lines += spread_lines(study, models, show)
     lines += data_lines(study, rows, pub)
-    paper = [m for m in models if show.is_paper(m)]
-    lines += ["", (f"The paper's recipe ({', '.join(show.label(m) for m in paper)}) is in the "
-                   "rows above." if paper else
-                   "The paper's recipe: no KNODE model (the paper's or ours) has been trained "
-                   "on these flights yet, so whether it improves multi-step prediction on "
-                   "real flights is not measured here."), ""]
+    lines += ["", recipe_sentence(rows, models, show), ""]
     return lines
+
+
+def recipe_sentence(rows: pd.DataFrame, models: list[str], show: Display) -> str:
+    """Whether the paper's recipe improves multi-step prediction on these flights: its
+    summed MAE against the physics it is built on (the nominal rigid body, 'physics') and
+    the best physics row, per error."""
+    paper = [m for m in models if show.is_paper(m)]
+    if not paper:
+        return ("The paper's recipe: no KNODE model in the paper's recipe ran on these "
+                "flights, so whether it improves multi-step prediction here is not measured.")
+    m = paper[0]
+    parts = []
+    for error in ERRORS:
+        own = rows[(rows.model == m) & (rows.error == error) & (rows.horizon == -1)]
+        refs = {p: rows[(rows.model == p) & (rows.error == error) & (rows.horizon == -1)]
+                for p in ("physics", "physics_rates_held")}
+        if own.empty or any(r.empty for r in refs.values()):
+            continue
+        v = float(own.value.iloc[0])
+        parts.append(f"{error.replace('_', ' ')} {v / float(refs['physics'].value.iloc[0]):.2f}x"
+                     f" / {v / float(refs['physics_rates_held'].value.iloc[0]):.2f}x")
+    return (f"The paper's recipe ({show.label(m)}) on real flights, summed MAE over the "
+            f"physics it corrects / over the rates-held physics: {', '.join(parts)} (below "
+            "1: it improves multi-step prediction; closed loop is not tested on real flights).")

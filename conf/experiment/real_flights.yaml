@@ -2,8 +2,13 @@
 # Real flights: predict a real Crazyflie 2.1 Brushless h = 1...50 samples (0.5 s) ahead on
 # its recorded rotor speeds, from every valid start of the four held-out melon flights (the
 # nano-drone benchmark's protocol and split), side by side with the published table.
+# Models: hold, the two physics rows, the paper's KNODE recipe (knode_real_paper: one-step
+# loss, the simulation recipe's 3 200 gradient steps) and ours (knode_real: rates-held
+# physics + an acceleration residual, multi-step loss), each KNODE for seeds 0-2 (trained
+# together as one ensemble by its first job); every model predicts the validation flights
+# (split=val: the report chooses the best model there) and the melon test flights.
 # Needs the flights (KNODE_BENCH_REAL_DATA, or make real-data); without them the pipeline
-# records the study as missing. One job per model (seed: the bootstrap's generator).
+# records the study as missing. seed: the model's and the bootstrap's.
 #   python -m tasks.multistep -m +experiment=real_flights
 defaults:
   - override /hydra/launcher: joblib_batched
@@ -11,6 +16,7 @@ defaults:
 
 study: real_flights
 progress: false
+train_together: [0, 1, 2]
 
 meta:
   title: "Real flights: multi-step prediction of a real Crazyflie"
@@ -22,7 +28,7 @@ meta:
   description: "MAE of open-loop prediction h = 1...50 samples ahead on the melon test flights, against the published table."
   requires: {env: KNODE_BENCH_REAL_DATA, default: data/nanodrone-sysid, file: raw/SHA256SUMS,
              what: "the nano-drone benchmark's real flights"}
-  quick: ["bootstrap=100"]
+  quick: ["bootstrap=100", "seed=0", "split=test"]
   # the published table (Busetto et al., Control Engineering Practice 2026, as the dataset's
   # README gives it): test = melon, MAE at h = 1, 10, 50 and summed over h = 1...50. Their
   # processing differs from ours: their rows are aligned to simulated references (not
@@ -47,5 +53,8 @@ hydra:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
     params:
-      model: hold,physics_rates_held,physics
-      seed: 0
+      model: hold,physics_rates_held,physics,knode_real_paper,knode_real
+      split: val,test
+      seed: 0,1,2
+    seed_free: [model=hold, model=physics_rates_held, model=physics]
+    cell_keys: [traj, radius, speed, scenario, event, seed, split]

@@ -5,6 +5,7 @@
 # test melon); val null = the last run of each training family.
 defaults:
   - nanodrone_schema
+  - override /vehicle@_global_.vehicle: crazyflie_brushless   # the vehicle these flights are of
   - _self_
 _target_: knode_bench.plants.nanodrone_plant.NanodronePlant
 root: ${oc.env:KNODE_BENCH_REAL_DATA,data/nanodrone-sysid}

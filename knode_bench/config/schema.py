@@ -20,7 +20,8 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 
 from knode_bench.config.resolvers import register_resolvers
 from knode_bench.config.checks import (Rule, event_rule as _event_rule, flight_duration, integer,
-                                       list_of, is_multiple as _multiple, optional, positive)
+                                       list_of, is_multiple as _multiple, one_of, optional,
+                                       positive)
 from knode_bench.config.structured import (budgeted, builds, make_importable,
                                            signature_defaults)
 
@@ -116,6 +117,16 @@ class DataConf:
 
 
 @dataclass
+class RealDataConf:
+    """data=nanodrone (training/real_data.py): a plant's recorded flights as training data."""
+
+    generator: str = "knode_bench.training.real_data.generate"
+    plant: Any = "${plant}"
+    vehicle: Any = "${vehicle}"
+    fill_repeats: bool = True  # repeated state rows interpolated between their neighbours
+
+
+@dataclass
 class ArchitectureConf:
     inputs: List[str] = MISSING  # state/input names the residual sees
     outputs: List[str] = MISSING  # state-derivative components it adds to
@@ -147,6 +158,7 @@ class KNODEModelConf(LearnedModelConf):
     budget: str = "steps"  # a fraction < 1: the full data's gradient steps, or its epochs
     architecture: ArchitectureConf = field(default_factory=ArchitectureConf)
     training: KNODETrainingConf = field(default_factory=KNODETrainingConf)
+    loss: Any = None  # null: the paper's one-step loss; or e.g. training.multistep_loss
 
 
 OnlineSettingsConf = builds(P + "training.online.OnlineSettings")
@@ -320,12 +332,14 @@ class MultistepConf(TaskConf):
     """Open-loop prediction of recorded flights h = 1...horizon samples ahead."""
 
     rules: ClassVar[Mapping[str, Rule]] = {**TaskConf.rules, "horizon": integer(1),
-                                           "bootstrap": integer(1)}
+                                           "bootstrap": integer(1),
+                                           "split": one_of("test", "val")}
     plant_interfaces: ClassVar[Sequence[str]] = ("rotor_logs",)
 
     task: str = "multistep"
     horizon: int = 50  # samples (0.5 s at 100 Hz)
     bootstrap: int = 1000  # block-bootstrap resamples of the intervals
+    split: str = "test"  # the flights predicted: test, or val (to choose a best model)
     drag: Any = None
     model: Any = MISSING
 
@@ -422,6 +436,7 @@ def register_configs() -> None:
     cs.store(group="mpc", name="cascade_mpc_schema", node=CascadeMPCConf)
     cs.store(group="data", name="cascade_data_schema", node=CascadeDataConf)
     cs.store(group="data", name="envelope_data_schema", node=EnvelopeDataConf)
+    cs.store(group="data", name="real_data_schema", node=RealDataConf)
     cs.store(group="vehicle", name="vehicle_schema", node=VehicleConf)
     cs.store(group="drag", name="drag_schema", node=DragConf)
     cs.store(group="plant", name="plant_schema", node=PlantConf)

@@ -21,6 +21,7 @@ from omegaconf import DictConfig
 
 from knode_bench.evaluation.multistep import ERRORS, block_bootstrap, flight_errors, summary
 from knode_bench.experiments.common import build, build_model, output_dir
+from knode_bench.models.multistep import DynamicsPredictor
 from knode_bench.records.provenance import config_hash, write_provenance
 from knode_bench.records.tables import METRIC_COLUMNS, write_parquet
 
@@ -57,12 +58,16 @@ def run_multistep(cfg: DictConfig) -> dict:
     out = output_dir(cfg)
     plant = build(cfg, "plant")
     model = build_model(cfg)
+    if not hasattr(model, "predict"):  # a dynamics model (a KNODE on the real flights)
+        model = DynamicsPredictor(model, model.vehicle)
     horizon = int(cfg.horizon)
     ids = {"run_id": f"multistep-{config_hash(cfg)}", "task": "multistep", "model": model.name,
            "radius": float("nan"), "speed": float("nan"), "plant": plant.name,
-           "seed": int(cfg.seed)}
+           "seed": int(cfg.seed), "split": str(cfg.split)}
     per_flight, rows = {}, []
-    for _, meta, flight in plant.test_logs():
+    logs = plant.test_logs() if cfg.split == "test" else [
+        (split, meta, log) for split, meta, log in plant.logs() if split == "val"]
+    for _, meta, flight in logs:
         err = flight_errors(model, flight, horizon)
         per_flight[meta["traj_id"]] = err
         rows += _rows(ids, meta["traj_id"], err, horizon)
@@ -78,7 +83,7 @@ def run_multistep(cfg: DictConfig) -> dict:
                  for r in plant.data_facts()]
     pooled = {m: np.concatenate([e[m] for e in per_flight.values()]) for m in ERRORS}
     rows += _rows(ids, "all", pooled, horizon)
-    table = pd.DataFrame(rows, columns=[*METRIC_COLUMNS, "horizon"])
+    table = pd.DataFrame(rows, columns=[*METRIC_COLUMNS, "horizon", "split"])
     rng = np.random.default_rng(int(cfg.seed))
     shown = sorted({h for h in (*REPORTED, horizon) if h <= horizon})
     intervals = block_bootstrap(per_flight, shown, int(cfg.bootstrap), rng)
@@ -87,7 +92,7 @@ def run_multistep(cfg: DictConfig) -> dict:
     starts = {k: int(next(iter(v.values())).shape[0]) for k, v in per_flight.items()}
     write_provenance(out, cfg, {"start_points": starts})
     head = intervals[intervals.horizon == horizon].set_index("metric")["estimate"]
-    log.info(f"[multistep {model.name} on {plant.name}: {len(per_flight)} test flights, "
+    log.info(f"[multistep {model.name} on {plant.name}: {len(per_flight)} {cfg.split} flights, "
              f"{sum(starts.values())} starts] MAE at h={horizon}: "
              + ", ".join(f"{m} {head[f'mae_{m}']:.4f}" for m in ERRORS))
     return {"out_dir": out, "metrics": table, "intervals": intervals}

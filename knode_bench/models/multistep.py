@@ -15,6 +15,8 @@ from typing import ClassVar, Sequence
 import numpy as np
 
 from knode_bench.integrators import rk4_step
+from knode_bench.models.base import DynamicsModel
+from knode_bench.physics.layout import QUATERNION_LAYOUT
 from knode_bench.physics.params import VehicleParams
 from knode_bench.physics.quaternion import normalised, quat_xdot, rotor_wrench
 
@@ -62,5 +64,28 @@ class RigidBodyPredictor:
         for k in range(u.shape[1]):
             for _ in range(self.substeps):
                 x = normalised(rk4_step(f, x, u[:, k], h))
+            out[:, k] = x
+        return out
+
+
+class DynamicsPredictor:
+    """Any model on the quaternion layout (a KNODE trained on real flights: physics part
+    QuaternionNominalModel) as a predictor: RK4 of its xdot at the samples' interval, the
+    rotor speeds through its vehicle's mixer, the quaternion renormalised each step."""
+
+    def __init__(self, model: DynamicsModel, vehicle: VehicleParams) -> None:
+        if model.layout != QUATERNION_LAYOUT:
+            raise ValueError(f"model={model.name} is invalid for tasks.multistep; allowed: a "
+                             "model on the quaternion layout (hold, physics*, a KNODE on "
+                             "data=nanodrone)")
+        self.model, self.vehicle, self.name = model, vehicle, model.name
+
+    def predict(self, x0: np.ndarray, omega: np.ndarray, dt: float) -> np.ndarray:
+        """(S, H, 13) states after each of the H samples of omega (S, H, 4) [rad/s]."""
+        x = np.asarray(x0, float)
+        u = rotor_wrench(np.asarray(omega, float), self.vehicle)
+        out = np.empty((x.shape[0], u.shape[1], x.shape[1]))
+        for k in range(u.shape[1]):
+            x = normalised(rk4_step(self.model.xdot, x, u[:, k], dt))
             out[:, k] = x
         return out

@@ -6,7 +6,8 @@ from typing import Optional
 
 from knode_bench.models.base import DynamicsModel
 from knode_bench.physics.dynamics import nominal_xdot, plant_xdot
-from knode_bench.physics.layout import TRANSLATIONAL_LAYOUT
+from knode_bench.physics.layout import QUATERNION_LAYOUT, TRANSLATIONAL_LAYOUT
+from knode_bench.physics.quaternion import quat_xdot
 from knode_bench.physics.translational import translational_xdot
 from knode_bench.physics.ops import Array, Ops
 from knode_bench.physics.params import DragParams, VehicleParams
@@ -23,6 +24,21 @@ class NominalModel(DynamicsModel):
 
     def xdot(self, x: Array, u: Array, ops: Optional[Ops] = None) -> Array:
         return nominal_xdot(x, u, self.vehicle, ops)
+
+
+class QuaternionNominalModel(DynamicsModel):
+    """Rigid-body dynamics on the 13-D quaternion state (physics/quaternion.py): the physics
+    part of models of real flights. ``hold_rates``: body rates held (no torque model)."""
+    reusable = True
+
+    name = "nominal_quat"
+    layout = QUATERNION_LAYOUT
+
+    def __init__(self, vehicle: VehicleParams, hold_rates: bool = False) -> None:
+        self.vehicle, self.hold_rates = vehicle, bool(hold_rates)
+
+    def xdot(self, x: Array, u: Array, ops: Optional[Ops] = None) -> Array:
+        return quat_xdot(x, u, self.vehicle, ops, self.hold_rates)
 
 
 class OracleModel(DynamicsModel):

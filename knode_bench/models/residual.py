@@ -29,6 +29,7 @@ FEATURE_NAMES: tuple[str, ...] = QUADROTOR_LAYOUT.features  # of the default (12
 SCALE_FLOORS: dict[str, float] = {
     **{n: 1.0 for n in ("x", "y", "z")}, **{n: 0.3 for n in ("vx", "vy", "vz")},
     **{n: 0.05 for n in ("phi", "theta", "psi")}, **{n: 0.3 for n in ("p", "q", "r")},
+    **{n: 0.05 for n in ("qx", "qy", "qz", "qw")},  # 1, the quaternion layout (real flights)
     "thrust": 0.3, "mx": 3e-3, "my": 3e-3, "mz": 5e-4,
     **{n: 0.3 for n in ("ax", "ay", "az")},  # m/s^2, acceleration commands of the cascade
 }

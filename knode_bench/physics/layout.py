@@ -73,7 +73,16 @@ TRANSLATIONAL_LAYOUT = Layout(state=STATE_NAMES[:6], inputs=("ax", "ay", "az"),
                               groups=(T_POS, T_VEL))
 
 
-KNOWN_LAYOUTS: tuple[Layout, ...] = (QUADROTOR_LAYOUT, TRANSLATIONAL_LAYOUT)
+# Quaternion layout of real flights (physics/quaternion.py): the attitude as a unit
+# quaternion [qx, qy, qz, qw] (1, body to world, scalar last) instead of Z-X-Y Euler angles,
+# which are singular at roll +-pi/2 (real aggressive flights reach 1.4 rad).
+Q_QUAT = slice(6, 10)  # 1
+Q_OMEGA = slice(10, 13)  # rad/s
+QUATERNION_LAYOUT = Layout(state=(*STATE_NAMES[:6], "qx", "qy", "qz", "qw", "p", "q", "r"),
+                           inputs=INPUT_NAMES, groups=(POS, VEL, Q_QUAT, Q_OMEGA))
+
+
+KNOWN_LAYOUTS: tuple[Layout, ...] = (QUADROTOR_LAYOUT, TRANSLATIONAL_LAYOUT, QUATERNION_LAYOUT)
 
 
 def layout_from_dict(d: dict) -> Layout:

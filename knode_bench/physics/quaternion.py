@@ -16,12 +16,12 @@ from __future__ import annotations
 
 from typing import Optional
 
+from knode_bench.physics.layout import POS, Q_OMEGA as OMEGA, Q_QUAT as QUAT, VEL
 from knode_bench.physics.ops import Array, Ops, ops_for
 from knode_bench.physics.params import VehicleParams
 from knode_bench.physics.rotations import Mat3, Vec3, cross
 
-NXQ = 13  # state size: position 3, velocity 3, quaternion 4, body rates 3
-POS, VEL, QUAT, OMEGA = slice(0, 3), slice(3, 6), slice(6, 10), slice(10, 13)
+NXQ = 13  # state size: position 3, velocity 3, quaternion 4, body rates 3 (QUATERNION_LAYOUT)
 
 
 def quat_to_rotation(qx: Array, qy: Array, qz: Array, qw: Array) -> Mat3:

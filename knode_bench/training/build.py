@@ -40,7 +40,8 @@ def _setup(cfg: DictConfig) -> dict:
     node = OmegaConf.to_container(cfg, resolve=True)
     whole = float(node.get("data_fraction", 1.0)) >= 1.0
     return {k: v for k, v in node.items() if k != "checkpoint" and not k.startswith("_")
-            and not (k == "base" and v is None)  # no base = the 12-D nominal (old hashes)
+            and not (k in ("base", "loss") and v is None)  # the 12-D nominal, the one-step
+            # loss (the hashes of models trained before either was a setting)
             and not (whole and k in FRACTION_KEYS)}  # no effect on the full data (old hashes)
 
 
@@ -60,10 +61,12 @@ def base_model(cfg: DictConfig):
 
 
 def setup_node(**settings) -> DictConfig:
-    """The config node of a learned model from its factory's arguments (a null base is left
-    out: the 12-D nominal model, as in the hashes of earlier model files)."""
-    if settings.get("base") is None:
-        settings.pop("base", None)
+    """The config node of a learned model from its factory's arguments (a null base or loss
+    is left out: the 12-D nominal model and the one-step loss, as in the hashes of earlier
+    model files)."""
+    for key in ("base", "loss"):
+        if settings.get(key) is None:
+            settings.pop(key, None)
     return OmegaConf.create(settings)
 
 
@@ -150,7 +153,8 @@ def _build_together(cfg: DictConfig, seeds: list[int], force: bool, progress: bo
             list(arch.hidden), arch.activation, instantiate(cfg.training), members, name,
             Progress(f"train {name} seed{'s' if len(members) > 1 else ''} "
                      f"{', '.join(map(str, members))}", progress),
-            float(cfg.data_fraction), base_model(cfg), str(cfg.subsample), str(cfg.budget))
+            float(cfg.data_fraction), base_model(cfg), str(cfg.subsample), str(cfg.budget),
+            instantiate(cfg.loss) if cfg.get("loss") else None)
         built = {}
         for s, res in zip(members, results):
             log.info(f"trained {name} seed {s} in {res.seconds:.1f} s (an ensemble of "
@@ -173,7 +177,8 @@ def _build_together(cfg: DictConfig, seeds: list[int], force: bool, progress: bo
             "architecture.activation": one_of(*ACTIVATIONS)})
 def knode_model(name: str, vehicle: DictConfig, checkpoint, seed: int, data_fraction: float,
                 subsample: str, budget: str, architecture: DictConfig, training: DictConfig,
-                data: DictConfig, base: Optional[DictConfig] = None, force: bool = False,
+                data: DictConfig, base: Optional[DictConfig] = None,
+                loss: Optional[DictConfig] = None, force: bool = False,
                 progress: bool = True, together: Optional[list] = None) -> ResidualModel:
     """KNODE (Sec. III-D): train an MLP residual on the data spec's flights, or reuse it.
 
@@ -183,10 +188,13 @@ def knode_model(name: str, vehicle: DictConfig, checkpoint, seed: int, data_frac
     ``together``: other seeds of the same setup to train with this one, as one ensemble,
     when this one has to be built (those the cache lacks; every one with ``force``); each
     member keeps its own cache entry and equals its lone training. A runtime argument, in no
-    hash: the train task passes it for ``seeds=[...]``."""
+    hash: the train task passes it for ``seeds=[...]``. ``loss``: the training loss (a
+    node with a _target_, e.g. training.multistep_loss.MultiStepLoss); null: the paper's
+    one-step loss."""
     cfg = setup_node(name=name, vehicle=vehicle, checkpoint=checkpoint, seed=seed,
                      data_fraction=data_fraction, subsample=subsample, budget=budget,
-                     architecture=architecture, training=training, data=data, base=base)
+                     architecture=architecture, training=training, data=data, base=base,
+                     loss=loss)
     return load_or_build("KNODEModel", cfg,
                          lambda: _build_together(cfg, list(together or []), force, progress),
                          force)

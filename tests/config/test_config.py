@@ -29,7 +29,8 @@ CASCADE = {("plant", "rotorpy_se3"), ("plant", "recorded"), ("model", "cf_nomina
            ("mpc", "cascade")}
 # options of the multi-step prediction of recorded flights: composed in conf/multistep.yaml
 MULTISTEP = {("plant", "nanodrone"), ("model", "hold"), ("model", "physics"),
-             ("model", "physics_rates_held")}
+             ("model", "physics_rates_held"), ("model", "knode_real"),
+             ("model", "knode_real_paper")}
 
 
 def options(group: str) -> list[str]:
@@ -54,7 +55,8 @@ def test_every_option_composes_and_instantiates(group, option, tmp_path, monkeyp
     cascade = (group, option) in CASCADE or group == "mocap"
     name = "cascade" if cascade else "multistep" if (group, option) in MULTISTEP else "closed_loop"
     base = [f"{group}={option}"]
-    if (group, option) == ("plant", "nanodrone"):  # a synthetic dataset in the raw format
+    if (group, option) == ("plant", "nanodrone") or option.startswith("knode_real"):
+        # a synthetic dataset in the raw format
         from tests.plants.test_nanodrone import synthetic_raw, write_dataset
 
         monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "cache"))
@@ -62,13 +64,16 @@ def test_every_option_composes_and_instantiates(group, option, tmp_path, monkeyp
             f"{f}_20251017_run{i}": synthetic_raw(seed=i) for i in (1, 2)
             for f in ("melon", "multisine", "random1", "random2", "square")})
         base.append(f"plant.root={root}")
+    if option.startswith("knode_real"):  # learned on the synthetic flights: tiny
+        base += ["model.training.epochs=1", "model.architecture.hidden=[4]"]
     if (group, option) == ("plant", "recorded"):
         from tests.helpers import synthetic_log
 
         synthetic_log().to_parquet(tmp_path / "log.parquet")
         base.append(f"plant.flights=[{{path:{tmp_path / 'log.parquet'},split:test}}]")
     cfg = compose_cfg(name, base)
-    tiny = TINY_BY_TARGET.get(cfg[group]["_target_"]) if group == "model" else None
+    tiny = (TINY_BY_TARGET.get(cfg[group]["_target_"]) if group == "model"
+            and (group, option) not in MULTISTEP else None)
     if tiny is not None:  # learned models: build a tiny one in a scratch cache
         monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path))
         extra = ["model.data.validation=[{radius:0.75,speed:0.5,duration:1.0}]"] if cascade else []

@@ -31,12 +31,23 @@ def real_root() -> Path:
     return DATA
 
 
-def _multistep(root, model, tmp_path):
+def _multistep(root, model, tmp_path, *extra):
     from knode_bench.experiments.multistep import run_multistep
 
     cfg = compose_cfg("multistep", [f"model={model}", f"plant.root={root}", "bootstrap=50",
-                                    f"output_dir={tmp_path / model}", "progress=false"])
+                                    f"output_dir={tmp_path / model / str(abs(hash(extra)))}",
+                                    "progress=false", *extra])
     return run_multistep(cfg)
+
+
+def test_seed_free_predictors_do_not_depend_on_the_seed(real_root, tmp_path):
+    """The real_flights study runs hold and the physics rows for seed 0 only: their
+    predictions (every value) are the same for another seed; only the bootstrap draws
+    with the seed."""
+    for model in ("hold", "physics_rates_held"):
+        a = _multistep(real_root, model, tmp_path, "seed=0", "horizon=10")["metrics"]
+        b = _multistep(real_root, model, tmp_path, "seed=2", "horizon=10")["metrics"]
+        assert a["value"].equals(b["value"]), model
 
 
 def test_import_counts_and_cross_check(real_root, tmp_path):

@@ -51,8 +51,14 @@ def test_study_grids_keep_every_other_job():
         assert all("seed=" + str(params["seed"]).split(",")[0] not in j for j in dropped)
 
 
+# the real flights' seed-free predictors need the real data: tests/experiments/
+# test_real_flights.py checks them (their point estimates; the bootstrap draws with the seed)
+CLOSED_LOOP = [(s, sel) for s, sel in seed_free_studies()
+               if OmegaConf.load(CONF_DIR / "experiment" / f"{s}.yaml").meta.task == "closed_loop"]
+
+
 @pytest.mark.integration
-@pytest.mark.parametrize("study,selectors", seed_free_studies())
+@pytest.mark.parametrize("study,selectors", CLOSED_LOOP)
 def test_seed_free_jobs_do_not_depend_on_the_seed(tmp_path, study, selectors):
     node = OmegaConf.load(CONF_DIR / "experiment" / f"{study}.yaml")
     assert node.meta.task == "closed_loop", "only closed-loop studies' seed-free jobs are tested"
