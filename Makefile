@@ -6,7 +6,7 @@ STAMP   := $(VENV)/.installed
 TORCH   := torch==2.13.0
 WARM    := import sys; sys.dont_write_bytecode = False; import
 
-.PHONY: help venv test test-all bench acceptance closed-loop reproduce-quick reproduce-paper reproduce-all studies real-data clean
+.PHONY: help venv test test-all bench acceptance closed-loop reproduce-quick reproduce-paper reproduce-all studies real-data bench-extra clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -47,6 +47,10 @@ bench: $(STAMP)  ## performance figures and ratios (MPC solve times, per-job ove
 	$(PYTHON) -m benchmarks.overhead
 	$(PYTHON) -m benchmarks.speedups
 	$(PYTHON) -m benchmarks.run
+
+bench-extra: $(STAMP)  ## the bench-only extra: l4casadi, built against the installed torch
+	$(PYTHON) -m pip install -q "scikit-build==0.17.6" "cmake>=3.27" "ninja>=1.11"
+	CMAKE_POLICY_VERSION_MINIMUM=3.5 $(PYTHON) -m pip install --no-build-isolation "l4casadi==2.0.0"
 
 closed-loop: $(STAMP)  ## one example flight: nominal MPC on a 5 m lemniscate
 	$(PYTHON) -m tasks.closed_loop model=nominal traj=lemniscate radius=5 speed=1.0

@@ -200,6 +200,8 @@ def main() -> None:
                         help="models whose training is benchmarked")
     parser.add_argument("--only-training", action="store_true", help="only the training part")
     parser.add_argument("--only-online", action="store_true", help="only the online-KNODE part")
+    parser.add_argument("--only-l4casadi", action="store_true",
+                        help="only the l4casadi comparison")
     args = parser.parse_args()
     register_configs()
     print(f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}")
@@ -207,6 +209,11 @@ def main() -> None:
     rows = {}
     if args.only_online:
         bench_online(args.duration)
+        return
+    if args.only_l4casadi:
+        from benchmarks.l4casadi_bench import bench_l4casadi
+
+        bench_l4casadi(args.duration)
         return
     if args.only_training:
         for model in args.train_models:
@@ -238,6 +245,10 @@ def main() -> None:
               f"tracking given up by RTI: {100 * (fast['rmse'] / ref['rmse'] - 1):+.2f} % RMSE, "
               f"{100 * (fast['dtw'] / ref['dtw'] - 1):+.2f} % DTW")
     bench_learned(args.duration)
+    print("\nour MLP C kernel against l4casadi, the same KNODE-MPC solve")
+    from benchmarks.l4casadi_bench import bench_l4casadi
+
+    bench_l4casadi(args.duration)
     bench_online(args.duration)
     if not args.skip_training:
         for model in args.train_models:
