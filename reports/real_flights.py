@@ -199,6 +199,8 @@ def data_lines(study: Study, rows: pd.DataFrame, pub: dict) -> list[str]:
     one = facts[facts["job_model"] == facts["job_model"].iloc[0]] if "job_model" in facts \
         else facts
     per = one.pivot_table(index="traj", columns="metric", values="value", aggfunc="first")
+    vehicle = per.loc["vehicle"].dropna().to_dict() if "vehicle" in per.index else {}
+    per = per.drop(index="vehicle", errors="ignore")
     out = ["", "What the import measured (aggregates per flight, all 21 flights):"]
     if "data_imu_lag" in per:
         weak = int(per.get("data_imu_lag_weak", pd.Series(dtype=float)).fillna(0).sum())
@@ -220,7 +222,9 @@ def data_lines(study: Study, rows: pd.DataFrame, pub: dict) -> list[str]:
         out.append(f"- Motor spikes (the upstream rule): {int(per.data_spikes.sum())} samples "
                    f"flagged; missing ERPM samples filled: {int(per.data_missing.sum())}.")
     if "data_step_residual" in per:
-        res = per.data_step_residual.dropna()
+        test = facts[(facts["metric"] == "data_step_residual")
+                     & (facts["split"].fillna("test") == "test" if "split" in facts else True)]
+        res = test.groupby("traj")["value"].first()
         ours = rows[(rows.model == "physics_rates_held") & (rows.error == "position")
                     & (rows.horizon == 1)]
         theirs = pub.get("rows", {}).get("physics", {}).get("position")
@@ -232,6 +236,50 @@ def data_lines(study: Study, rows: pd.DataFrame, pub: dict) -> list[str]:
                    "rows included; the dataset's README measures about 2 mm on the authors' "
                    "processed, aligned square files, which have no repeats), an error no model "
                    f"that integrates the recorded velocity can remove at h = 1.{gap}")
+    return out + fit_lines(per, vehicle)
+
+
+def fit_lines(per: pd.DataFrame, vehicle: dict) -> list[str]:
+    """Sentences on the fits of the vehicle and its motors (plants.nanodrone_fits)."""
+    out = []
+    if "data_thrust_k_imu" in per:
+        k = vehicle.get("data_vehicle_k_thrust", float("nan"))
+        out.append(f"- Thrust coefficient from sum Omega^2: {per.data_thrust_k_imu.median():.3g} "
+                   f"N/(rad/s)^2 against the IMU's specific force (R^2 "
+                   f"{per.data_thrust_r2_imu.min():.2f}-{per.data_thrust_r2_imu.max():.2f}), "
+                   f"{per.data_thrust_k_dv.median():.3g} against the velocity change (R^2 "
+                   f"{per.data_thrust_r2_dv.min():.2f}-{per.data_thrust_r2_dv.max():.2f}); "
+                   f"medians over flights, the vehicle file's {k:.3g} "
+                   f"({100 * (per.data_thrust_k_dv.median() / k - 1):+.1f} % from the "
+                   "velocity fit).")
+    if "data_torque_r2_x" in per:
+        r2 = {a: per[f"data_torque_r2_{a}"] for a in "xyz"}
+        jzz = vehicle.get("data_vehicle_Jzz", float("nan"))
+        alt = per.get("data_torque_r2_z_rotorpy_izz")
+        better = alt is not None and alt.median() > r2["z"].median()
+        out.append("- Torques: R^2 of the mixer's torque against J omega_dot + omega x J "
+                   "omega (omega_dot by central differences over +-1 sample, no fitted gain), "
+                   "per flight: " + ", ".join(f"{a} {r2[a].min():.2f} to {r2[a].max():.2f}"
+                                              for a in "xyz")
+                   + ". The rotor speeds explain little of the angular acceleration (R^2 below "
+                   "0: worse than the mean), as the dataset's README measured."
+                   + (f" Yaw inertia: with RotorPy's Izz = 5.9e-5 kg m^2 the z-axis R^2 is "
+                      f"{alt.min():.3f} to {alt.max():.3f}, against {r2['z'].min():.2f} to "
+                      f"{r2['z'].max():.2f} with the benchmark's Jzz = {jzz:.3g}: "
+                      + ("RotorPy's fits better, though neither explains the yaw torque."
+                         if better else "the benchmark's fits better.")
+                      if alt is not None else ""))
+    if "data_motor_tau" in per:
+        delays = per.data_motor_delay.round().astype(int).value_counts()
+        out.append(f"- Motors (command x battery voltage -> rotor speed, a static map then a "
+                   f"first-order lag and a delay, idle and saturation left out): tau "
+                   f"{1e3 * per.data_motor_tau.median():.0f} ms (median; "
+                   f"{1e3 * per.data_motor_tau.min():.0f}-{1e3 * per.data_motor_tau.max():.0f}"
+                   f" ms), a delay of {int(delays.idxmax())} sample(s) on {int(delays.max())} "
+                   f"of {len(per)} flights, R^2 {per.data_motor_r2.min():.2f}-"
+                   f"{per.data_motor_r2.max():.2f} (the static map alone: "
+                   f"{per.data_motor_r2_static.min():.2f}-{per.data_motor_r2_static.max():.2f})"
+                   ". This is the motors' own lag, not the import's imu_lag alignment.")
     return out
 
 

@@ -78,9 +78,13 @@ def run_multistep(cfg: DictConfig) -> dict:
         rows.append({**ids, "traj": meta["traj_id"], "metric": "data_step_residual",
                      "value": float(np.linalg.norm(np.diff(x, axis=0) - v[:-1] * dt,
                                                    axis=1).mean()), "horizon": None})
-    if hasattr(plant, "data_facts"):  # aggregates of the import, per flight
+    if hasattr(plant, "data_facts"):  # aggregates of the import and fits, per flight
+        vehicle = build(cfg, "vehicle")
         rows += [{**ids, **{k: v for k, v in r.items() if k != "split"}, "horizon": None}
-                 for r in plant.data_facts()]
+                 for r in plant.data_facts(vehicle)]
+        rows += [{**ids, "traj": "vehicle", "metric": f"data_vehicle_{k}", "value": float(v),
+                  "horizon": None} for k, v in (("k_thrust", vehicle.k_thrust),
+                                                ("Jzz", vehicle.Jzz))]
     pooled = {m: np.concatenate([e[m] for e in per_flight.values()]) for m in ERRORS}
     rows += _rows(ids, "all", pooled, horizon)
     table = pd.DataFrame(rows, columns=[*METRIC_COLUMNS, "horizon", "split"])

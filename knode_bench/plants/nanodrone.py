@@ -32,6 +32,7 @@ from typing import Mapping, Optional, Sequence
 import numpy as np
 import pandas as pd
 
+from knode_bench.physics.layout import Q_QUAT as QUAT
 from knode_bench.records import flight_log as fl
 
 ERPM_JUMP = 1e5  # ERPM per sample: a larger step is a spike (upstream rule)
@@ -47,6 +48,7 @@ HOW_TO_GET = ("set KNODE_BENCH_REAL_DATA to the dataset's directory (../shared/d
 
 MOTORS = ("m1", "m2", "m3", "m4")
 # raw column -> flight-log v2 column
+# (the IMU's body-z specific force az [m/s^2] is kept as imu_az: the thrust fit reads it)
 RENAME: Mapping[str, str] = {
     "wx": "p", "wy": "q", "wz": "r", "Vbat": "vbat",
     **{f"{m}_thrust": f"motor_cmd{i + 1}" for i, m in enumerate(MOTORS)}}
@@ -185,6 +187,17 @@ def airborne(z: np.ndarray, flying: np.ndarray, dt: float = SAMPLE_DT,
     return slice(lo, hi) if hi > lo else slice(0, 0)
 
 
+def fill_repeats(x: np.ndarray, repeated: np.ndarray) -> np.ndarray:
+    """(N, 13) states with the rows marked ``repeated`` replaced by linear interpolation
+    between the nearest fresh rows (ends held), the quaternion renormalised."""
+    frame = pd.DataFrame(np.asarray(x, float))
+    frame[np.asarray(repeated, bool)] = np.nan
+    out = frame.interpolate(limit_direction="both").to_numpy().copy()
+    q = out[:, QUAT]
+    out[:, QUAT] = q / np.linalg.norm(q, axis=1, keepdims=True)
+    return out
+
+
 def repeats(frame: pd.DataFrame, groups: Mapping[str, Sequence[str]] = GROUPS) -> dict:
     """Rows equal to the previous row, per group of columns and for whole rows [count]."""
     out = {}
@@ -226,7 +239,8 @@ def import_flight(path: Path, digest: str, lag: Optional[int] = None) -> Importe
     omega = shift(omega, used)
     crop = airborne(raw["z"].to_numpy(float), raw["is_flying"].to_numpy(float))
     keep = raw.iloc[crop]
-    log = keep[["t", *STATE, *COMMANDS, "Vbat"]].rename(columns=RENAME).reset_index(drop=True)
+    log = keep[["t", *STATE, *COMMANDS, "Vbat", "az"]].rename(
+        columns={**RENAME, "az": "imu_az"}).reset_index(drop=True)
     log["t"] = log["t"] - float(log["t"].iloc[0]) if len(log) else log["t"]
     for i, col in enumerate(fl.ROTOR_SPEEDS):
         log[col] = omega[crop, i]

@@ -29,7 +29,7 @@ TRAIN = ("square", "random1", "random2", "multisine")
 TEST = ("melon",)
 IMPORTER = {"erpm_jump": nd.ERPM_JUMP, "erpm_max": nd.ERPM_MAX, "pole_pairs": nd.POLE_PAIRS,
             "max_lag": nd.MAX_LAG, "weak_peak": nd.WEAK_PEAK, "margin_m": nd.GROUND_MARGIN,
-            "transient_s": nd.TRANSIENT, "version": 1}
+            "transient_s": nd.TRANSIENT, "version": 2}
 
 
 def stems_of(root: Path) -> list[str]:
@@ -199,10 +199,13 @@ class NanodronePlant:
         return [("test", {"traj_id": stem, "path": str(self.root / "raw" / f"{stem}.parquet")},
                  log) for stem, log in self.flights("test").items()]
 
-    def data_facts(self) -> list[dict]:
+    def data_facts(self, vehicle=None) -> list[dict]:
         """Per flight of every split: aggregates of its import (lag, its correlation peak,
-        spikes, missing samples, whole-row repeats in % of the raw rows, airborne rows)."""
+        spikes, missing samples, whole-row repeats in % of the raw rows, airborne rows) and,
+        given the vehicle, the fits of plants.nanodrone_fits (thrust coefficient, torque
+        R^2, the motors' lag; computed once per import and vehicle, cached)."""
         flights = import_summary(self.root)["flights"]
+        fits = self._fits(vehicle) if vehicle is not None else {}
         rows = []
         for split, stems in self.splits.items():
             for stem in stems:
@@ -215,9 +218,34 @@ class NanodronePlant:
                          "rows": m["rows"],
                          **{f"repeats_{g}_pct": 100.0 * n / m["rows_raw"]
                             for g, n in m["repeats"].items()}}
+                facts.update(fits.get(stem, {}))
                 rows += [{"traj": stem, "split": split, "metric": f"data_{k}",
                           "value": float(v)} for k, v in facts.items()]
         return rows
+
+    def _fits(self, vehicle) -> dict[str, dict[str, float]]:
+        from dataclasses import asdict
+
+        import numpy as np
+
+        from knode_bench.plants.nanodrone_fits import flight_fits
+        from knode_bench.records.cache import cached_arrays
+
+        stems = [s for members in self.splits.values() for s in members]
+        spec = {"import": import_summary(self.root)["key"], "vehicle": asdict(vehicle),
+                "stems": stems, "fits": 2}
+
+        def make() -> dict:
+            logs = imported(self.root, stems)
+            table = [flight_fits(logs[s], logs[s]["imu_az"].to_numpy(float), vehicle)
+                     for s in stems]
+            names = sorted(table[0])
+            return {"names": np.array(names),
+                    "values": np.array([[t[n] for n in names] for t in table])}
+
+        arrays = cached_arrays("nanodrone_fits", spec, make)
+        names = [str(n) for n in arrays["names"]]
+        return {s: dict(zip(names, map(float, row))) for s, row in zip(stems, arrays["values"])}
 
     def describe(self) -> dict:
         return {"root": str(self.root), "splits": self.splits}

@@ -5,7 +5,7 @@ u = [thrust, moments] comes from the recorded rotor speeds through the vehicle's
 (physics.quaternion.rotor_wrench). Repeated state rows (a group of signals that had no new
 message when the logs were resampled) would be one-step pairs with a zero increment: they
 are filled by linear interpolation between their neighbours, the quaternion renormalised
-(:func:`fill_repeats`). The rows go to the dataset cache only, never into the project.
+(plants.nanodrone.fill_repeats). The rows go to the dataset cache only, never into the project.
 """
 
 from __future__ import annotations
@@ -17,24 +17,14 @@ import pandas as pd
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from knode_bench.physics.layout import INPUT_NAMES, QUATERNION_LAYOUT, Q_QUAT
+from knode_bench.physics.layout import INPUT_NAMES, QUATERNION_LAYOUT
 from knode_bench.physics.quaternion import rotor_wrench
+from knode_bench.plants.nanodrone import fill_repeats
 from knode_bench.records.flight_log import ROTOR_SPEEDS
 
 log = logging.getLogger(__name__)
 STATE = QUATERNION_LAYOUT.state
 LOG_COLUMNS = ("x", "y", "z", "vx", "vy", "vz", "qx", "qy", "qz", "qw", "p", "q", "r")
-
-
-def fill_repeats(x: np.ndarray, repeated: np.ndarray) -> np.ndarray:
-    """(N, 13) states with the rows marked ``repeated`` replaced by linear interpolation
-    between the nearest fresh rows (ends held), the quaternion renormalised."""
-    frame = pd.DataFrame(np.asarray(x, float))
-    frame[np.asarray(repeated, bool)] = np.nan
-    out = frame.interpolate(limit_direction="both").to_numpy().copy()
-    q = out[:, Q_QUAT]
-    out[:, Q_QUAT] = q / np.linalg.norm(q, axis=1, keepdims=True)
-    return out
 
 
 def generate(spec: DictConfig) -> tuple[pd.DataFrame, object]:

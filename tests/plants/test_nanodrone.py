@@ -157,3 +157,33 @@ def test_default_splits_are_the_published_and_disjoint():
         resolve_splits(stems, ["square"], None, ["square_20251017_run1"])
     with pytest.raises(ValueError, match="test=lemon is invalid"):
         resolve_splits(stems, ["square"], None, ["lemon"])
+
+
+def test_fits_recover_known_thrust_and_motor_lag(tmp_path):
+    """On the synthetic flight: the thrust coefficient the IMU proxy was made with, and a
+    known first-order motor (tau 30 ms, 1 sample delay) from commands to rotor speeds."""
+    from scipy.signal import lfilter
+
+    from knode_bench.plants.nanodrone_fits import motor_fit, thrust_fit
+
+    root = write_dataset(tmp_path, {"square_20251017_run1": synthetic_raw()})
+    [flight] = nd.import_all(root)
+    log = flight.log.copy()
+    v = brushless()
+    fit = thrust_fit(log, log["imu_az"].to_numpy(), v.mass, 0.01)
+    assert fit["k_imu"] == pytest.approx(v.k_thrust, rel=0.01) and fit["r2_imu"] > 0.9
+    # commands driving a known motor: omega = lag(1 sample, tau 30 ms) of 400 + 600 c v
+    rng = np.random.default_rng(0)
+    cmd = np.clip(0.6 + 0.15 * np.sin(np.arange(len(log))[:, None] * 0.05 + np.arange(4))
+                  + 0.02 * rng.standard_normal((len(log), 4)), 0.2, 0.95)
+    log["vbat"] = 3.7
+    static = 400 + 600 * cmd * 3.7
+    a = np.exp(-0.01 / 0.03)
+    omega = lfilter([1 - a], [1, -a], np.vstack([static[:1], static[:-1]]), axis=0,
+                    zi=a * static[:1])[0]
+    for i in range(4):
+        log[f"motor_cmd{i + 1}"] = cmd[:, i]
+        log[f"omega{i + 1}"] = omega[:, i]
+    log.attrs = {}  # no import lag to undo
+    got = motor_fit(log, 0.01)
+    assert got.delay == 1 and got.tau == pytest.approx(0.03) and got.r2 > 0.99 > got.r2_static

@@ -12,7 +12,7 @@ from knode_bench.physics.layout import QUATERNION_LAYOUT
 from knode_bench.training.data import Trajectory
 from knode_bench.training.knode import OneStepLoss
 from knode_bench.training.multistep_loss import MultiStepLoss
-from knode_bench.training.real_data import fill_repeats
+from knode_bench.plants.nanodrone import fill_repeats
 from tests.plants.test_nanodrone import brushless
 
 pytestmark = pytest.mark.unit
