@@ -255,20 +255,20 @@ def fit_lines(per: pd.DataFrame, vehicle: dict) -> list[str]:
     if "data_torque_r2_x" in per:
         r2 = {a: per[f"data_torque_r2_{a}"] for a in "xyz"}
         jzz = vehicle.get("data_vehicle_Jzz", float("nan"))
-        alt = per.get("data_torque_r2_z_rotorpy_izz")
-        better = alt is not None and alt.median() > r2["z"].median()
+        cand = {c.removeprefix("data_torque_r2_z_jzz_"): per[c] for c in per
+                if c.startswith("data_torque_r2_z_jzz_")}
+        best = max(cand, key=lambda c: cand[c].median()) if cand else None
         out.append("- Torques: R^2 of the mixer's torque against J omega_dot + omega x J "
                    "omega (omega_dot by central differences over +-1 sample, no fitted gain), "
                    "per flight: " + ", ".join(f"{a} {r2[a].min():.2f} to {r2[a].max():.2f}"
                                               for a in "xyz")
-                   + ". The rotor speeds explain little of the angular acceleration (R^2 below "
-                   "0: worse than the mean), as the dataset's README measured."
-                   + (f" Yaw inertia: with RotorPy's Izz = 5.9e-5 kg m^2 the z-axis R^2 is "
-                      f"{alt.min():.3f} to {alt.max():.3f}, against {r2['z'].min():.2f} to "
-                      f"{r2['z'].max():.2f} with the benchmark's Jzz = {jzz:.3g}: "
-                      + ("RotorPy's fits better, though neither explains the yaw torque."
-                         if better else "the benchmark's fits better.")
-                      if alt is not None else ""))
+                   + f" (Jzz = {jzz:.3g} kg m^2). The rotor speeds explain little of the "
+                   "angular acceleration (R^2 below 0: worse than the mean), as the dataset's "
+                   "README measured."
+                   + (" Yaw inertia by fit, the z-axis R^2 (median over flights): "
+                      + ", ".join(f"{c}'s Jzz {v.median():.3f}" for c, v in cand.items())
+                      + f": {best}'s fits better (neither explains the yaw torque)."
+                      if best else ""))
     if "data_motor_tau" in per:
         delays = per.data_motor_delay.round().astype(int).value_counts()
         out.append(f"- Motors (command x battery voltage -> rotor speed, a static map then a "

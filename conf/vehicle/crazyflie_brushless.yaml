@@ -3,8 +3,10 @@
 # Conventions: the benchmark's `arm` (0.0353 m) is the lever per axis of its mixer; our
 # arm_length is centre to rotor, so arm_length = 0.0353 m * sqrt 2. Its motor numbering and
 # spin signs are the Crazyflie firmware's (rotor_layout: x_crazyflie).
-# Jzz = 3.2347e-6 < Jxx is the benchmark's value; RotorPy's own crazyfliebrushless file has
-# Izz = 5.9e-5 (k_eta 4.05e-8, tau_m 0.05 s, omega_max 3100 rad/s).
+# Jzz: the benchmark's 3.2347e-6 (< Jxx) or RotorPy's crazyfliebrushless Izz = 5.9e-5
+# (k_eta 4.05e-8, tau_m 0.05 s, omega_max 3100 rad/s), decided by fit to the flights: the
+# mixer's yaw torque against Jzz omega_dot_z + (Jyy - Jxx) p q fits better with RotorPy's
+# (z-axis R^2 per flight about -0.01 against -0.1 to -0.8: REPORT.md, "Real flights").
 defaults:
   - vehicle_schema
   - _self_
@@ -12,7 +14,7 @@ _target_: knode_bench.physics.params.VehicleParams
 mass: 0.045               # kg
 Jxx: 2.3951e-5            # kg*m^2
 Jyy: 2.3951e-5            # kg*m^2
-Jzz: 3.2347e-6            # kg*m^2 (the benchmark's)
+Jzz: 5.9e-5              # kg*m^2 (RotorPy's, by fit; the benchmark's: 3.2347e-6)
 arm_length: 0.04992179    # m, = 0.0353 m lever per axis * sqrt 2
 k_thrust: 3.72e-8         # N/(rad/s)^2
 k_drag: 7.74e-12          # N*m/(rad/s)^2 (the benchmark's Kc; gamma = 2.08e-4 m)

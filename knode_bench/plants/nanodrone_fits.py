@@ -30,6 +30,9 @@ from knode_bench.records.flight_log import MOTOR_COMMANDS, ROTOR_SPEEDS, log_met
 STATE = ("x", "y", "z", "vx", "vy", "vz", "qx", "qy", "qz", "qw", "p", "q", "r")
 IDLE_CMD = 0.16  # 1: commands at or below this are the motors' idle (0.153)
 SATURATED_CMD = 0.999  # 1
+# yaw inertias [kg*m^2] the torque fit compares: the benchmark's and RotorPy's
+# crazyfliebrushless file's (the vehicle file takes the better fit: docs/real_flights.md)
+JZZ_CANDIDATES = {"benchmark": 3.2347e-6, "rotorpy": 5.9e-5}
 TAUS = np.round(np.arange(0.005, 0.1001, 0.005), 3)  # s, the motor time constants searched
 DELAYS = tuple(range(0, 6))  # samples of pure delay searched
 
@@ -116,15 +119,16 @@ def motor_fit(log: pd.DataFrame, dt: float) -> MotorFit:
     return best
 
 
-def flight_fits(log: pd.DataFrame, accel_z: np.ndarray, vehicle: VehicleParams,
-                rotorpy_izz: float = 5.9e-5) -> dict[str, float]:
+def flight_fits(log: pd.DataFrame, accel_z: np.ndarray,
+                vehicle: VehicleParams) -> dict[str, float]:
     """Every fit of one flight, as flat {name: value} facts (units in the names' docs)."""
     dt = float(np.median(np.diff(log["t"].to_numpy(float))))
     out = {f"thrust_{k}": v for k, v in thrust_fit(log, accel_z, vehicle.mass, dt,
                                                      vehicle.gravity).items()}
     for axis, r2 in zip("xyz", torque_r2(log, vehicle, dt)):
         out[f"torque_r2_{axis}"] = r2
-    out["torque_r2_z_rotorpy_izz"] = torque_r2(log, vehicle, dt, jzz=rotorpy_izz)[2]
+    for name, jzz in JZZ_CANDIDATES.items():
+        out[f"torque_r2_z_jzz_{name}"] = torque_r2(log, vehicle, dt, jzz=jzz)[2]
     fit = motor_fit(log, dt)
     out.update(motor_tau=fit.tau, motor_delay=float(fit.delay), motor_r2=fit.r2,
                motor_r2_static=fit.r2_static)

@@ -233,7 +233,7 @@ class NanodronePlant:
 
         stems = [s for members in self.splits.values() for s in members]
         spec = {"import": import_summary(self.root)["key"], "vehicle": asdict(vehicle),
-                "stems": stems, "fits": 2}
+                "stems": stems, "fits": 3}
 
         def make() -> dict:
             logs = imported(self.root, stems)
