@@ -251,13 +251,21 @@ class MultistepConf(TaskConf):
 
     rules: ClassVar[Mapping[str, Rule]] = {**TaskConf.rules, "horizon": integer(1),
                                            "bootstrap": integer(1),
-                                           "split": one_of("test", "val")}
-    plant_interfaces: ClassVar[Sequence[str]] = ("rotor_logs",)
+                                           "split": one_of("test", "val"),
+                                           "log_dt": positive("s"), **FLIGHT_RULES}
+    plant_interfaces: ClassVar[Sequence[str]] = ("rotor_logs", "sampled")
 
     task: str = "multistep"
     horizon: int = 50  # samples (0.5 s at 100 Hz)
     bootstrap: int = 1000  # block-bootstrap resamples of the intervals
     split: str = "test"  # the flights predicted: test, or val (to choose a best model)
+    # a sampled (simulated) plant: one nominal-MPC flight along traj, logged every log_dt
+    radius: float = 4.0  # m
+    speed: float = 1.0  # m/s
+    duration: float = 20.0  # s
+    log_dt: float = 0.01  # s, the log's sample time (the real flights': 100 Hz)
+    traj: Any = None
+    mpc: Any = None
     drag: Any = None
     model: Any = MISSING
 

@@ -1,7 +1,9 @@
 """Multi-step task: predict a plant's recorded test flights h = 1...H samples ahead.
 
-The task asks the plant for its test logs (the ``logs`` interface: real flights, or logs a
-simulated plant wrote), rolls cfg.model open loop on the recorded rotor speeds from every
+The task asks the plant for its test logs (the ``rotor_logs`` interface: real flights), or,
+on a ``sampled`` plant (the simulator), flies one nominal-MPC flight along cfg.traj and
+logs it the same way (:func:`simulated_log`), so simulated and real flights share one
+protocol. It rolls cfg.model open loop on the recorded rotor speeds from every
 valid start (evaluation.multistep) and writes:
 
 * metrics.parquet: per flight (``traj`` = its stem) and pooled over the test flights
@@ -53,6 +55,41 @@ def _with_intervals(table: pd.DataFrame, intervals: pd.DataFrame) -> pd.DataFram
     return table
 
 
+def simulated_log(cfg: DictConfig, plant) -> tuple[str, pd.DataFrame]:
+    """A sampled plant's flight as a flight log v2: nominal MPC along cfg.traj for
+    cfg.duration s, the states every cfg.log_dt s (Z-X-Y Euler angles as unit quaternions),
+    the rotor speeds from the held inputs through the inverse of the vehicle's mixer.
+    Returns (the flight's name: trajectory, radius, speed; the log)."""
+    from scipy.spatial.transform import Rotation
+
+    from knode_bench.models.physical import NominalModel
+    from knode_bench.physics.ops import NUMPY
+    from knode_bench.physics.rotations import rotation_body_to_world
+    from knode_bench.records.flight_log import ROTOR_SPEEDS
+    from knode_bench.training.data import record_flight
+
+    vehicle = build(cfg, "vehicle")
+    mpc = build(cfg, "mpc")(model=NominalModel(vehicle), vehicle=vehicle)
+    reference = build(cfg, "traj")
+    t, x, u = record_flight(plant, mpc, reference, float(cfg.duration))
+    every = max(1, int(round(float(cfg.log_dt) / plant.sample_dt)))
+    t, x, u = t[::every], x[::every], u[::every]
+    R = np.array(rotation_body_to_world(NUMPY, x[:, 6], x[:, 7], x[:, 8]), float)
+    quat = Rotation.from_matrix(np.moveaxis(R, [0, 1], [-2, -1])).as_quat()  # scalar last
+    forces = np.linalg.solve(vehicle.mixing, u.T).T  # (N, 4) N per rotor
+    omega = np.sqrt(np.clip(forces, 0.0, None) / vehicle.k_thrust)
+    frame = pd.DataFrame({"t": t - t[0]})
+    for j, c in enumerate(("x", "y", "z", "vx", "vy", "vz")):
+        frame[c] = x[:, j]
+    for j, c in enumerate(("qx", "qy", "qz", "qw")):
+        frame[c] = quat[:, j]
+    for j, c in enumerate(("p", "q", "r")):
+        frame[c] = x[:, 9 + j]
+    for j, c in enumerate(ROTOR_SPEEDS):
+        frame[c] = omega[:, j]
+    return f"{reference.name}_r{float(cfg.radius):g}_v{float(cfg.speed):g}", frame
+
+
 def run_multistep(cfg: DictConfig) -> dict:
     """Metrics of cfg.model predicting the plant's test flights (see the module text)."""
     out = output_dir(cfg)
@@ -65,8 +102,12 @@ def run_multistep(cfg: DictConfig) -> dict:
            "radius": float("nan"), "speed": float("nan"), "plant": plant.name,
            "seed": int(cfg.seed), "split": str(cfg.split)}
     per_flight, rows = {}, []
-    logs = plant.test_logs() if cfg.split == "test" else [
-        (split, meta, log) for split, meta, log in plant.logs() if split == "val"]
+    if getattr(plant, "interface", "") == "sampled":  # a simulated flight, the same protocol
+        name, flight = simulated_log(cfg, plant)
+        logs = [("test", {"traj_id": name}, flight)]
+    else:
+        logs = plant.test_logs() if cfg.split == "test" else [
+            (split, meta, log) for split, meta, log in plant.logs() if split == "val"]
     for _, meta, flight in logs:
         err = flight_errors(model, flight, horizon)
         per_flight[meta["traj_id"]] = err

@@ -146,7 +146,7 @@ BAD = [
     # real flights: a wrong data path, prediction-only models, logs in closed loop
     ("multistep", ["plant.root=/nonexistent"], "plant.root=/nonexistent is invalid; allowed: the nano-drone dataset's directory"),
     ("multistep", ["horizon=0"], "horizon=0 is invalid; allowed: an integer >= 1"),
-    ("multistep", ["plant=sim_drag"], "plant=sim_drag is invalid for tasks.multistep; allowed: nanodrone"),
+    ("multistep", ["plant=rotorpy_se3"], "plant=rotorpy_se3 is invalid for tasks.multistep; allowed: nanodrone, rotorpy, sim_drag, sim_nodrag"),
     ("import_flights", ["source.root=/nonexistent"], "source.root=/nonexistent is invalid; allowed: the nano-drone dataset's directory"),
     ("closed_loop", ["model=hold"], "model=hold is invalid for tasks.closed_loop"),
     ("closed_loop", ["model=physics_rates_held"], "model=physics_rates_held is invalid for tasks.closed_loop"),

@@ -78,3 +78,24 @@ def test_mixer_inputs_drive_the_prediction():
     assert rotor_wrench(log[["omega1", "omega2", "omega3", "omega4"]].to_numpy()[:1], v)[0, 1] > 0
     err = ms.flight_errors(RigidBodyPredictor(v), log, horizon=20)
     assert err["body_rate"][:, -1].min() > 0.1
+
+
+@pytest.mark.integration
+def test_a_simulated_flight_follows_the_same_protocol(tmp_path, monkeypatch):
+    """plant=sim_drag: one nominal-MPC flight logged at 100 Hz; the physics row predicts
+    its attitude and body rates exactly (the simulator's rigid body is the nominal one) and
+    its position up to the drag it lacks; hold is worse."""
+    from knode_bench.experiments.multistep import run_multistep
+    from tests.conftest import compose_cfg
+
+    monkeypatch.setenv("KNODE_BENCH_CACHE", str(tmp_path / "cache"))
+    out = {}
+    for model in ("hold", "physics"):
+        cfg = compose_cfg("multistep", ["plant=sim_drag", f"model={model}", "duration=3.0",
+                                        "bootstrap=20", f"output_dir={tmp_path / model}",
+                                        "progress=false"])
+        iv = run_multistep(cfg)["intervals"].set_index(["metric", "horizon"])["estimate"]
+        out[model] = iv
+    assert out["physics"][("mae_rotation", 50)] < 1e-6
+    assert out["physics"][("mae_body_rate", 50)] < 1e-6
+    assert out["physics"][("mae_position", 50)] < out["hold"][("mae_position", 50)]

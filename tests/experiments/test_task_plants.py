@@ -28,7 +28,7 @@ TINY = {
     "generate_data": ["data.duration=0.5", "data.train=[{radius:3.0,speed:1.0}]"],
     "cascade": ["model=cf_nominal", "duration=0.3"],
     "cascade_open_loop": ["model=cf_nominal", "duration=0.5", "window=0.2"],
-    "multistep": ["model=physics_rates_held", "bootstrap=20", "horizon=10"],
+    "multistep": ["model=physics_rates_held", "bootstrap=20", "horizon=10", "duration=1.0"],
     "import_flights": [],  # reads its source (a synthetic dataset: test_a_source_task_runs)
 }
 
