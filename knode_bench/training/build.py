@@ -220,7 +220,9 @@ def gp_model(name: str, vehicle: DictConfig, checkpoint, seed: int, inputs, outp
         from knode_bench.training.gp import fit_gp  # scikit-learn: only when fitting
 
         dataset = load_or_generate(cfg.data)
-        hold = int(round(cfg.data.mpc.dt / dataset.sample_dt))
+        # the samples of one held input (the data's MPC step); recorded flights: each sample
+        hold = (int(round(cfg.data.mpc.dt / dataset.sample_dt)) if cfg.data.get("mpc")
+                else 1)
         model, seconds, _ = fit_gp(dataset, instantiate(cfg.vehicle), list(inputs), list(outputs),
                                    int(n_points), int(restarts), int(seed), hold, name,
                                    ard=bool(ard), base=base_model(cfg))

@@ -30,7 +30,7 @@ CASCADE = {("plant", "rotorpy_se3"), ("plant", "recorded"), ("model", "cf_nomina
 # options of the multi-step prediction of recorded flights: composed in conf/multistep.yaml
 MULTISTEP = {("plant", "nanodrone"), ("model", "hold"), ("model", "physics"),
              ("model", "physics_rates_held"), ("model", "knode_real"),
-             ("model", "knode_real_paper")}
+             ("model", "knode_real_paper"), ("model", "gp_real")}
 
 
 def options(group: str) -> list[str]:
@@ -55,7 +55,8 @@ def test_every_option_composes_and_instantiates(group, option, tmp_path, monkeyp
     cascade = (group, option) in CASCADE or group == "mocap"
     name = "cascade" if cascade else "multistep" if (group, option) in MULTISTEP else "closed_loop"
     base = [f"{group}={option}"]
-    if (group, option) == ("plant", "nanodrone") or option.startswith("knode_real"):
+    if (group, option) == ("plant", "nanodrone") or option in ("knode_real", "knode_real_paper",
+                                                                 "gp_real"):
         # a synthetic dataset in the raw format
         from tests.plants.test_nanodrone import synthetic_raw, write_dataset
 
