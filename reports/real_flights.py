@@ -284,12 +284,16 @@ def fit_lines(per: pd.DataFrame, vehicle: dict) -> list[str]:
 
 
 def spread_lines(study: Study, models: list[str], show: Display) -> list[str]:
-    """Per test flight: position MAE at h = 50 of each model (the spread across flights)."""
+    """Per test flight: position MAE at h = 50 of each model (the spread across flights; the
+    median of a model's seeds)."""
     m = study.metrics
     sel = m[(m["metric"] == "mae_position") & (m["horizon"] == 50) & (m["traj"] != "all")]
+    if "split" in sel:
+        sel = sel[sel["split"].fillna("test") == "test"]
     if sel.empty:
         return []
-    wide = sel.pivot_table(index="model", columns="traj", values="value", aggfunc="first")
+    # a model with several seeds: the median of its seeds
+    wide = sel.pivot_table(index="model", columns="traj", values="value", aggfunc="median")
     flights = list(wide.columns)
     out = ["", "Per test flight, position MAE at h = 50 [m]:", "",
            "| model | " + " | ".join(f.replace("_20251017", "") for f in flights) + " |",

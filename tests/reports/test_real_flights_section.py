@@ -32,7 +32,8 @@ def _rows(model: str, scale: dict, rates_from=None, split="test", seed=0) -> lis
         curve = np.linspace(0.1, 1.0, 50) * scale[error]
         if error == "body_rate" and rates_from is not None:
             curve = rates_from
-        for traj in ("all", "melon_20251017_run1"):
+        flight = "melon_20251017_run1" if split == "test" else "square_20251017_run5"
+        for traj in ("all", flight):
             rows += [{**ids, "traj": traj, "metric": f"mae_{error}",
                       "horizon": h + 1, "value": float(v), "lo": 0.9 * v, "hi": 1.1 * v}
                      for h, v in enumerate(curve)]
@@ -90,6 +91,8 @@ def test_section_computes_its_checks_and_draws(tmp_path):
     assert "Position, h = 50: ours 0.055 [0.045, 0.066] against the best published row " \
            "(physics) 0.1: better, the interval clear of it." in text
     assert "Against both of our physics rows at every h >= 10" in text
+    # the per-flight table: the test flights only (the val rows name a flight too)
+    assert "| model | melon_run1 |" in text and "square_run5" not in text
     assert (tmp_path / "real_flights_horizon.png").stat().st_size > 10_000
 
 
