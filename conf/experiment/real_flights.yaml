@@ -4,7 +4,8 @@
 # nano-drone benchmark's protocol and split), side by side with the published table.
 # Models: hold, the two physics rows, the paper's KNODE recipe (knode_real_paper: one-step
 # loss, the simulation recipe's 3 200 gradient steps) and ours (knode_real: rates-held
-# physics + an acceleration residual, multi-step loss), each KNODE for seeds 0-2 (trained
+# physics + an acceleration residual, multi-step loss; knode_real_vel: its velocity part
+# only, the body rates held), each KNODE for seeds 0-2 (trained
 # together as one ensemble by its first job), and the GP on ours' physics part, inputs and
 # outputs (gp_real: no restarts, so seed-free); every model predicts the validation flights
 # (split=val: the report chooses the best model there) and the melon test flights.
@@ -54,7 +55,7 @@ hydra:
         exclude_keys: [experiment, study_root, progress]
   sweeper:
     params:
-      model: hold,physics_rates_held,physics,knode_real_paper,knode_real,gp_real
+      model: hold,physics_rates_held,physics,knode_real_paper,knode_real,knode_real_vel,gp_real
       split: val,test
       seed: 0,1,2
     seed_free: [model=hold, model=physics_rates_held, model=physics, model=gp_real]

@@ -30,7 +30,7 @@ CASCADE = {("plant", "rotorpy_se3"), ("plant", "recorded"), ("model", "cf_nomina
 # options of the multi-step prediction of recorded flights: composed in conf/multistep.yaml
 MULTISTEP = {("plant", "nanodrone"), ("model", "hold"), ("model", "physics"),
              ("model", "physics_rates_held"), ("model", "knode_real"),
-             ("model", "knode_real_paper"), ("model", "gp_real")}
+             ("model", "knode_real_paper"), ("model", "gp_real"), ("model", "knode_real_vel")}
 
 
 def options(group: str) -> list[str]:
@@ -56,7 +56,7 @@ def test_every_option_composes_and_instantiates(group, option, tmp_path, monkeyp
     name = "cascade" if cascade else "multistep" if (group, option) in MULTISTEP else "closed_loop"
     base = [f"{group}={option}"]
     if (group, option) == ("plant", "nanodrone") or option in ("knode_real", "knode_real_paper",
-                                                                 "gp_real"):
+                                                                 "knode_real_vel", "gp_real"):
         # a synthetic dataset in the raw format
         from tests.plants.test_nanodrone import synthetic_raw, write_dataset
 
@@ -65,7 +65,7 @@ def test_every_option_composes_and_instantiates(group, option, tmp_path, monkeyp
             f"{f}_20251017_run{i}": synthetic_raw(seed=i) for i in (1, 2)
             for f in ("melon", "multisine", "random1", "random2", "square")})
         base.append(f"plant.root={root}")
-    if option.startswith("knode_real"):  # learned on the synthetic flights: tiny
+    if option.startswith("knode_real"):  # learned on the synthetic flights: tiny (all three)
         base += ["model.training.epochs=1", "model.architecture.hidden=[4]"]
     if (group, option) == ("plant", "recorded"):
         from tests.helpers import synthetic_log

@@ -41,7 +41,7 @@ GRID_SIZE = {"train_models": 3, "open_loop_grid": 648, "closed_loop_grid": 864,
              "protocol_ablation_open_loop": 1296, "generalisation": 864,
              "generalisation_open_loop": 648, "generalisation_lofo": 144,
              "online_adaptation": 108, "rotational_uncertainty": 144, "cross_plant": 36,
-             "rotorpy_lag": 7, "real_flights": 36}
+             "rotorpy_lag": 7, "real_flights": 42}
 SEEDS = {"physical_analog": 15, "physical_reference": 15, "generalisation_lofo": 1,
          "train_models": 1,  # its seeds train together in one job per model (seeds=[0,1,2])
          "rotorpy_lag": 1}  # seeds in the grid (default 3)
