@@ -29,7 +29,8 @@ meta:
   baseline: "hold"
   description: "MAE of open-loop prediction h = 1...50 samples ahead on the melon test flights, against the published table."
   requires: {env: KNODE_BENCH_REAL_DATA, default: data/nanodrone-sysid, file: raw/SHA256SUMS,
-             what: "the nano-drone benchmark's real flights"}
+             what: "the nano-drone benchmark's real flights",
+             how: "set KNODE_BENCH_REAL_DATA, or run `make real-data`"}
   quick: ["bootstrap=100", "seed=0", "split=test"]
   # the published table (Busetto et al., Control Engineering Practice 2026, as the dataset's
   # README gives it): test = melon, MAE at h = 1, 10, 50 and summed over h = 1...50. Their

@@ -19,12 +19,12 @@ from typing import Mapping, Optional, Protocol
 import numpy as np
 import pandas as pd
 
+from knode_bench.physics.layout import QUATERNION_LAYOUT
 from knode_bench.physics.quaternion import OMEGA, POS, QUAT, VEL
-from knode_bench.records.flight_log import ATTITUDE, BODY_RATES, POSITION, ROTOR_SPEEDS, VELOCITY
+from knode_bench.records.flight_log import ROTOR_SPEEDS
 
 HORIZON = 50  # samples (0.5 s at 100 Hz): the benchmark's longest horizon
 ERRORS = ("position", "velocity", "rotation", "body_rate")  # metric names
-UNITS = {"position": "m", "velocity": "m/s", "rotation": "rad", "body_rate": "rad/s"}
 BLOCK = 50  # start points per bootstrap block
 
 
@@ -36,7 +36,7 @@ class Predictor(Protocol):
 
 def states(log: pd.DataFrame) -> np.ndarray:
     """(N, 13) quaternion states of a v2 flight log."""
-    return log[[*POSITION, *VELOCITY, *ATTITUDE, *BODY_RATES]].to_numpy(float)
+    return log[list(QUATERNION_LAYOUT.state)].to_numpy(float)
 
 
 def valid_starts(n: int, horizon: int, repeated: Optional[np.ndarray] = None) -> np.ndarray:

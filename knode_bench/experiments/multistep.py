@@ -63,6 +63,7 @@ def simulated_log(cfg: DictConfig, plant) -> tuple[str, pd.DataFrame]:
     from scipy.spatial.transform import Rotation
 
     from knode_bench.models.physical import NominalModel
+    from knode_bench.physics.layout import QUATERNION_LAYOUT
     from knode_bench.physics.ops import NUMPY
     from knode_bench.physics.rotations import rotation_body_to_world
     from knode_bench.records.flight_log import ROTOR_SPEEDS
@@ -78,15 +79,9 @@ def simulated_log(cfg: DictConfig, plant) -> tuple[str, pd.DataFrame]:
     quat = Rotation.from_matrix(np.moveaxis(R, [0, 1], [-2, -1])).as_quat()  # scalar last
     forces = np.linalg.solve(vehicle.mixing, u.T).T  # (N, 4) N per rotor
     omega = np.sqrt(np.clip(forces, 0.0, None) / vehicle.k_thrust)
-    frame = pd.DataFrame({"t": t - t[0]})
-    for j, c in enumerate(("x", "y", "z", "vx", "vy", "vz")):
-        frame[c] = x[:, j]
-    for j, c in enumerate(("qx", "qy", "qz", "qw")):
-        frame[c] = quat[:, j]
-    for j, c in enumerate(("p", "q", "r")):
-        frame[c] = x[:, 9 + j]
-    for j, c in enumerate(ROTOR_SPEEDS):
-        frame[c] = omega[:, j]
+    frame = pd.DataFrame(np.hstack([x[:, :6], quat, x[:, 9:12], omega]),
+                         columns=[*QUATERNION_LAYOUT.state, *ROTOR_SPEEDS])
+    frame.insert(0, "t", t - t[0])
     return f"{reference.name}_r{float(cfg.radius):g}_v{float(cfg.speed):g}", frame
 
 

@@ -63,15 +63,12 @@ class StudySpec:
     def missing(self) -> Optional[str]:
         """Why the study cannot run here (its data is absent), or None. ``requires``: env
         (the variable naming the directory), default (the directory without it), file
-        (what must exist inside), what (the data, in words)."""
-        if not self.requires:
+        (what must exist inside), what (the data), how (to get it), in words."""
+        req = self.requires or {}
+        root = Path(os.environ.get(str(req.get("env", ""))) or str(req.get("default", ".")))
+        if not req or (root / str(req["file"])).exists():
             return None
-        req = self.requires
-        root = Path(os.environ.get(str(req["env"])) or str(req["default"]))
-        if (root / str(req["file"])).exists():
-            return None
-        return (f"{req.get('what', 'its data')} not found at {root} (set {req['env']}, "
-                "or run `make real-data`)")
+        return f"{req.get('what', 'its data')} not found at {root} ({req.get('how', '')})"
 
 
 def discover(conf_dir: Path = CONF_DIR) -> list[StudySpec]:
@@ -306,18 +303,17 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
         for k, study in enumerate(studies, 1):
             print(f"[pipeline {k}/{n}] {study.name} ({study.scope}): {study.title}", flush=True)
             t0 = time.perf_counter()
+            row = {"study": study.name, "scope": study.scope, "task": study.task,
+                   "quick": quick, "lanes": lanes}
             absent = study.missing()
             if absent:  # recorded as missing (the report says why), not as a failure
                 print(f"[pipeline {k}/{n}] {study.name}: missing: {absent}", flush=True)
-                rows[study.name] = {"study": study.name, "scope": study.scope,
-                                    "task": study.task, "quick": quick, "status": "missing",
-                                    "error": absent, "returncode": 0, "seconds": 0.0,
-                                    "finished": time.time(), "lanes": lanes}
+                rows[study.name] = {**row, "status": "missing", "error": absent,
+                                    "returncode": 0, "seconds": 0.0, "finished": time.time()}
                 continue
             total, names = pending_dirnames(study, root, quick, extra)
             todo = len(names)
-            row = {"study": study.name, "scope": study.scope, "task": study.task,
-                   "quick": quick, "jobs": total, "launched": todo, "lanes": lanes}
+            row.update(jobs=total, launched=todo)
             if todo == 0:
                 print(f"[pipeline {k}/{n}] {study.name}: all {total} jobs done for the same "
                       "sources: reused, not launched", flush=True)

@@ -21,6 +21,23 @@ from knode_bench.physics.params import VehicleParams
 from knode_bench.physics.quaternion import normalised, quat_xdot, rotor_wrench
 
 
+def rollout(f, x0: np.ndarray, omega: np.ndarray, dt: float, vehicle: VehicleParams,
+            substeps: int = 1) -> np.ndarray:
+    """(S, H, 13) states after each of the H samples of omega (S, H, 4) [rad/s]: RK4 of
+    ``f(x, u)`` on the quaternion state from x0 (S, 13), each sample's rotor speeds through
+    the vehicle's mixer held over it, ``substeps`` steps a sample, the quaternion
+    renormalised after each."""
+    x = np.asarray(x0, float)
+    u = rotor_wrench(np.asarray(omega, float), vehicle)  # (S, H, 4) [N, N*m]
+    h = dt / substeps
+    out = np.empty((x.shape[0], u.shape[1], x.shape[1]))
+    for k in range(u.shape[1]):
+        for _ in range(substeps):
+            x = normalised(rk4_step(f, x, u[:, k], h))
+        out[:, k] = x
+    return out
+
+
 class HoldPredictor:
     """The naive row: every state held at its start value."""
 
@@ -56,16 +73,8 @@ class RigidBodyPredictor:
 
     def predict(self, x0: np.ndarray, omega: np.ndarray, dt: float) -> np.ndarray:
         """(S, H, 13) states after each of the H samples of omega (S, H, 4) [rad/s]."""
-        x = np.asarray(x0, float)
-        u = rotor_wrench(np.asarray(omega, float), self.vehicle)  # (S, H, 4) [N, N*m]
-        h = dt / self.substeps
         f = lambda s, v: quat_xdot(s, v, self.vehicle, hold_rates=self.hold_rates)  # noqa: E731
-        out = np.empty((x.shape[0], u.shape[1], x.shape[1]))
-        for k in range(u.shape[1]):
-            for _ in range(self.substeps):
-                x = normalised(rk4_step(f, x, u[:, k], h))
-            out[:, k] = x
-        return out
+        return rollout(f, x0, omega, dt, self.vehicle, self.substeps)
 
 
 class DynamicsPredictor:
@@ -82,10 +91,4 @@ class DynamicsPredictor:
 
     def predict(self, x0: np.ndarray, omega: np.ndarray, dt: float) -> np.ndarray:
         """(S, H, 13) states after each of the H samples of omega (S, H, 4) [rad/s]."""
-        x = np.asarray(x0, float)
-        u = rotor_wrench(np.asarray(omega, float), self.vehicle)
-        out = np.empty((x.shape[0], u.shape[1], x.shape[1]))
-        for k in range(u.shape[1]):
-            x = normalised(rk4_step(self.model.xdot, x, u[:, k], dt))
-            out[:, k] = x
-        return out
+        return rollout(self.model.xdot, x0, omega, dt, self.vehicle)

@@ -281,23 +281,22 @@ def import_all(root: Path, stems: Optional[Sequence[str]] = None) -> list[Import
     return out
 
 
-def cross_check(root: Path, flights: Sequence[ImportedFlight], max_shift: int = MAX_LAG) -> list:
+def cross_check(root: Path, lags: Mapping[str, int], max_shift: int = MAX_LAG) -> list:
     """Our rotor speeds against the authors' processed files (processed/*.csv, checked
     against their SHA256SUMS), on the rows they share: the processed rows name their raw
     row (first column). Per file: the shift k (samples) at which their speeds best match
     our unshifted ones (theirs at i ~ ours at raw row i + k), the median relative
-    difference there, and our imu_lag. Their time alignment moved the rows too, so k mixes
-    their motor lag with that alignment."""
+    difference there, and our imu_lag (``lags``: {flight stem: imu_lag}). Their time
+    alignment moved the rows too, so k mixes their motor lag with that alignment."""
     proc = Path(root) / "processed"
     if not (proc / "SHA256SUMS").exists():
         return []
     names = sorted(n for n in read_checksums(proc) if n.endswith(".csv"))
     verify(proc, names)
-    by_stem = {f.stem: f for f in flights}
     out = []
     for name in names:
         stem = Path(name).stem
-        if stem not in by_stem:
+        if stem not in lags:
             continue
         theirs = pd.read_csv(proc / name)
         raw = pd.read_parquet(Path(root) / "raw" / f"{stem}.parquet")
@@ -312,5 +311,5 @@ def cross_check(root: Path, flights: Sequence[ImportedFlight], max_shift: int = 
             if rel < best[1]:
                 best = (k, rel)
         out.append({"file": name, "rows": int(len(theirs)), "best_shift": int(best[0]),
-                    "median_rel_diff": best[1], "imu_lag": by_stem[stem].meta["imu_lag"]})
+                    "median_rel_diff": best[1], "imu_lag": int(lags[stem])})
     return out

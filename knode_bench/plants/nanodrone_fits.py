@@ -22,12 +22,13 @@ import numpy as np
 import pandas as pd
 from scipy.signal import lfilter
 
+from knode_bench.physics.layout import QUATERNION_LAYOUT
 from knode_bench.physics.params import VehicleParams
 from knode_bench.physics.quaternion import quat_to_rotation, rotor_wrench
 from knode_bench.plants.nanodrone import fill_repeats, shift
 from knode_bench.records.flight_log import MOTOR_COMMANDS, ROTOR_SPEEDS, log_meta
 
-STATE = ("x", "y", "z", "vx", "vy", "vz", "qx", "qy", "qz", "qw", "p", "q", "r")
+STATE = QUATERNION_LAYOUT.state  # a v2 log's state columns, in the layout's order
 IDLE_CMD = 0.16  # 1: commands at or below this are the motors' idle (0.153)
 SATURATED_CMD = 0.999  # 1
 # yaw inertias [kg*m^2] the torque fit compares: the benchmark's and RotorPy's

@@ -77,12 +77,17 @@ def resolve_splits(stems: Sequence[str], train: Sequence[str], val: Optional[Seq
     return splits
 
 
-def imported(root: Path, stems: Sequence[str]) -> dict[str, pd.DataFrame]:
-    """The v2 logs of ``stems``, imported once into the cache (keyed by the raw files'
-    checksums and the importer's settings)."""
+def _import_dir(root: Path) -> tuple[str, Path]:
+    """(key, cache directory) of the import of ``root``'s raw files: keyed by their
+    checksums and the importer's settings."""
     sums = nd.read_checksums(Path(root) / "raw")
     key = spec_hash({"sha256": sorted(sums.items()), "importer": IMPORTER})
-    out_dir = cache_root() / "flights" / "nanodrone" / key
+    return key, cache_root() / "flights" / "nanodrone" / key
+
+
+def imported(root: Path, stems: Sequence[str]) -> dict[str, pd.DataFrame]:
+    """The v2 logs of ``stems``, imported once into the cache (:func:`_import_dir`)."""
+    key, out_dir = _import_dir(root)
     with exclusive(out_dir.with_suffix(".lock")):
         if not (out_dir / "import.json").exists():
             flights = nd.import_all(root)
@@ -96,10 +101,8 @@ def imported(root: Path, stems: Sequence[str]) -> dict[str, pd.DataFrame]:
 
 def import_summary(root: Path) -> dict:
     """The cached import's summary (per flight: counts, lag, crop), importing if needed."""
-    sums = nd.read_checksums(Path(root) / "raw")
-    key = spec_hash({"sha256": sorted(sums.items()), "importer": IMPORTER})
     imported(root, [])
-    return json.loads((cache_root() / "flights" / "nanodrone" / key / "import.json").read_text())
+    return json.loads((_import_dir(root)[1] / "import.json").read_text())
 
 
 def summary_table(summary: dict) -> pd.DataFrame:
@@ -130,8 +133,8 @@ class NanodroneSource:
     def run(self) -> tuple[pd.DataFrame, list]:
         """(per-flight summary table, cross-check rows against the processed files)."""
         summary = import_summary(self.root)
-        flights = [nd.ImportedFlight(s, pd.DataFrame(), m) for s, m in summary["flights"].items()]
-        return summary_table(summary), nd.cross_check(self.root, flights)
+        lags = {stem: m["imu_lag"] for stem, m in summary["flights"].items()}
+        return summary_table(summary), nd.cross_check(self.root, lags)
 
     @staticmethod
     def __config_cross__(node) -> Optional[str]:
@@ -190,22 +193,25 @@ class NanodronePlant:
         """{stem: v2 log} of one split (train, val or test)."""
         return imported(self.root, self.splits[split])
 
+    def _logs(self, splits: Sequence[str]) -> list[tuple[str, dict, pd.DataFrame]]:
+        return [(split, {"traj_id": stem, "path": str(self.root / "raw" / f"{stem}.parquet")},
+                 log) for split in splits for stem, log in self.flights(split).items()]
+
     def logs(self) -> list[tuple[str, dict, pd.DataFrame]]:
         """The train and val logs, as FlightLogPlant offers them."""
-        return [(split, {"traj_id": stem, "path": str(self.root / "raw" / f"{stem}.parquet")},
-                 log) for split in ("train", "val") for stem, log in self.flights(split).items()]
+        return self._logs(("train", "val"))
 
     def test_logs(self) -> list[tuple[str, dict, pd.DataFrame]]:
-        return [("test", {"traj_id": stem, "path": str(self.root / "raw" / f"{stem}.parquet")},
-                 log) for stem, log in self.flights("test").items()]
+        return self._logs(("test",))
 
     def data_facts(self, vehicle=None) -> list[dict]:
         """Per flight of every split: aggregates of its import (lag, its correlation peak,
         spikes, missing samples, whole-row repeats in % of the raw rows, airborne rows) and,
         given the vehicle, the fits of plants.nanodrone_fits (thrust coefficient, torque
         R^2, the motors' lag; computed once per import and vehicle, cached)."""
-        flights = import_summary(self.root)["flights"]
-        fits = self._fits(vehicle) if vehicle is not None else {}
+        summary = import_summary(self.root)
+        flights = summary["flights"]
+        fits = self._fits(vehicle, summary["key"]) if vehicle is not None else {}
         rows = []
         for split, stems in self.splits.items():
             for stem in stems:
@@ -223,7 +229,7 @@ class NanodronePlant:
                           "value": float(v)} for k, v in facts.items()]
         return rows
 
-    def _fits(self, vehicle) -> dict[str, dict[str, float]]:
+    def _fits(self, vehicle, import_key: str) -> dict[str, dict[str, float]]:
         from dataclasses import asdict
 
         import numpy as np
@@ -232,7 +238,7 @@ class NanodronePlant:
         from knode_bench.records.cache import cached_arrays
 
         stems = [s for members in self.splits.values() for s in members]
-        spec = {"import": import_summary(self.root)["key"], "vehicle": asdict(vehicle),
+        spec = {"import": import_key, "vehicle": asdict(vehicle),
                 "stems": stems, "fits": 3}
 
         def make() -> dict:

@@ -23,8 +23,7 @@ from knode_bench.plants.nanodrone import fill_repeats
 from knode_bench.records.flight_log import ROTOR_SPEEDS
 
 log = logging.getLogger(__name__)
-STATE = QUATERNION_LAYOUT.state
-LOG_COLUMNS = ("x", "y", "z", "vx", "vy", "vz", "qx", "qy", "qz", "qw", "p", "q", "r")
+STATE = QUATERNION_LAYOUT.state  # a v2 log's state columns, in the layout's order
 
 
 def generate(spec: DictConfig) -> tuple[pd.DataFrame, object]:
@@ -36,7 +35,7 @@ def generate(spec: DictConfig) -> tuple[pd.DataFrame, object]:
     for split in ("train", "val"):
         for stem, flight in plant.flights(split).items():
             rep = flight["state_repeat"].to_numpy(bool)
-            x = flight[list(LOG_COLUMNS)].to_numpy(float)
+            x = flight[list(STATE)].to_numpy(float)
             if spec.fill_repeats:
                 x = fill_repeats(x, rep)
             u = rotor_wrench(flight[list(ROTOR_SPEEDS)].to_numpy(float), vehicle)
