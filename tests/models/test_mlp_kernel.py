@@ -166,9 +166,12 @@ def test_weight_swap_without_recompiling(rng):
     solver = RTISolver()
     v = VehicleParams()
     mpc = MPC(a, v, solver)
-    before = set(codegen.cache_dir().glob("*.so"))
+    # the libraries of this kernel's structure (its kernel and its Riccati step); another
+    # test worker may compile other structures into the shared code cache meanwhile
+    mine = f"*{mpc.ocp.residual_kernel.name}*.so"
+    before = set(codegen.cache_dir().glob(mine))
     solver.set_parameters(MPC(b, v, RTISolver()).ocp.residual_kernel.parameters())
-    assert set(codegen.cache_dir().glob("*.so")) == before
+    assert before and set(codegen.cache_dir().glob(mine)) == before
     swapped = fly(SimulatedPlant(v, DragParams()), mpc, Circle(4.0, 1.0), 0.3)
     own = short_knode_flight(b, RTISolver())
     np.testing.assert_allclose(swapped.u, own.u, rtol=1e-10, atol=1e-14)
