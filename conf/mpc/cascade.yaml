@@ -3,6 +3,7 @@
 defaults:
   - cascade_mpc_schema
   - solver: rti
+  - motor: none
   - _self_
 _target_: knode_bench.control.mpc.MPC
 horizon: 50

@@ -2,5 +2,6 @@
 defaults:
   - mpc_schema
   - solver: ipopt
+  - motor: none
   - _self_
 _target_: knode_bench.control.mpc.MPC

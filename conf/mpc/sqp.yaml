@@ -2,6 +2,7 @@
 defaults:
   - mpc_schema
   - solver: rti
+  - motor: none
   - _self_
 _target_: knode_bench.control.mpc.MPC
 solver:

@@ -13,3 +13,5 @@ k_drag: 7.8e-11         # N*m/(rad/s)^2  (gamma = k_drag / k_thrust = 3.39e-3 m)
 rotor_speed_min: 0.0    # rad/s
 rotor_speed_max: 2500.0 # rad/s  (0.144 N per motor, 0.575 N total: thrust/weight 1.95)
 gravity: 9.81           # m/s^2
+motor_tau: 0.072        # s, rotor time constant (RotorPy's crazyflie_params, the same Crazyflie 2.0
+                        #    numbers): read only by mpc/motor=first_order and a plant with motors

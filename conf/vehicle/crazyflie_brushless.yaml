@@ -22,3 +22,5 @@ rotor_speed_min: 0.0      # rad/s
 rotor_speed_max: 2436.0   # rad/s (thrust-to-weight 2: 4 k w^2 = 2 m g)
 gravity: 9.81             # m/s^2
 rotor_layout: x_crazyflie
+motor_tau: 0.03           # s, the rotors' lag fitted to the flights' command -> speed (median of
+                          #    the per-flight fits: REPORT.md, "Real flights"; not the import's imu_lag)

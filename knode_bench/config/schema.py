@@ -91,7 +91,9 @@ AccelerationCommandConf = builds(P + "control.ocp.acceleration_command")
 
 # the model and vehicle are passed in at run time (_partial_); the actuation is the cascade's
 MPCConf = builds(P + "control.mpc.MPC", exclude=("model", "vehicle", "actuation"),
-                 _partial_=(bool, True), weights=(Any, WeightsConf), solver=(Any, MISSING))
+                 _partial_=(bool, True), weights=(Any, WeightsConf), solver=(Any, MISSING),
+                 motor=(Any, None))
+FirstOrderMotorConf = builds(P + "control.motor.FirstOrderMotor")
 
 
 @dataclass
@@ -225,6 +227,11 @@ class ClosedLoopConf(TaskConf):
         if mpc_dt and sample_dt and not _multiple(mpc_dt, sample_dt):
             return (f"mpc.dt={mpc_dt} is invalid; allowed: a multiple of "
                     f"plant.sample_dt={sample_dt}")
+        for key in ("mpc.motor.delay", "plant.motor_delay"):  # s, commands -> rotors
+            delay = _get(cfg, key)
+            if delay and sample_dt and not _multiple(delay, sample_dt):
+                return (f"{key}={delay} is invalid; allowed: a multiple of "
+                        f"plant.sample_dt={sample_dt} s")
         return _event_rule(cfg)
 
     task: str = "closed_loop"
@@ -377,4 +384,5 @@ def register_configs() -> None:
         cs.store(group="traj", name=f"{family}_schema", node=conf)
     cs.store(group="mpc", name="mpc_schema", node=MPCConf)
     cs.store(group="mpc/solver", name="rti_schema", node=RTISolverConf)
+    cs.store(group="mpc/motor", name="first_order_schema", node=FirstOrderMotorConf)
     cs.store(group="mpc/solver", name="nlp_schema", node=NLPSolverConf)

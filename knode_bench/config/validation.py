@@ -124,7 +124,8 @@ def validate(cfg: DictConfig, task_rules: Any = None) -> None:
         message = cross(node) if cross is not None else None
         if message:
             raise ConfigError(f"{key}.{message}" if key else message)
-    message = (_recipe_rule(cfg) or schema.cross(cfg)) if schema is not None else None
+    message = _motor_rule(tree) or ((_recipe_rule(cfg) or schema.cross(cfg))
+                                    if schema is not None else None)
     if message:
         raise ConfigError(message)
 
@@ -139,4 +140,47 @@ def _recipe_rule(cfg: DictConfig) -> str | None:
     if unknown:
         return (f"paper_recipe.{unknown[0]}={recipe[unknown[0]]} is invalid; allowed: "
                 f"{', '.join(PAPER_RECIPE_KEYS)}")
+    return None
+
+
+def _target(node: Any) -> Any:
+    """The object a node's _target_ names, or None (no node, no target, not importable)."""
+    if not isinstance(node, dict) or not isinstance(node.get("_target_"), str):
+        return None
+    try:
+        return _resolve(node["_target_"], "_target_")
+    except Exception:  # an unknown target: its own check reports it
+        return None
+
+
+def _model_states(node: Any) -> int:
+    """The state size of the model a model node builds: its target's ``layout`` (a class),
+    else that of its physics part (``base``) or of the model it refines (``offline``); 12
+    (the quadrotor) when none says."""
+    for part in (node, (node or {}).get("base"), (node or {}).get("offline")):
+        lay = getattr(_target(part), "layout", None)
+        if lay is not None and hasattr(lay, "nx"):
+            return int(lay.nx)
+    return 12
+
+
+def _motor_rule(tree: dict) -> str | None:
+    """A motor model in the MPC (mpc/motor=first_order) needs the 12-state rigid body it
+    augments, the MPC's own rotor-speed inputs (not the cascade's acceleration commands)
+    and a model that can fly without the compiled residual kernel (``takes_motor``)."""
+    mpc = tree.get("mpc")
+    motor = mpc.get("motor") if isinstance(mpc, dict) else None
+    if not getattr(_target(motor), "is_motor_model", False):
+        return None
+    model = tree.get("model")
+    name = (model or {}).get("name") or getattr(_target(model), "__name__", "?")
+    if mpc.get("actuation") is not None:
+        return ("mpc/motor=first_order is invalid with the cascade's MPC (a translational "
+                "model, acceleration commands); allowed: mpc/motor=none")
+    if _model_states(model) != 12:
+        return (f"mpc/motor=first_order is invalid for model={name} (not the 12-state rigid "
+                "body); allowed: mpc/motor=none")
+    if getattr(_target(model), "takes_motor", True) is False:
+        return (f"mpc/motor=first_order is invalid for model={name} (it refines its compiled "
+                "residual in flight); allowed: mpc/motor=none")
     return None

@@ -9,9 +9,12 @@ from typing import Optional, Protocol
 import numpy as np
 
 from knode_bench.config.checks import declare, in_range, integer, optional, positive
+from knode_bench.control.motor import (FirstOrderMotor, RotorEstimate, delayed_reference,
+                                       lagged_step_function)
 from knode_bench.control.ocp import OCP, Actuation, CostWeights, build_ocp
 from knode_bench.control.solvers import SolveOutcome
 from knode_bench.models.base import DynamicsModel
+from knode_bench.physics.motors import rotor_wrench
 from knode_bench.physics.params import VehicleParams
 
 
@@ -51,18 +54,35 @@ class MPC:
         weights: stage/terminal/input weights.
         tilt_max_deg: optional bound on |roll| and |pitch| of the predicted states, deg.
         actuation: what the MPC decides (default: the four motor forces of ``vehicle``).
+        motor: the MPC's motor model (control.motor.FirstOrderMotor: rotor speeds as
+            states, commanded speeds as inputs); None: the 12-state MPC, whose wrench is
+            held over each step.
     """
 
     def __init__(self, model: DynamicsModel, vehicle: VehicleParams, solver: OCPSolver,
                  horizon: int = 20, dt: float = 0.05, weights=None,
                  tilt_max_deg: Optional[float] = None,
-                 actuation: Optional[Actuation] = None) -> None:
+                 actuation: Optional[Actuation] = None,
+                 motor: Optional[FirstOrderMotor] = None) -> None:
         self.model, self.vehicle, self.solver = model, vehicle, solver
         self.horizon, self.dt = int(horizon), float(dt)
         self.weights = weights if weights is not None else CostWeights()
+        self.motor = motor
+        self._rotors: Optional[RotorEstimate] = None
+        tau = None
+        if motor is not None:
+            if actuation is not None or model.layout.nx != 12:
+                raise ValueError(f"mpc.motor=first_order is invalid for model {model.name} "
+                                 f"({model.layout.nx} states) with this actuation; allowed: "
+                                 "mpc.motor=none")
+            tau = motor.tau(vehicle)
+            actuation = Actuation.rotor_speeds(vehicle)
+            self._rotors = RotorEstimate(vehicle, tau, motor.delay,
+                                         lagged_step_function(model, vehicle, tau,
+                                                              self.dt))
         self.actuation = actuation if actuation is not None else Actuation.motor_forces(vehicle)
         self.ocp = build_ocp(model, vehicle, self.horizon, self.dt, self.weights, tilt_max_deg,
-                             self.actuation)
+                             self.actuation, motor_tau=tau)
         self.solver.prepare(self.ocp)
         self._hover_forces = self.actuation.f_ref
         self._w: Optional[np.ndarray] = None
@@ -75,8 +95,16 @@ class MPC:
         if xref is not None:
             xs = np.array(xref, dtype=float)
             xs[0] = x0
+        if self._rotors is not None:  # and the rotors at hover speed, commanded to stay
+            self._rotors.reset()
+            xs = self._with_rotors(xs)
         forces = np.repeat(self._hover_forces[None], self.horizon, axis=0)
         self._w, self._lam, self.failures = self.ocp.pack(xs, forces), None, 0
+
+    def _with_rotors(self, xs: np.ndarray) -> np.ndarray:
+        """States (K, 12) with the hover rotor speeds appended (K, 16): the motor-aware OCP's
+        reference (the rotor speeds carry no weight) and initial guess."""
+        return np.hstack([xs, np.repeat(self._hover_forces[None], len(xs), axis=0)])
 
     def set_residual_parameters(self, theta: np.ndarray) -> None:
         """Fly another set of the learned residual's numbers (online learning): swapped into
@@ -88,16 +116,23 @@ class MPC:
         setter(theta)
 
     def step(self, x: np.ndarray, xref: np.ndarray,
-             uref: Optional[np.ndarray] = None) -> MPCStep:
+             uref: Optional[np.ndarray] = None, rotors: Optional[np.ndarray] = None) -> MPCStep:
         """Solve at state x (nx,) for the reference xref (N+1, nx) and return the input.
 
         ``uref`` (N, nu): the input each stage is regularised towards (default: the
-        actuation's u_ref, e.g. hover, at every stage).
+        actuation's u_ref, e.g. hover, at every stage). ``rotors`` (4,) rad/s: the rotor
+        speeds now, from a plant that reports them (a motor-aware MPC; else it uses its own
+        estimate; the 12-state MPC ignores them). The returned u is the wrench the
+        commanded speeds give when settled (what a sampled plant takes).
         """
-        if xref.shape != (self.horizon + 1, self.ocp.nx):
-            raise ValueError(f"xref must have shape {(self.horizon + 1, self.ocp.nx)}, got {xref.shape}")
+        nx_model = self.model.layout.nx
+        if xref.shape != (self.horizon + 1, nx_model):
+            raise ValueError(f"xref must have shape {(self.horizon + 1, nx_model)}, got {xref.shape}")
         if self._w is None:
             self.reset(x, xref)
+        if self._rotors is not None:  # [x, omega] at the delay's end, and the reference there
+            x = self._rotors.initial_state(x, rotors)
+            xref = self._with_rotors(delayed_reference(xref, self.dt, self._rotors.delay))
         w0 = self._w.copy()  # the shifted plan, from the measured state
         w0[: self.ocp.nx] = x
         p = self.ocp.params(x, xref, self.actuation.u_ref if uref is None else uref)
@@ -114,8 +149,13 @@ class MPC:
             w, fallback = w0, True
             self._lam = None
         nx, nf = self.ocp.nx, self.ocp.nf
-        u = self.actuation.matrix @ w[nx: nx + nf]  # the first stage's input
+        if self._rotors is None:
+            u = self.actuation.matrix @ w[nx: nx + nf]  # the first stage's input
+        else:  # the commanded speeds, within their bounds even when a solve failed
+            cmd = np.clip(w[nx: nx + nf], self.actuation.lower, self.actuation.upper)
+            u = rotor_wrench(cmd, self.vehicle)
+            self._rotors.commit(cmd, self.dt)
         self._w = self.ocp.shifted(w)  # the warm start of the next step
-        xs_plan = self.ocp.states(w)
+        xs_plan = self.ocp.states(w)[:, :nx_model]
         return MPCStep(u=u, plan=xs_plan, success=out.success, status=out.status,
                        iterations=out.iterations, solve_time=elapsed, fallback=fallback)

@@ -23,10 +23,12 @@ import casadi as ca
 import numpy as np
 
 from knode_bench.config.checks import declare, enforce, list_of, non_negative, positive
+from knode_bench.control.motor import motor_stage
 from knode_bench.integrators import rk4_step
 from knode_bench.models.base import DynamicsModel
 from knode_bench.models.residual import ResidualKernel
 from knode_bench.physics import layout
+from knode_bench.physics.motors import hover_speed, wrench_jacobian
 from knode_bench.physics.params import VehicleParams
 
 
@@ -55,6 +57,16 @@ class Actuation:
         """The four motor forces (N) within the rotor limits; u = [thrust, moments]."""
         return cls(vehicle.mixing, np.full(4, vehicle.motor_force_min),
                    np.full(4, vehicle.motor_force_max), vehicle.hover_input)
+
+    @classmethod
+    def rotor_speeds(cls, vehicle: VehicleParams) -> "Actuation":
+        """Commanded rotor speeds (rad/s) within the rotor limits (the motor-aware MPC,
+        control.motor): ``matrix`` is the wrench linearised at hover, J = d u / d omega, so
+        the cost's input term is |J (omega_cmd - omega_hover)|_R^2 (u_ref = J omega_hover)."""
+        w_h = np.full(4, hover_speed(vehicle))
+        jac = wrench_jacobian(w_h, vehicle)
+        return cls(jac, np.full(4, vehicle.rotor_speed_min), np.full(4, vehicle.rotor_speed_max),
+                   jac @ w_h)
 
 
 @declare(max_acc=positive("m/s^2"))
@@ -139,6 +151,9 @@ class OCP:
     nf: int = layout.NU
     residual_kernel: Optional[ResidualKernel] = None  # the residual with a C core, if any
     meta: dict = field(default_factory=dict)
+    # s, the motor-aware OCP's rotor time constant (control.motor): x = [x, omega], F =
+    # omega_cmd, one stage = the lagged RK4 step; None: the 12-state OCP (F = motor forces)
+    motor_tau: Optional[float] = None
 
     @property
     def n_stage(self) -> int:
@@ -192,47 +207,57 @@ _BUILT: "weakref.WeakKeyDictionary[DynamicsModel, dict]" = weakref.WeakKeyDictio
 
 def build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: float,
               weights, tilt_max_deg: Optional[float] = None,
-              actuation: Optional[Actuation] = None) -> OCP:
+              actuation: Optional[Actuation] = None, motor_tau: Optional[float] = None) -> OCP:
     """Build the NLP of Eq. 6 for ``model`` with an explicit-RK4 discretisation.
 
     ``weights`` has q() (nx, nx) and r() (nu, nu); ``actuation`` defaults to the motor forces.
+    ``motor_tau`` (s): the motor-aware OCP (control.motor): rotor speeds as states (not
+    weighted), commanded speeds as inputs (``actuation``: control.motor.rotor_speed_actuation).
     Built once per model object and settings; the same arguments return the same OCP.
     """
     act = actuation if actuation is not None else Actuation.motor_forces(vehicle)
     key = (repr(vehicle), int(horizon), float(dt).hex(), repr(weights), repr(tilt_max_deg),
+           repr(motor_tau),
            *(np.asarray(a, dtype=float).tobytes() + repr(np.shape(a)).encode()
              for a in (act.matrix, act.lower, act.upper, act.u_ref)))
     built = _BUILT.setdefault(model, {})
     if key not in built:
-        built[key] = _build_ocp(model, vehicle, horizon, dt, weights, tilt_max_deg, act)
+        built[key] = _build_ocp(model, vehicle, horizon, dt, weights, tilt_max_deg, act,
+                                motor_tau)
     return built[key]
 
 
 def _build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: float,
-               weights, tilt_max_deg: Optional[float], act: Actuation) -> OCP:
+               weights, tilt_max_deg: Optional[float], act: Actuation,
+               motor_tau: Optional[float] = None) -> OCP:
     if horizon < 1:
         raise ValueError(f"mpc.horizon must be an integer >= 1, got {horizon}")
     if not dt > 0:
         raise ValueError(f"mpc.dt must be > 0 s, got {dt}")
-    nx, n = model.layout.nx, horizon
+    n_rotors = 0 if motor_tau is None else 4  # rotor-speed states of the motor-aware OCP
+    nx, n = model.layout.nx + n_rotors, horizon
     nu = act.matrix.shape[1]  # decision inputs per stage
     mixing = act.matrix
     if mixing.shape[0] != model.layout.nu:
         raise ValueError(f"the actuation gives {mixing.shape[0]} model inputs, the model "
                          f"{model.name} takes {model.layout.nu} ({', '.join(model.layout.inputs)})")
     Q, R = weights.q(), weights.r()
+    Q = np.pad(Q, (0, n_rotors)) if Q.shape == (model.layout.nx,) * 2 else Q  # omega: weight 0
     if Q.shape != (nx, nx) or R.shape != (model.layout.nu,) * 2:
         raise ValueError(f"mpc.weights ({type(weights).__name__}) are for another layout: "
                          f"Q {Q.shape}, R {R.shape}; model {model.name} has nx={nx}, "
                          f"nu={model.layout.nu}")
-    f = model.casadi_function()
-    xs, fs = ca.SX.sym("x", nx), ca.SX.sym("F", nu)
-    us = ca.mtimes(ca.DM(mixing), fs)
-    cont = ca.Function("xdot_F", [xs, fs], [f(xs, us)])
-    step = ca.Function("rk4_step", [xs, fs], [rk4_step(cont, xs, fs, dt)])
-    base, residual = model.casadi_split()
-    split = (ca.Function("base_F", [xs, fs], [base(xs, us)]),
-             None if residual is None else ca.Function("res_F", [xs, fs], [residual(xs, us)]))
+    if motor_tau is None:
+        f = model.casadi_function()
+        xs, fs = ca.SX.sym("x", nx), ca.SX.sym("F", nu)
+        us = ca.mtimes(ca.DM(mixing), fs)
+        cont = ca.Function("xdot_F", [xs, fs], [f(xs, us)])
+        step = ca.Function("rk4_step", [xs, fs], [rk4_step(cont, xs, fs, dt)])
+        base, residual = model.casadi_split()
+        split = (ca.Function("base_F", [xs, fs], [base(xs, us)]),
+                 None if residual is None else ca.Function("res_F", [xs, fs], [residual(xs, us)]))
+    else:
+        step, cont, split = motor_stage(model, vehicle, dt, motor_tau)
     stages = step.map(n)
 
     w = ca.MX.sym("w", n * (nx + nu) + nx)
@@ -273,5 +298,5 @@ def _build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: f
                lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), lbw=lbw, ubw=ubw,
                mixing=mixing, n_eq=nx * (n + 1), stage_step=step, continuous=cont, split=split,
                hessians=(2 * Q, 2 * mixing.T @ R @ mixing, 2 * P), nx=nx, nf=nu,
-               residual_kernel=model.residual_kernel(),
-               meta={"model": model.name, "tilt_max_deg": tilt_max_deg})
+               residual_kernel=model.residual_kernel() if motor_tau is None else None,
+               meta={"model": model.name, "tilt_max_deg": tilt_max_deg}, motor_tau=motor_tau)

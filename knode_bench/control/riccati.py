@@ -165,7 +165,9 @@ def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool,
     base, residual = ocp.split
     kern = ocp.residual_kernel if core is not None else None
     theta = [] if kern is None else [ca.MX.sym("theta", kern.n_parameters)]
-    if kern is not None:
+    if ocp.motor_tau is not None:  # the lagged step (control.motor): its Jacobians by AD
+        lin = _with_jacobians(ocp.stage_step, "lagged_lin")
+    elif kern is not None:
         lin = rk4_linearisation_kernel(base, ocp.dt, kern, ocp.mixing, core,
                                        hold_residual_jacobian)
     else:
@@ -205,7 +207,8 @@ def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool,
     w_new = w + dw
     viol = ca.mmax(ca.fmax(ocp.lbw - w_new, w_new - ocp.ubw))
     model = ocp.meta["model"] if kern is None else kern.name  # kernel: the structure's name
-    name = (f"riccati_rti_{model}{'_held' if hold_residual_jacobian else ''}"
+    name = (f"riccati_rti_{model}{'_motor' if ocp.motor_tau is not None else ''}"
+            f"{'_held' if hold_residual_jacobian else ''}"
             f"{'_kernel' if kern is not None else ''}")
     return ca.Function(name, [w, p, *theta], [dw, viol])
 
@@ -229,6 +232,8 @@ def riccati_key(ocp: OCP, hold_residual_jacobian: bool, kernel: bool,
     fns = [ca.Function("cost", [ocp.w, ocp.p], [ocp.cost]), base]
     if kern is None and residual is not None:
         fns.append(residual)
+    if ocp.motor_tau is not None:  # the lagged step (its tau inside) is what is linearised
+        fns.append(ocp.stage_step)
     for fn in fns:
         digest.update(fn.serialize().encode())
     if kern is not None and literal_weights:

@@ -87,6 +87,7 @@ def fly(plant: SimulatedPlant, mpc: MPC, reference: Reference, duration: float,
         n_steps, mpc.horizon + 1, -1)
     mpc.reset(x, refs[0])
     diverged = False
+    rotors = None  # the rotor speeds, from a plant that reports them (PlantSegment.rotors)
     for k in range(n_steps):
         t = k * mpc.dt
         xref = refs[k]
@@ -94,7 +95,7 @@ def fly(plant: SimulatedPlant, mpc: MPC, reference: Reference, duration: float,
         if theta is not None:
             mpc.set_residual_parameters(theta)
         try:
-            step = mpc.step(x, xref)
+            step = mpc.step(x, xref, rotors=rotors)
         except RuntimeError:  # the solver failed on the state (e.g. the vehicle flipped)
             diverged = True
             break
@@ -113,6 +114,7 @@ def fly(plant: SimulatedPlant, mpc: MPC, reference: Reference, duration: float,
         dense_t.append(seg.t)
         dense_x.append(seg.x)
         x = seg.x[-1]
+        rotors = None if seg.rotors is None else seg.rotors[-1]
         if progress is not None:
             progress(k + 1, n_steps)
         if not np.all(np.isfinite(x)) or np.linalg.norm(x[layout.POS] - xref[1, layout.POS]) > divergence_m:

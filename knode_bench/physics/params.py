@@ -23,7 +23,7 @@ ROTOR_LAYOUTS = ("plus", "x", "x_crazyflie")
 @declare(mass=positive("kg"), Jxx=positive("kg*m^2"), Jyy=positive("kg*m^2"),
          Jzz=positive("kg*m^2"), arm_length=positive("m"), k_thrust=positive("N/(rad/s)^2"),
          k_drag=non_negative("N*m/(rad/s)^2"), rotor_speed_min=non_negative("rad/s"),
-         rotor_speed_max=positive("rad/s"), gravity=positive("m/s^2"),
+         rotor_speed_max=positive("rad/s"), gravity=positive("m/s^2"), motor_tau=positive("s"),
          rotor_layout=one_of(*ROTOR_LAYOUTS))
 @dataclass(frozen=True)
 class VehicleParams:
@@ -41,6 +41,9 @@ class VehicleParams:
     rotor_speed_max: float = 2500.0  # rad/s
     gravity: float = 9.81  # m/s^2
     rotor_layout: str = "plus"  # "plus" (Eq. 3) | "x" (RotorPy's) | "x_crazyflie" (Bitcraze's)
+    # s, the rotors' first-order time constant (physics.motors): read only by a motor-aware
+    # MPC (mpc/motor=first_order) and a plant with motors; RotorPy's Crazyflie 2.0 file
+    motor_tau: float = 0.072
 
     def __post_init__(self) -> None:
         enforce(self, "vehicle")

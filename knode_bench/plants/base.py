@@ -21,7 +21,7 @@ A new plant is one class implementing one of these plus one ``conf/plant/<name>.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar, Protocol, Sequence
+from typing import ClassVar, Optional, Protocol, Sequence
 
 import numpy as np
 import pandas as pd
@@ -36,10 +36,12 @@ INTERFACES: dict[str, str] = {
 
 @dataclass(frozen=True)
 class PlantSegment:
-    """Plant samples over one zero-order-hold interval: t (K,), x (K, 12), excluding the start."""
+    """Plant samples over one zero-order-hold interval: t (K,), x (K, 12), excluding the start;
+    ``rotors`` (K, 4) rad/s: the rotor speeds, from a plant that has them (else None)."""
 
     t: np.ndarray
     x: np.ndarray
+    rotors: Optional[np.ndarray] = None
 
 
 @dataclass(frozen=True)

@@ -27,11 +27,25 @@ import casadi as ca
 import numpy as np
 
 from knode_bench.codegen import BuildMemo, native
-from knode_bench.config.checks import boolean, declare, enforce, positive
+from knode_bench.config.checks import boolean, declare, enforce, one_of, positive
 from knode_bench.physics import layout
 from knode_bench.plants.base import PlantSegment
 
 _STEPS = BuildMemo(4)  # compiled runs of k RK4 steps of this process
+# RotorPy's vehicle files (rotorpy.vehicles.<name>_params): Crazyflie 2.0 and 2.1 Brushless
+VEHICLE_FILES = ("crazyflie", "crazyfliebrushless")
+ROTORS = slice(16, 20)  # rad/s, the rotor speeds in RotorPy's 20-D state (rotorpy_compiled.STATE)
+
+
+def rotorpy_params(vehicle_file: str) -> dict:
+    """A copy of RotorPy's ``quad_params`` of ``vehicle_file`` (one of VEHICLE_FILES)."""
+    import importlib
+
+    if vehicle_file not in VEHICLE_FILES:
+        raise ValueError(f"plant.vehicle_file={vehicle_file} is invalid; allowed: "
+                         f"{', '.join(VEHICLE_FILES)}")
+    module = importlib.import_module(f"rotorpy.vehicles.{vehicle_file}_params")
+    return copy.deepcopy(module.quad_params)
 
 
 def quat_from_euler(phi: np.ndarray, theta: np.ndarray, psi: np.ndarray) -> np.ndarray:
@@ -72,15 +86,21 @@ def steps_function(vehicle, h: float, n: int):
     return native(ca.Function(f"rotorpy_motors_{tag}_x{n}", [S, C], [ca.horzcat(*states)]))
 
 
-@declare(aero=boolean(), sample_dt=positive("s"))
+@declare(aero=boolean(), sample_dt=positive("s"), vehicle_file=one_of(*VEHICLE_FILES))
 class RotorPyMotorPlant:
-    """RotorPy Multirotor (Crazyflie 2.0 file) with motor-speed commands from the MPC's input.
+    """RotorPy Multirotor with motor-speed commands from the MPC's input.
 
     Args:
         aero: RotorPy's aerodynamic wrench on (rotor drag, induced inflow, parasitic drag).
         param_overrides: entries of RotorPy's ``quad_params`` to replace (units as there).
         sample_dt: s, the RK4 step and the interval of the returned samples (paper: 2 ms).
         name: recorded in every result row.
+        vehicle_file: RotorPy's vehicle file, flown as shipped unless overridden:
+            ``crazyflie`` (Crazyflie 2.0, tau_m 0.072 s) or ``crazyfliebrushless``
+            (Crazyflie 2.1 Brushless, tau_m 0.05 s).
+
+    Every segment reports the rotor speeds (PlantSegment.rotors): a motor-aware MPC reads
+    them instead of propagating its own motor model.
     """
 
     interface: ClassVar[str] = "sampled"
@@ -93,13 +113,14 @@ class RotorPyMotorPlant:
         return RotorPyPlant.__config_cross__(node)
 
     def __init__(self, aero: bool = True, param_overrides: Optional[dict] = None,
-                 sample_dt: float = 0.002, name: str = "rotorpy") -> None:
-        from rotorpy.vehicles.crazyflie_params import quad_params
+                 sample_dt: float = 0.002, name: str = "rotorpy",
+                 vehicle_file: str = "crazyflie") -> None:
         from rotorpy.vehicles.multirotor import Multirotor
 
         self.aero, self.param_overrides, self.sample_dt = aero, param_overrides, sample_dt
+        self.vehicle_file = vehicle_file
         enforce(self, "plant")
-        params = copy.deepcopy(quad_params)
+        params = rotorpy_params(vehicle_file)
         params.update(param_overrides or {})
         self.params, self.name, self.sample_dt = params, name, float(sample_dt)
         self.vehicle = Multirotor(params, control_abstraction="cmd_motor_speeds",
@@ -142,7 +163,7 @@ class RotorPyMotorPlant:
         t = t0 + self.sample_dt * np.arange(1, n + 1)
         x = self.to_state(states)
         self._last = (float(t[-1]), x[-1].copy(), states[-1].copy())
-        return PlantSegment(t=t, x=x)
+        return PlantSegment(t=t, x=x, rotors=states[:, ROTORS].copy())
 
     def _key(self, n: int) -> str:
         """What a compiled run of n steps is built from: the parameters, aero, step, n."""
@@ -173,5 +194,6 @@ class RotorPyMotorPlant:
         keys = ("mass", "Ixx", "Iyy", "Izz", "k_eta", "k_m", "k_d", "k_z", "tau_m",
                 "rotor_speed_max")
         return {"aero": bool(self.aero), "sample_dt": self.sample_dt,
+                "vehicle_file": self.vehicle_file,
                 **{k: float(self.params[k]) for k in keys},
                 "rotor_radius_m": float(np.linalg.norm(self.params["rotor_pos"]["r1"]))}

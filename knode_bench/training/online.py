@@ -264,3 +264,5 @@ def online_knode(name: str, offline: Mapping, online: Mapping,
 
 
 online_knode.reusable = True  # type: ignore[attr-defined]  # each flight gets its own learner
+# its weights are swapped into the compiled residual kernel, which a motor-aware MPC lacks
+online_knode.takes_motor = False  # type: ignore[attr-defined]

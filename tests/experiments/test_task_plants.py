@@ -94,5 +94,5 @@ def test_a_source_task_runs(task, tmp_path, monkeypatch):
 
 
 def test_plant_options_follow_the_declared_interfaces():
-    assert plant_options(("sampled",)) == ["rotorpy", "sim_drag", "sim_nodrag"]
+    assert plant_options(("sampled",)) == ["rotorpy", "rotorpy_brushless", "sim_drag", "sim_nodrag"]
     assert plant_options(("setpoint", "logs")) == ["recorded", "rotorpy_se3"]
