@@ -81,6 +81,33 @@ def bench_learned(duration: float) -> None:
           f"({'PASS' if g / nom <= 3.0 else 'FAIL'})")
 
 
+# the same plant (our drag plant with first-order rotors of 30 ms, the MPC's motor model
+# matched), flown by the 12-state MPC and by the motor-aware one; and RotorPy as shipped
+MOTOR_CASE = ["plant.motor_tau=0.03", "vehicle.motor_tau=0.03"]
+MOTOR = [("12-state", MOTOR_CASE), ("motor-aware", MOTOR_CASE + ["mpc/motor=first_order"]),
+         ("motor-aware, RotorPy as shipped", ["plant=rotorpy", "mpc/motor=first_order"])]
+
+
+def bench_motor(duration: float, repeats: int = 3) -> None:
+    """Median RTI solve of the motor-aware MPC (16 states, commanded rotor speeds; no delay,
+    nominal model) against the 12-state one on the same plant, interleaved as bench_learned."""
+    runs = {label: [] for label, _ in MOTOR}
+    for _ in range(repeats):
+        for label, overrides in MOTOR:
+            runs[label].append(bench_case(overrides, duration))
+    print(f"\nmotor-aware MPC (first-order rotors, tau = 30 ms: 2 RK4 sub-steps per 50 ms step)"
+          f"\n{'MPC':34s} {'median ms':>9s} {'p99 ms':>8s} {'x 12-state':>10s} {'RMSE m':>8s} "
+          f"{'failed':>6s}")
+    med = {k: float(np.median([r["median"] for r in v])) for k, v in runs.items()}
+    for label, r in runs.items():
+        print(f"{label:34s} {med[label]:9.3f} {np.median([x['p99'] for x in r]):8.3f} "
+              f"{med[label] / med['12-state']:10.2f} {r[0]['rmse']:8.4f} {r[0]['failed']:6d}")
+    ratio = med["motor-aware"] / med["12-state"]
+    print("targets")
+    print(f"  motor-aware median solve <= 2x the 12-state one: {ratio:.2f}x "
+          f"({'PASS' if ratio <= 2.0 else 'FAIL'})")
+
+
 def bench_online(duration: float, repeats: int = 3) -> None:
     """Online KNODE-MPC (#16) against the offline KNODE-MPC it starts from, both on the
     payload event with the same runtime-weight kernel: the MPC's solve time (median over
@@ -202,6 +229,7 @@ def main() -> None:
     parser.add_argument("--only-online", action="store_true", help="only the online-KNODE part")
     parser.add_argument("--only-l4casadi", action="store_true",
                         help="only the l4casadi comparison")
+    parser.add_argument("--only-motor", action="store_true", help="only the motor-aware MPC")
     args = parser.parse_args()
     register_configs()
     print(f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}")
@@ -209,6 +237,9 @@ def main() -> None:
     rows = {}
     if args.only_online:
         bench_online(args.duration)
+        return
+    if args.only_motor:
+        bench_motor(args.duration)
         return
     if args.only_l4casadi:
         from benchmarks.l4casadi_bench import bench_l4casadi
@@ -245,6 +276,7 @@ def main() -> None:
               f"tracking given up by RTI: {100 * (fast['rmse'] / ref['rmse'] - 1):+.2f} % RMSE, "
               f"{100 * (fast['dtw'] / ref['dtw'] - 1):+.2f} % DTW")
     bench_learned(args.duration)
+    bench_motor(args.duration)
     print("\nour MLP C kernel against l4casadi, the same KNODE-MPC solve")
     from benchmarks.l4casadi_bench import bench_l4casadi
 

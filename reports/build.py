@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from reports import (ablation, calibration, cross_plant, figures, generalisation, online,
-                     physical, real_flights, rotational)
+from reports import (ablation, calibration, cross_plant, figures, generalisation, motors,
+                     online, physical, real_flights, rotational)
 from reports.headline import baseline as _baseline, headlines, learned_cells
 from reports.tables import (PAPER_TABLE1, Display, Study, baseline_cells, discover, display,
                             error_split, solve_times)
@@ -40,8 +40,8 @@ ABLATION = (ablation.SECTION, ablation.OPEN_SECTION)  # drawn by reports/ablatio
 GENERALISATION = (generalisation.SECTION, generalisation.OPEN_SECTION,  # reports/generalisation.py
                   generalisation.LOFO_SECTION)
 DRAWN = (*PAPER_SECTIONS, *ABLATION, *GENERALISATION, online.SECTION,  # the rest: summaries
-         rotational.SECTION, cross_plant.SECTION, cross_plant.LAG_SECTION, calibration.SECTION,
-         real_flights.SECTION)
+         rotational.SECTION, cross_plant.SECTION, calibration.SECTION, real_flights.SECTION,
+         *motors.SECTIONS)
 BUDGET_MS = 50.0  # ms per MPC step at 20 Hz: the real-time budget
 
 
@@ -63,9 +63,16 @@ def failures(studies: dict[str, Study]) -> pd.DataFrame:
                    "DTW is not finite; cell left out"),
                   ("failed_solves", lambda v: v > 0, "solver failures",
                    "MPC steps that failed and flew the shifted previous plan"))
+        summarised = bool(st.meta.get("measures_divergence"))  # its own table counts them
         for metric, test, status, why in checks:
             sel = m[m["metric"] == metric]
-            for job in sel[test(sel["value"].to_numpy(float))].itertuples():
+            hits = sel[test(sel["value"].to_numpy(float))]
+            if summarised and metric in ("diverged", "failed_solves") and len(hits):
+                rows.append({"study": name, "job": f"{len(hits)} of {len(sel)} flights",
+                             "status": status, "error": "measured: the study's section counts "
+                             "them per cell (its flights are meant to reach the limits)"})
+                continue
+            for job in hits.itertuples():
                 extra = f" ({int(job.value)} steps)" if metric == "failed_solves" else ""
                 rows.append({"study": name, "job": job.job, "status": status,
                              "error": why + extra})
@@ -175,8 +182,8 @@ def build(studies_dir: Path, out: Path) -> Path:
                             figures.event_errors)
     lines += rotational.section(_section(studies, rotational.SECTION), fig_dir, show,
                                 figures.level_heatmap)
-    lines += cross_plant.section(_section(studies, cross_plant.SECTION),
-                                 _section(studies, cross_plant.LAG_SECTION), show)
+    lines += cross_plant.section(_section(studies, cross_plant.SECTION), show)
+    lines += motors.section([_section(studies, s) for s in motors.SECTIONS], show)
     lines += real_flights.section(_section(studies, real_flights.SECTION), fig_dir, show,
                                   figures.horizon_curves,
                                   _absent(studies_dir, real_flights.SECTION))

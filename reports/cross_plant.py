@@ -1,11 +1,9 @@
 """The cross-plant section: models trained on our simulated plant flown on RotorPy's
-Crazyflie (plant=rotorpy), against the same recipe trained on RotorPy, and nominal MPC on
-RotorPy against the motors' time constant.
+Crazyflie (plant=rotorpy), against the same recipe trained on RotorPy (the motor-lag
+studies: reports/motors.py).
 
-Reads the ``cross_plant`` study's metrics (``rmse``, ``vel_dot_rmse``, ``diverged``) and the
-``rotorpy_lag`` study's (``rmse``, ``max_error``, ``diverged``; the job's
-``plant.param_overrides.tau_m`` override). Intervals: reports.stats over cells (trajectory x
-speed) and seeds.
+Reads the ``cross_plant`` study's metrics (``rmse``, ``vel_dot_rmse``, ``diverged``).
+Intervals: reports.stats over cells (trajectory x speed) and seeds.
 """
 
 from __future__ import annotations
@@ -14,13 +12,11 @@ import numpy as np
 import pandas as pd
 
 from reports import stats
-from reports.tables import Display, Study, metrics_wide, override_value
+from reports.tables import Display, Study, metrics_wide
 from reports.text import fmt
 
 SECTION = "cross_plant"
-LAG_SECTION = "cross_plant_lag"
 NAMES = ("rmse", "vel_dot_rmse", "diverged")
-LAG_KEY = "plant.param_overrides.tau_m"
 
 
 def ratio_table(study: Study, baseline: str) -> pd.DataFrame:
@@ -60,22 +56,7 @@ def transfer(ratios: pd.DataFrame, primary: str, rival: str) -> dict:
     return out
 
 
-def lag_rows(study: Study) -> list[str]:
-    """Nominal MPC on RotorPy per motor time constant: RMSE, max error, diverged."""
-    wide = metrics_wide(study.metrics, ("rmse", "max_error", "diverged"))
-    if wide.empty:
-        return []
-    wide = wide.assign(tau=[float(override_value(j, LAG_KEY) or "nan") for j in wide["job"]])
-    lines = ["| motor time constant tau_m [s] | RMSE [cm] | max error [cm] | diverged |",
-             "|---|---|---|---|"]
-    for tau, g in sorted(wide.groupby("tau")):
-        lines.append(f"| {fmt(tau, 3)} | {fmt(100 * g['rmse'].median(), 2)} | "
-                     f"{fmt(100 * g['max_error'].median(), 1)} | "
-                     f"{int((g['diverged'] > 0.5).sum())}/{len(g)} |")
-    return lines
-
-
-def section(study: Study, lag: Study, show: Display) -> list[str]:
+def section(study: Study, show: Display) -> list[str]:
     """The section's markdown."""
     lines = []
     if study.ran:
@@ -89,9 +70,10 @@ def section(study: Study, lag: Study, show: Display) -> list[str]:
             seeds = sorted(int(s) for s in ratios["seed"].unique())
             cells = ratios.groupby(["traj", "speed"]).ngroups
             lines += ["", f"## {study.meta.get('title') or 'Cross-plant transfer'}", "",
-                      "The 12-D MPC flown directly on RotorPy's Crazyflie (plant=rotorpy: "
+                      "The MPC flown directly on RotorPy's Crazyflie (plant=rotorpy: "
                       "RotorPy's allocation, first-order motors and aerodynamics; "
-                      "conf/experiment/cross_plant.yaml gives its motor time constant). "
+                      f"conf/experiment/{study.name}.yaml gives its motor time constant and "
+                      "whether the MPC's model has motor states). "
                       f"{show.mpc_label(primary)} is trained on our simulated plant, "
                       f"{show.mpc_label(rival)} on RotorPy. Closed-loop RMSE over nominal "
                       f"MPC's on RotorPy in the same cell, median over {cells} cells "
@@ -117,13 +99,4 @@ def section(study: Study, lag: Study, show: Display) -> list[str]:
                       f"{fmt(1 - h['lo'] / 100, 1)}], P(lower) = {fmt(h['p'], 2)}. "
                       f"Diverged flights: {int((wide['diverged'] > 0.5).sum())} of "
                       f"{len(wide)}."]
-    if lag.ran:
-        rows = lag_rows(lag)
-        if rows:
-            lines += ["", f"### {lag.meta.get('title') or 'Nominal MPC against the motor lag'}",
-                      "", "Nominal MPC (its model has no motor dynamics) on RotorPy, one "
-                      "20 s circle of 4 m at 1 m/s per motor time constant; RotorPy's file "
-                      "has 0.072 s, the MPC steps every 0.05 s. A diverged flight ended when "
-                      "the vehicle flipped or left the reference; its RMSE is over the flight "
-                      "until then.", "", *rows]
     return lines + ([""] if lines else [])

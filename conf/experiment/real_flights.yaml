@@ -49,7 +49,7 @@ meta:
 hydra:
   sweep:
     dir: ${study_root}/${study}
-    subdir: ${hydra.job.override_dirname}
+    subdir: ${dirname:${hydra.job.override_dirname}}
   job:
     config:
       override_dirname:

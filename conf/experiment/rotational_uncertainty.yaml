@@ -36,7 +36,7 @@ meta:                 # study metadata: the pipeline and the report read it (in 
 hydra:
   sweep:
     dir: ${study_root}/${study}
-    subdir: ${hydra.job.override_dirname}
+    subdir: ${dirname:${hydra.job.override_dirname}}
   job:
     config:
       override_dirname:

@@ -15,3 +15,4 @@ rotor_speed_max: 2500.0 # rad/s  (0.144 N per motor, 0.575 N total: thrust/weigh
 gravity: 9.81           # m/s^2
 motor_tau: 0.072        # s, rotor time constant (RotorPy's crazyflie_params, the same Crazyflie 2.0
                         #    numbers): read only by mpc/motor=first_order and a plant with motors
+motor_delay: 0.0        # s, command to rotors (a motor-aware MPC's default)

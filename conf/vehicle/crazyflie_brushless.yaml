@@ -24,3 +24,4 @@ gravity: 9.81             # m/s^2
 rotor_layout: x_crazyflie
 motor_tau: 0.03           # s, the rotors' lag fitted to the flights' command -> speed (median of
                           #    the per-flight fits: REPORT.md, "Real flights"; not the import's imu_lag)
+motor_delay: 0.01         # s, the fitted delay: 1 sample at 100 Hz on 20 of the 21 flights

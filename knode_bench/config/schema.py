@@ -227,7 +227,7 @@ class ClosedLoopConf(TaskConf):
         if mpc_dt and sample_dt and not _multiple(mpc_dt, sample_dt):
             return (f"mpc.dt={mpc_dt} is invalid; allowed: a multiple of "
                     f"plant.sample_dt={sample_dt}")
-        for key in ("mpc.motor.delay", "plant.motor_delay"):  # s, commands -> rotors
+        for key in ("mpc.motor.delay", "plant.motor_delay", "vehicle.motor_delay"):  # s
             delay = _get(cfg, key)
             if delay and sample_dt and not _multiple(delay, sample_dt):
                 return (f"{key}={delay} is invalid; allowed: a multiple of "

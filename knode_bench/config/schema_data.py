@@ -38,6 +38,7 @@ class DataConf:
     plant: Any = "${plant}"
     vehicle: Any = "${vehicle}"
     mpc: Any = MISSING
+    inputs: str = "commanded"  # the input columns: commanded | rotors (training/data.py)
 
 
 @dataclass
@@ -98,3 +99,4 @@ class EnvelopeDataConf:
     plant: Any = "${plant}"
     vehicle: Any = "${vehicle}"
     mpc: Any = MISSING
+    inputs: str = "commanded"  # the input columns: commanded | rotors (training/data.py)

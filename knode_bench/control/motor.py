@@ -31,7 +31,7 @@ from typing import Optional
 import casadi as ca
 import numpy as np
 
-from knode_bench.config.checks import declare, enforce, non_negative, positive
+from knode_bench.config.checks import declare, enforce, non_negative, optional, positive
 from knode_bench.integrators import lag_substeps, rk4_lagged_step
 from knode_bench.physics import layout
 from knode_bench.physics.motors import (decay, hover_speed, lagged_speeds, motor_xdot,
@@ -43,17 +43,17 @@ NR = 4  # rotors
 ROTOR_STATES = slice(layout.NX, layout.NX + NR)  # rad/s, in the motor-aware MPC's state
 
 
-@declare(tau_scale=positive("1"), delay=non_negative("s"))
+@declare(tau_scale=positive("1"), delay=optional(non_negative("s")))
 @dataclass(frozen=True)
 class FirstOrderMotor:
     """The MPC's motor model: first-order rotors of time constant
-    ``vehicle.motor_tau * tau_scale`` (s), commands arriving ``delay`` s after they are sent.
-    ``tau_scale`` != 1: a mismatched motor model (the mismatch sweep)."""
+    ``vehicle.motor_tau * tau_scale`` (s), commands arriving ``delay`` s after they are sent
+    (None: the vehicle's ``motor_delay``). ``tau_scale`` != 1: a mismatched motor model."""
 
     reusable = True
     is_motor_model = True  # read by config.validation (which models can take one)
     tau_scale: float = 1.0  # 1
-    delay: float = 0.0  # s
+    delay: Optional[float] = None  # s; None: vehicle.motor_delay
 
     def __post_init__(self) -> None:
         enforce(self, "mpc.motor")
@@ -61,6 +61,10 @@ class FirstOrderMotor:
     def tau(self, vehicle: VehicleParams) -> float:
         """The MPC's motor time constant, s."""
         return float(vehicle.motor_tau) * float(self.tau_scale)
+
+    def delay_of(self, vehicle: VehicleParams) -> float:
+        """The MPC's command delay, s."""
+        return float(vehicle.motor_delay if self.delay is None else self.delay)
 
 
 def no_motor() -> None:
@@ -86,24 +90,18 @@ def _step(f, xa, cmd, h, tau: float, vehicle: VehicleParams, substeps: int):
 
 
 def motor_stage(model, vehicle: VehicleParams, dt: float, tau: float):
-    """The motor-aware OCP's stage functions of (xa (16,), omega_cmd (4,)):
-    (step -> xa_next over dt, continuous -> xa_dot, split (physics part, residual or None)
-    each -> xa_dot (the residual on the rigid body's derivatives only)). The step takes
+    """The motor-aware OCP's stage functions of (xa (16,), omega_cmd (4,)): (step -> xa_next
+    over dt, continuous -> xa_dot). The step takes
     :func:`~knode_bench.integrators.lag_substeps` RK4 sub-steps (one at tau >= dt; five at
     tau = 10 ms, dt = 50 ms), so that RK4 samples the rotors' exp(-t / tau) finely enough."""
     xa, cmd = ca.SX.sym("xa", layout.NX + NR), ca.SX.sym("cmd", NR)
     x, w = xa[:layout.NX], xa[ROTOR_STATES]
-    u = rotor_wrench(w, vehicle, CASADI)
     f = model.casadi_function()
     x_next, w_next = _step(f, xa, cmd, dt, tau, vehicle, lag_substeps(dt, tau))
     step = ca.Function("lagged_rk4_step", [xa, cmd], [ca.vertcat(x_next, w_next)])
-    lag = motor_xdot(w, cmd, tau)
-    cont = ca.Function("xdot_motor", [xa, cmd], [ca.vertcat(f(x, u), lag)])
-    base, residual = model.casadi_split()
-    split = (ca.Function("base_motor", [xa, cmd], [ca.vertcat(base(x, u), lag)]),
-             None if residual is None else ca.Function(
-                 "res_motor", [xa, cmd], [ca.vertcat(residual(x, u), ca.SX.zeros(NR))]))
-    return step, cont, split
+    cont = ca.Function("xdot_motor", [xa, cmd], [ca.vertcat(
+        f(x, rotor_wrench(w, vehicle, CASADI)), motor_xdot(w, cmd, tau))])
+    return step, cont
 
 
 class RotorEstimate:

@@ -77,7 +77,7 @@ class MPC:
                                  "mpc.motor=none")
             tau = motor.tau(vehicle)
             actuation = Actuation.rotor_speeds(vehicle)
-            self._rotors = RotorEstimate(vehicle, tau, motor.delay,
+            self._rotors = RotorEstimate(vehicle, tau, motor.delay_of(vehicle),
                                          lagged_step_function(model, vehicle, tau,
                                                               self.dt))
         self.actuation = actuation if actuation is not None else Actuation.motor_forces(vehicle)

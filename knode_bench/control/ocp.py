@@ -5,7 +5,7 @@ with F_k the actuation variables: by default the four motor forces (N), so the r
 are simple bounds, and the model input u_k = A F_k (A the mixing matrix of Eq. 3); for the
 cascade's translational model, the acceleration command itself (A = I) with its limits.
 Parameters p = [x(k), Xref (N+1 x nx), Uref (N x nu)] (Uref: hover input, or the
-reference's feed-forward acceleration in the cascade).
+reference's feed-forward acceleration in the cascade), and in the motor-aware OCP its tau.
 Cost: sum_k |x_k - xref_k|_Q^2 + |u_k - uref_k|_R^2 + |x_N - xref_N|_P^2.
 Constraints: x_0 = x(k); x_{k+1} = RK4(model, x_k, u_k, dt) (gaps); optionally the tilt
 bound |phi|, |theta| <= tilt_max on every predicted state x_1..x_N: simple bounds, linear
@@ -197,7 +197,8 @@ class OCP:
         u_ref = np.asarray(u_ref, dtype=float)
         if u_ref.shape != (self.horizon, self.mixing.shape[0]):
             u_ref = np.broadcast_to(u_ref, (self.horizon, self.mixing.shape[0]))
-        return np.concatenate([np.ravel(x0), np.ravel(xref), np.ravel(u_ref)])
+        tau = [] if self.motor_tau is None else [self.motor_tau]  # s
+        return np.concatenate([np.ravel(x0), np.ravel(xref), np.ravel(u_ref), tau])
 
 
 # OCPs built per model object (a process reuses a loaded model job after job, see
@@ -256,18 +257,21 @@ def _build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: f
         base, residual = model.casadi_split()
         split = (ca.Function("base_F", [xs, fs], [base(xs, us)]),
                  None if residual is None else ca.Function("res_F", [xs, fs], [residual(xs, us)]))
-    else:
-        step, cont, split = motor_stage(model, vehicle, dt, motor_tau)
+    else:  # split: the rigid body's (x, u) parts, for the lagged step's chain rule
+        step, cont = motor_stage(model, vehicle, dt, motor_tau)
+        split = model.casadi_split()
     stages = step.map(n)
 
     w = ca.MX.sym("w", n * (nx + nu) + nx)
-    p = ca.MX.sym("p", nx + nx * (n + 1) + model.layout.nu * n)
+    # the motor-aware OCP's last parameter: its tau (s), an input of the compiled Riccati step
+    p = ca.MX.sym("p", nx + nx * (n + 1) + model.layout.nu * n + (n_rotors > 0))
     body = ca.reshape(w[: n * (nx + nu)], nx + nu, n)
     X = ca.horzcat(body[:nx, :], w[n * (nx + nu):])
     Fm = body[nx:, :]
     x0 = p[:nx]
     Xref = ca.reshape(p[nx: nx + nx * (n + 1)], nx, n + 1)
-    u_ref = ca.reshape(p[nx + nx * (n + 1):], model.layout.nu, n)
+    u_ref = ca.reshape(p[nx + nx * (n + 1): nx + nx * (n + 1) + model.layout.nu * n],
+                       model.layout.nu, n)
 
     P = weights.terminal_scale * Q
     U = ca.mtimes(ca.DM(mixing), Fm)
@@ -298,5 +302,6 @@ def _build_ocp(model: DynamicsModel, vehicle: VehicleParams, horizon: int, dt: f
                lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), lbw=lbw, ubw=ubw,
                mixing=mixing, n_eq=nx * (n + 1), stage_step=step, continuous=cont, split=split,
                hessians=(2 * Q, 2 * mixing.T @ R @ mixing, 2 * P), nx=nx, nf=nu,
-               residual_kernel=model.residual_kernel() if motor_tau is None else None,
-               meta={"model": model.name, "tilt_max_deg": tilt_max_deg}, motor_tau=motor_tau)
+               residual_kernel=model.residual_kernel(),
+               meta={"model": model.name, "tilt_max_deg": tilt_max_deg, "vehicle": vehicle},
+               motor_tau=motor_tau)

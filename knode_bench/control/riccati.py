@@ -17,7 +17,9 @@ from typing import Optional
 import casadi as ca
 import numpy as np
 
+from knode_bench.control.lagged_linearisation import lagged_linearisation
 from knode_bench.control.ocp import OCP
+from knode_bench.integrators import lag_substeps
 from knode_bench.models.residual import ResidualKernel
 
 
@@ -165,8 +167,13 @@ def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool,
     base, residual = ocp.split
     kern = ocp.residual_kernel if core is not None else None
     theta = [] if kern is None else [ca.MX.sym("theta", kern.n_parameters)]
-    if ocp.motor_tau is not None:  # the lagged step (control.motor): its Jacobians by AD
-        lin = _with_jacobians(ocp.stage_step, "lagged_lin")
+    tau = []  # the motor-aware OCP's tau (s): p's last entry, an input of the lagged step
+    if ocp.motor_tau is not None:
+        tau = [p[p.shape[0] - 1]]
+        lin = lagged_linearisation(base, ocp.meta["vehicle"], ocp.dt,
+                                   lag_substeps(ocp.dt, ocp.motor_tau), residual, kern, core,
+                                   hold_residual_jacobian)
+        lin = lin if kern is not None else lin.expand()  # no external call: scalar code
     elif kern is not None:
         lin = rk4_linearisation_kernel(base, ocp.dt, kern, ocp.mixing, core,
                                        hold_residual_jacobian)
@@ -174,7 +181,7 @@ def riccati_step_function(ocp: OCP, hold_residual_jacobian: bool,
         lin = rk4_linearisation(base, ocp.dt, residual, hold_residual_jacobian)
     # theta is the same at every stage: passed once (reduce_in), not repeated n times
     mapped = lin.map(n)
-    x_next, A_all, B_all = mapped(X[:, :n], F, *theta)
+    x_next, A_all, B_all = mapped(X[:, :n], F, *tau, *theta)
     c = x_next - X[:, 1:]
 
     Pk, pk = pn, gN
@@ -223,7 +230,8 @@ def riccati_key(ocp: OCP, hold_residual_jacobian: bool, kernel: bool,
     digest = hashlib.sha256()
     kern = ocp.residual_kernel if kernel else None
     head = (ocp.nx, ocp.nf, ocp.horizon, float(ocp.dt).hex(), bool(hold_residual_jacobian),
-            ocp.meta.get("model"), None if kern is None else kern.name)
+            ocp.meta.get("model"), None if kern is None else kern.name,
+            ocp.motor_tau is not None)
     digest.update(repr(head).encode())
     for arr in (*ocp.hessians, ocp.mixing, ocp.lbw, ocp.ubw):
         a = np.ascontiguousarray(arr, dtype=float)
@@ -232,8 +240,11 @@ def riccati_key(ocp: OCP, hold_residual_jacobian: bool, kernel: bool,
     fns = [ca.Function("cost", [ocp.w, ocp.p], [ocp.cost]), base]
     if kern is None and residual is not None:
         fns.append(residual)
-    if ocp.motor_tau is not None:  # the lagged step (its tau inside) is what is linearised
-        fns.append(ocp.stage_step)
+    if ocp.motor_tau is not None:  # the lagged step: its sub-steps and the rotors' wrench
+        # (tau is an input of the step: one function for every tau of the same sub-steps)
+        vehicle = ocp.meta["vehicle"]
+        digest.update(repr(("lagged", lag_substeps(ocp.dt, ocp.motor_tau), vehicle.k_thrust,
+                            vehicle.mixing.tobytes())).encode())
     for fn in fns:
         digest.update(fn.serialize().encode())
     if kern is not None and literal_weights:

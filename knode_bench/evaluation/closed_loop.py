@@ -22,7 +22,9 @@ class Flight:
     Control-step arrays (K = number of MPC updates): t (K,), x (K, 12) measured state,
     xref (K, 12), u (K, 4), solve_time (K,) s, iterations (K,), status (K,) str,
     success (K,) bool, fallback (K,) bool. Dense plant samples: t_dense (M,), x_dense (M, 12)
-    and their reference positions pos_ref_dense (M, 3). wall_time: s for the whole flight.
+    and their reference positions pos_ref_dense (M, 3); rotors_dense (M, 4) rad/s the rotor
+    speeds at those samples where the plant reports them (PlantSegment.rotors; the first
+    row: the first segment's first). wall_time: s for the whole flight.
     """
 
     t: np.ndarray
@@ -39,6 +41,7 @@ class Flight:
     pos_ref_dense: np.ndarray
     wall_time: float
     diverged: bool = False
+    rotors_dense: Optional[np.ndarray] = None  # (M, 4) rad/s, from a plant that reports them
 
 
 class Adapter(Protocol):
@@ -78,7 +81,7 @@ def fly(plant: SimulatedPlant, mpc: MPC, reference: Reference, duration: float,
     horizon_t = mpc.dt * np.arange(mpc.horizon + 1)
     rec = {k: [] for k in ("t", "x", "xref", "u", "solve_time", "iterations", "status",
                            "success", "fallback")}
-    dense_t, dense_x = [np.array([0.0])], [x[None]]
+    dense_t, dense_x, dense_rotors = [np.array([0.0])], [x[None]], []
     start = time.perf_counter()
     # every horizon's reference at once (pointwise maths: the same numbers as one call per
     # step, at a fraction of the cost); row k is the horizon of the update at t = k dt
@@ -113,6 +116,8 @@ def fly(plant: SimulatedPlant, mpc: MPC, reference: Reference, duration: float,
             adapter.observe(t, x, step.u, seg)
         dense_t.append(seg.t)
         dense_x.append(seg.x)
+        if seg.rotors is not None:
+            dense_rotors.append(seg.rotors)
         x = seg.x[-1]
         rotors = None if seg.rotors is None else seg.rotors[-1]
         if progress is not None:
@@ -128,4 +133,6 @@ def fly(plant: SimulatedPlant, mpc: MPC, reference: Reference, duration: float,
         success=np.array(rec["success"]), fallback=np.array(rec["fallback"]),
         t_dense=t_dense, x_dense=np.vstack(dense_x),
         pos_ref_dense=reference.sample(t_dense).pos,
-        wall_time=time.perf_counter() - start, diverged=diverged)
+        wall_time=time.perf_counter() - start, diverged=diverged,
+        rotors_dense=(np.vstack([dense_rotors[0][:1], *dense_rotors])
+                      if dense_rotors and len(dense_rotors) == len(dense_t) - 1 else None))

@@ -49,6 +49,7 @@ import yaml
 from knode_bench.config import CONF_DIR
 from knode_bench.config.hydra_private import BasicSweeper, get_overrides_dirname
 from knode_bench.config.loader import memo_context
+from knode_bench.config.resolvers import dirname
 from knode_bench.config.sweep import drop_seed_repeats, leaders_first
 from knode_bench.records.cache import spec_hash
 from knode_bench.records.markers import read_marker
@@ -147,9 +148,10 @@ def source_key(config_name: str, overrides: Sequence[str], searchpath: Sequence[
 
 def job_dirname(overrides: Sequence[str], exclude_keys: Sequence[str], item_sep: str = ",",
                 kv_sep: str = "=") -> str:
-    """``hydra.job.override_dirname`` of a job with these overrides, as Hydra computes it."""
+    """A job's directory name: ``hydra.job.override_dirname`` of these overrides, as Hydra
+    computes it, through the studies' ``dirname`` resolver (config.resolvers)."""
     parsed = OverridesParser.create().parse_overrides(list(overrides))
-    return get_overrides_dirname(parsed, list(exclude_keys), item_sep, kv_sep)
+    return dirname(get_overrides_dirname(parsed, list(exclude_keys), item_sep, kv_sep))
 
 
 def is_done(job_dir: Path, key: str) -> bool:

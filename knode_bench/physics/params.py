@@ -24,6 +24,7 @@ ROTOR_LAYOUTS = ("plus", "x", "x_crazyflie")
          Jzz=positive("kg*m^2"), arm_length=positive("m"), k_thrust=positive("N/(rad/s)^2"),
          k_drag=non_negative("N*m/(rad/s)^2"), rotor_speed_min=non_negative("rad/s"),
          rotor_speed_max=positive("rad/s"), gravity=positive("m/s^2"), motor_tau=positive("s"),
+         motor_delay=non_negative("s"),
          rotor_layout=one_of(*ROTOR_LAYOUTS))
 @dataclass(frozen=True)
 class VehicleParams:
@@ -44,6 +45,7 @@ class VehicleParams:
     # s, the rotors' first-order time constant (physics.motors): read only by a motor-aware
     # MPC (mpc/motor=first_order) and a plant with motors; RotorPy's Crazyflie 2.0 file
     motor_tau: float = 0.072
+    motor_delay: float = 0.0  # s, from a command to the rotors (a motor-aware MPC's default)
 
     def __post_init__(self) -> None:
         enforce(self, "vehicle")

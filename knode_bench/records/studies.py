@@ -33,7 +33,8 @@ STUDY_COLUMNS = ("study", "task", "title", "scope", "section", "order", "baselin
                  "factorial",  # the gap analysis's second-stage levels (reports/ablation.py)
                  "pairs",  # (online, offline) models to compare (reports/online.py)
                  "reference",  # the physical analog's clean-data reference (reports/calibration.py)
-                 "published")  # a peer's published table, as JSON (reports/real_flights.py)
+                 "published",  # a peer's published table, as JSON (reports/real_flights.py)
+                 "measures_divergence")  # its flights are meant to diverge (reports: one line)
 IDENTITY = ("study", "job", "config_hash", "data_fraction", "subsample", "budget")
 
 

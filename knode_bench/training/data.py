@@ -22,9 +22,10 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from knode_bench.config.checks import (MAX_FLIGHT_S, Rule, declare, flight_duration, is_number,
-                                       list_of)
+                                       list_of, one_of)
 from knode_bench.evaluation.closed_loop import fly
 from knode_bench.models.physical import NominalModel
+from knode_bench.physics.motors import rotor_wrench
 from knode_bench.physics.layout import (INPUT_NAMES, QUADROTOR_LAYOUT, STATE_NAMES, Layout,
                                        layout_from_dict)
 from knode_bench.records.cache import cache_root, spec_hash
@@ -94,17 +95,32 @@ def content_hash(frame: pd.DataFrame) -> str:
     return h.hexdigest()[:16]
 
 
-def record_flight(plant, mpc, reference, duration: float):
-    """Fly and return dense (t, x, u) with u expanded to the plant samples (ZOH)."""
+# what a dataset's input columns hold: the MPC's commands (held over each step, as their
+# settled wrench) or the wrench of the rotors' actual speeds (a plant with motors reports
+# them): what a motor-aware MPC's model is driven by
+INPUT_SOURCES = ("commanded", "rotors")
+
+
+def record_flight(plant, mpc, reference, duration: float, inputs: str = "commanded"):
+    """Fly and return dense (t, x, u): with ``inputs="commanded"`` u is the MPC's input
+    expanded to the plant samples (ZOH); with ``"rotors"``, the wrench of the rotor speeds
+    the plant reports, averaged over each sample interval (trapezoid of its two ends)."""
     flight = fly(plant, mpc, reference, duration)
     per = int(round(mpc.dt / plant.sample_dt))
     n = len(flight.t) * per
-    u_dense = np.repeat(flight.u, per, axis=0)[:n]
+    if inputs == "rotors":
+        if flight.rotors_dense is None:
+            raise ValueError(f"data.inputs=rotors is invalid for plant {plant.name} (it does "
+                             "not report rotor speeds); allowed: commanded")
+        wrench = np.asarray(rotor_wrench(flight.rotors_dense, mpc.vehicle), dtype=float)
+        u_dense = 0.5 * (wrench[:-1] + wrench[1:])[:n]
+    else:
+        u_dense = np.repeat(flight.u, per, axis=0)[:n]
     return flight.t_dense[:n], flight.x_dense[:n], u_dense
 
 
 @declare(train=list_of(FLIGHT, min_length=1), validation=list_of(FLIGHT, min_length=1),
-         duration=flight_duration())
+         duration=flight_duration(), inputs=one_of(*INPUT_SOURCES))
 def generate(spec: DictConfig) -> pd.DataFrame:
     """Fly every circle of spec.train and spec.validation; one row per 2 ms sample."""
     vehicle = instantiate(spec.vehicle)
@@ -118,7 +134,8 @@ def generate(spec: DictConfig) -> pd.DataFrame:
             duration = float(f.get("duration") or spec.duration)
             log.info(f"flying {split} {reference.name} r={f.radius} m v={f.speed} m/s "
                      f"from phase {reference.phase:.2f} rad for {duration} s")
-            t, x, u = record_flight(plant, mpc, reference, duration)
+            t, x, u = record_flight(plant, mpc, reference, duration,
+                                    str(spec.get("inputs", "commanded")))
             rows.append(flight_frame(f"{split}{k}_{reference.name}_r{f.radius:g}_v{f.speed:g}",
                                      split, float(f.radius), float(f.speed), t, x, u, plant))
     return pd.concat(rows, ignore_index=True)

@@ -23,10 +23,10 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig
 
 from knode_bench.config.checks import (Rule, declare, flight_duration, in_range, integer,
-                                       is_number, positive)
+                                       is_number, one_of, positive)
 from knode_bench.models.physical import NominalModel
 from knode_bench.trajectories.base import ArcLengthPath
-from knode_bench.training.data import flight_frame, record_flight
+from knode_bench.training.data import INPUT_SOURCES, flight_frame, record_flight
 
 log = logging.getLogger(__name__)
 GRID = 2048  # curve samples per lap for the acceptance checks of a drawn curve
@@ -153,7 +153,8 @@ def shape_flights(spec: DictConfig) -> list:
 @declare(flights=integer(1), validation_flights=integer(1), duration=flight_duration(),
          speeds=_range("m/s"), radii=_range("m"), dz=in_range(0.0, 5.0, "m"),
          harmonics=integer(1), max_acc=positive("m/s^2"),
-         max_climb_deg=in_range(0.0, 60.0, "deg", lo_open=True), seed=integer(0))
+         max_climb_deg=in_range(0.0, 60.0, "deg", lo_open=True), seed=integer(0),
+         inputs=one_of(*INPUT_SOURCES))
 def generate(spec: DictConfig) -> pd.DataFrame:
     """Fly spec.flights random paths for training and spec.validation_flights to validate,
     then one training flight along each of spec.shapes but spec.leave_out, each for
@@ -171,7 +172,8 @@ def generate(spec: DictConfig) -> pd.DataFrame:
         mpc = instantiate(spec.mpc, _convert_="all")(model=NominalModel(vehicle), vehicle=vehicle)
         log.info(f"flying {split} {path.name} {k}: size {path.radius:.2f} m, "
                  f"{path.speed:.2f} m/s for {spec.duration} s")
-        t, x, u = record_flight(plant, mpc, path, float(spec.duration))
+        t, x, u = record_flight(plant, mpc, path, float(spec.duration),
+                                str(spec.get("inputs", "commanded")))
         rows.append(flight_frame(f"{split}{k}_{path.name}_r{path.radius:.3g}_v{path.speed:.3g}",
                                  split, path.radius, path.speed, t, x, u, plant))
     return pd.concat(rows, ignore_index=True)

@@ -120,3 +120,30 @@ def test_motor_plant_delay_and_settled_limit():
     np.testing.assert_allclose(fast.x, none.x, atol=2e-5)
     with pytest.raises(ValueError, match="motor_delay"):
         SimulatedPlant(V, None, motor_tau=0.03, motor_delay=0.003)
+
+
+@pytest.mark.parametrize("tau", [0.01, 0.03, 0.072])
+def test_lagged_chain_rule_equals_ad(tau):
+    """The Riccati step's Jacobians of the lagged step (control.lagged_linearisation, tau an
+    input) are automatic differentiation of the OCP's stage step, for every sub-step count."""
+    from knode_bench.control.lagged_linearisation import check_against_ad, lagged_linearisation
+    from knode_bench.control.motor import motor_stage
+    from knode_bench.integrators import lag_substeps
+
+    model = NominalModel(V)
+    step, _ = motor_stage(model, V, 0.05, tau)
+    fn = lagged_linearisation(model.casadi_split()[0], V, 0.05, lag_substeps(0.05, tau))
+    xa = np.zeros(16)
+    xa[3:12] = [0.3, -0.2, 0.1, 0.1, -0.05, 0.3, 0.5, -0.4, 0.2]
+    xa[12:] = hover_speed(V) * np.array([0.9, 1.05, 1.0, 0.97])
+    cmd = hover_speed(V) * np.array([1.1, 0.95, 1.02, 1.0])
+    assert check_against_ad(fn, step, xa, cmd, tau) < 1e-12
+
+
+def test_one_riccati_library_for_every_tau_of_a_substep_count():
+    """tau is an input of the compiled step: 0.06 s and 0.1 s (one sub-step each) share it."""
+    from knode_bench.control.riccati import riccati_key
+
+    keys = [riccati_key(motor_mpc(vehicle=VehicleParams(motor_tau=t)).ocp, True, False)
+            for t in (0.06, 0.1, 0.03)]
+    assert keys[0] == keys[1] != keys[2]

@@ -33,7 +33,10 @@ EXPERIMENT_TASK = {"train_models": "train", "open_loop_grid": "open_loop",
                    "generalisation_open_loop": "open_loop", "generalisation_lofo": "closed_loop",
                    "online_adaptation": "closed_loop",
                    "rotational_uncertainty": "closed_loop", "cross_plant": "closed_loop",
-                   "rotorpy_lag": "closed_loop", "real_flights": "multistep"}
+                   "rotorpy_lag": "closed_loop", "real_flights": "multistep",
+                   "rotorpy_motor_knode": "closed_loop", "rotorpy_motor_mismatch": "closed_loop",
+                   "rotorpy_shipped": "closed_loop", "rotorpy_shipped_reference": "closed_loop",
+                   "real_vehicle_lag": "closed_loop", "cross_plant_shipped": "closed_loop"}
 GRID_SIZE = {"train_models": 3, "open_loop_grid": 648, "closed_loop_grid": 864,
              "fig5_trajectories": 9, "sample_complexity": 30, "physical_models": 18,
              "physical_analog": 300, "physical_reference": 30, "sample_complexity_steps": 120,
@@ -41,10 +44,13 @@ GRID_SIZE = {"train_models": 3, "open_loop_grid": 648, "closed_loop_grid": 864,
              "protocol_ablation_open_loop": 1296, "generalisation": 864,
              "generalisation_open_loop": 648, "generalisation_lofo": 144,
              "online_adaptation": 108, "rotational_uncertainty": 144, "cross_plant": 36,
-             "rotorpy_lag": 7, "real_flights": 42}
+             "rotorpy_lag": 288, "real_flights": 42, "rotorpy_motor_knode": 216,
+             "rotorpy_motor_mismatch": 216, "rotorpy_shipped": 24,
+             "rotorpy_shipped_reference": 24, "real_vehicle_lag": 12, "cross_plant_shipped": 36}
 SEEDS = {"physical_analog": 15, "physical_reference": 15, "generalisation_lofo": 1,
          "train_models": 1,  # its seeds train together in one job per model (seeds=[0,1,2])
-         "rotorpy_lag": 1}  # seeds in the grid (default 3)
+         "rotorpy_lag": 1, "rotorpy_shipped": 1, "rotorpy_shipped_reference": 1,
+         "real_vehicle_lag": 1}  # seeds in the grid (default 3)
 TIMING = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "realtime_factor", "train_seconds",
           "update_ms_median"}
 

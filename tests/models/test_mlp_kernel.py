@@ -219,3 +219,22 @@ def test_a_process_builds_each_riccati_structure_once(rng, monkeypatch):
               MPC(a, v, RTISolver(), horizon=10),
               MPC(a, v, RTISolver(kernel_weights="literal"))]
     assert len({id(m.solver._riccati) for m in others} | {id(fresh_solver._riccati)}) == 4
+
+
+@pytest.mark.parametrize("inputs", [("vx", "vy", "vz"), ("vx", "vy", "vz", "thrust", "mx")])
+def test_motor_aware_kernel_step_equals_the_expression_step(rng, inputs):
+    """The motor-aware MPC's Riccati step with the MLP as the C kernel (runtime weights)
+    gives the inputs the CasADi-expression residual gives: a residual that reads [x, u], u the
+    wrench of the actual rotor speeds, and one that reads the state only."""
+    from knode_bench.control.motor import FirstOrderMotor
+
+    model = knode(rng, inputs=inputs, hidden=(16,))
+    v = VehicleParams(motor_tau=0.03)
+    model.vehicle = v
+    flights = []
+    for compiled in (True, False):
+        mpc = MPC(model, v, RTISolver(compiled_residual=compiled), motor=FirstOrderMotor())
+        plant = SimulatedPlant(v, DragParams(), motor_tau=0.03)
+        flights.append(fly(plant, mpc, Circle(4.0, 1.0), 0.3))
+        assert bool(mpc.solver._theta) is compiled  # the kernel's weights: a runtime input
+    np.testing.assert_allclose(flights[0].u, flights[1].u, rtol=1e-9, atol=1e-12)

@@ -1,5 +1,5 @@
 """The cross-plant section (reports/cross_plant.py) on hand-made tables: ratios to nominal
-per cell, the share of the improvement that survives the transfer, and the lag table."""
+per cell and the share of the improvement that survives the transfer."""
 
 from __future__ import annotations
 
@@ -35,21 +35,6 @@ def _study() -> Study:
     return Study("cross_plant", pd.DataFrame(jobs), pd.DataFrame(rows), None, meta)
 
 
-def _lag() -> Study:
-    jobs, rows = [], []
-    for k, (tau, rmse, div) in enumerate(((0.03, 0.02, 0.0), (0.072, 0.9, 1.0))):
-        job = f"+plant.param_overrides.tau_m={tau},model=nominal,seed=0"
-        jobs.append({"job": job, "status": "ok", "model": "nominal", "traj": "circle",
-                     "radius": 4.0, "speed": 1.0, "seed": 0, "order": k, "label": "nominal",
-                     "mpc_label": "nominal", "colour": None})
-        rows += [{"job": job, "model": "nominal", "job_model": "nominal", "traj": "circle",
-                  "radius": 4.0, "speed": 1.0, "seed": 0, "data_fraction": 1.0, "metric": m,
-                  "value": v} for m, v in (("rmse", rmse), ("max_error", 2 * rmse),
-                                           ("diverged", div))]
-    return Study("rotorpy_lag", pd.DataFrame(jobs), pd.DataFrame(rows), None,
-                 {"section": cross_plant.LAG_SECTION, "title": "Lag"})
-
-
 def test_transfer_share_and_head_to_head():
     res = cross_plant.transfer(cross_plant.ratio_table(_study(), "nominal"), "knode_sim", "knode")
     assert res["knode"]["gain"] == pytest.approx(100 * (1 - 0.0202 / 0.10), abs=0.1)
@@ -59,9 +44,9 @@ def test_transfer_share_and_head_to_head():
 
 
 def test_section_text():
-    study, lag = _study(), _lag()
-    text = "\n".join(cross_plant.section(study, lag, display([study, lag])))
+    study = _study()
+    text = "\n".join(cross_plant.section(study, display([study])))
     assert "| knode_sim | sim_drag (ours) | 0.606 |" in text
     assert "| knode | RotorPy | 0.202 |" in text
     assert "Diverged flights: 0 of 28." in text
-    assert "| 0.072 | 90.00 | 180.0 | 1/1 |" in text and "| 0.030 | 2.00 |" in text
+    assert "conf/experiment/cross_plant.yaml" in text
