@@ -183,7 +183,8 @@ def build(studies_dir: Path, out: Path) -> Path:
     lines += rotational.section(_section(studies, rotational.SECTION), fig_dir, show,
                                 figures.level_heatmap)
     lines += cross_plant.section(_section(studies, cross_plant.SECTION), show)
-    lines += motors.section([_section(studies, s) for s in motors.SECTIONS], show)
+    lines += motors.section([_section(studies, s) for s in motors.SECTIONS], show, fig_dir,
+                            figures.lag_curves)
     lines += real_flights.section(_section(studies, real_flights.SECTION), fig_dir, show,
                                   figures.horizon_curves,
                                   _absent(studies_dir, real_flights.SECTION))

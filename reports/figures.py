@@ -322,3 +322,28 @@ def horizon_curves(metrics: pd.DataFrame, published: Mapping, models: Sequence[s
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def lag_curves(flights: pd.DataFrame, show, path: Path) -> Path:
+    """RMSE (median over cells, log scale) against the motor time constant for each model
+    with the 12-state MPC (dashed) and the motor-aware MPC (solid); a diverged median is
+    marked x. ``flights``: reports.motors.flights of the lag study (tau, motor, model,
+    rmse, bad and the cell columns)."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.2), constrained_layout=True)
+    styles = {"none": ("--", "12-state"), "first_order": ("-", "motor-aware")}
+    for (model, motor), g in flights.groupby(["model", "motor"]):
+        ls, name = styles.get(motor, (":", motor))
+        per_tau = g.groupby("tau").agg(rmse=("rmse", "median"), bad=("bad", "mean"))
+        ax.plot(per_tau.index, 100 * per_tau["rmse"], ls=ls, marker="o", ms=3,
+                color=show.colour(model), label=f"{name} {show.mpc_label(model)}")
+        bad = per_tau[per_tau["bad"] > 0.5]
+        ax.plot(bad.index, 100 * bad["rmse"], ls="none", marker="x", ms=8, color="k")
+    ax.set_yscale("log")
+    ax.set_xlabel("motor time constant tau_m [s] (the MPC steps every 0.05 s)")
+    ax.set_ylabel("RMSE [cm], median over cells")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    ax.set_title("RotorPy's Crazyflie against its motor lag (x: most flights diverged)")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -10,7 +10,8 @@ each job's name (``vehicle.motor_tau``: the plant's and the matched MPC's tau;
 
 from __future__ import annotations
 
-from typing import Sequence
+from pathlib import Path
+from typing import Callable, Optional, Sequence
 
 import numpy as np
 import pandas as pd
@@ -73,11 +74,17 @@ def _div(df: pd.DataFrame) -> str:
     return f"{int(df['bad'].sum())}/{len(df)}"
 
 
-def lag_section(study: Study, show: Display) -> list[str]:
-    """RMSE and diverged flights per tau_m, for the 12-state and the motor-aware MPC."""
+def lag_section(study: Study, show: Display, fig_dir: Optional[Path] = None,
+                draw: Optional[Callable] = None) -> list[str]:
+    """RMSE and diverged flights per tau_m, for the 12-state and the motor-aware MPC; with
+    ``draw`` (figures.lag_curves) its figure in fig_dir."""
     df = flights(study)
     if df.empty:
         return []
+    figure = []
+    if draw is not None and fig_dir is not None:
+        draw(df, show, fig_dir / "motor_lag.png")
+        figure = ["", "![RMSE against the motor time constant](figures/motor_lag.png)"]
     base = str(study.meta.get("baseline") or "nominal")
     models = sorted(dict.fromkeys(df["model"]), key=lambda m: (m != base, m))  # baseline first
     combos = [(m, mpc) for m in models for mpc in MPCS if ((df["model"] == m)
@@ -106,7 +113,7 @@ def lag_section(study: Study, show: Display) -> list[str]:
             f"- With matched lag, no motor-aware flight diverges at any tau_m from "
             f"{fmt(df['tau'].min(), 2)} to {fmt(df['tau'].max(), 2)} s, for any model: "
             f"{int(aware['bad'].sum())} of {len(aware)} diverged "
-            f"({'met' if target else 'not met'})."]
+            f"({'met' if target else 'not met'}).", *figure]
 
 
 def shipped_section(shipped: Study, reference: Study) -> list[str]:
@@ -247,8 +254,10 @@ def cross_section(study: Study, show: Display) -> list[str]:
             for line in body]
 
 
-def section(studies: Sequence[Study], show: Display) -> list[str]:
-    """Every motor-lag section, in the report's order (studies: one per SECTIONS entry)."""
+def section(studies: Sequence[Study], show: Display, fig_dir: Optional[Path] = None,
+            draw: Optional[Callable] = None) -> list[str]:
+    """Every motor-lag section, in the report's order (studies: one per SECTIONS entry);
+    ``draw``: the lag figure's function (figures.lag_curves), written to fig_dir."""
     by = {st.section: st for st in studies}
     get = lambda s: by.get(s)  # noqa: E731
     lines = []
@@ -256,12 +265,12 @@ def section(studies: Sequence[Study], show: Display) -> list[str]:
         lines += shipped_section(get(SHIPPED_SECTION), get(REFERENCE_SECTION))
     elif any(st.ran for st in studies):
         lines += ["", "## The MPC against the motor lag"]
-    for key, draw in ((LAG_SECTION, lambda st: lag_section(st, show)),
+    for key, part in ((LAG_SECTION, lambda st: lag_section(st, show, fig_dir, draw)),
                       (KNODE_SECTION, lambda st: knode_section(st, show)),
                       (MISMATCH_SECTION, lambda st: mismatch_section(st, show)),
                       (REAL_SECTION, real_section),
                       (CROSS_SECTION, lambda st: cross_section(st, show))):
         st = get(key)
         if st is not None and st.ran:
-            lines += draw(st)
+            lines += part(st)
     return lines + ([""] if lines else [])

@@ -22,7 +22,6 @@ from __future__ import annotations
 from typing import Optional
 
 import casadi as ca
-import numpy as np
 
 from knode_bench.models.residual import ResidualKernel
 from knode_bench.physics.params import VehicleParams
@@ -148,14 +147,3 @@ def lagged_linearisation(base: ca.Function, vehicle: VehicleParams, dt: float, s
         x, w = x_next, ws[3]
     return ca.Function("lagged_lin", [xa, F, tau, *theta], [ca.vertcat(x, w), A_tot, B_tot])
 
-
-def check_against_ad(fn: ca.Function, step: ca.Function, xa: np.ndarray, F: np.ndarray,
-                     tau: float, *theta) -> float:
-    """max |difference| of fn's (value, Jacobians) from AD of ``step`` (xa, F) -> xa_next
-    at one point: the tests' check that the chain rule is the step's derivative."""
-    xs, fs = ca.SX.sym("xa", step.size1_in(0)), ca.SX.sym("F", step.size1_in(1))
-    out = step(xs, fs)
-    ad = ca.Function("ad", [xs, fs], [out, ca.jacobian(out, xs), ca.jacobian(out, fs)])
-    mine = fn(xa, F, tau, *theta)
-    return max(float(np.max(np.abs(np.asarray(a) - np.asarray(b))))
-               for a, b in zip(mine, ad(xa, F)))

@@ -126,7 +126,9 @@ def test_motor_plant_delay_and_settled_limit():
 def test_lagged_chain_rule_equals_ad(tau):
     """The Riccati step's Jacobians of the lagged step (control.lagged_linearisation, tau an
     input) are automatic differentiation of the OCP's stage step, for every sub-step count."""
-    from knode_bench.control.lagged_linearisation import check_against_ad, lagged_linearisation
+    import casadi as ca
+
+    from knode_bench.control.lagged_linearisation import lagged_linearisation
     from knode_bench.control.motor import motor_stage
     from knode_bench.integrators import lag_substeps
 
@@ -137,7 +139,11 @@ def test_lagged_chain_rule_equals_ad(tau):
     xa[3:12] = [0.3, -0.2, 0.1, 0.1, -0.05, 0.3, 0.5, -0.4, 0.2]
     xa[12:] = hover_speed(V) * np.array([0.9, 1.05, 1.0, 0.97])
     cmd = hover_speed(V) * np.array([1.1, 0.95, 1.02, 1.0])
-    assert check_against_ad(fn, step, xa, cmd, tau) < 1e-12
+    xs, fs = ca.SX.sym("xa", 16), ca.SX.sym("F", 4)
+    out = step(xs, fs)
+    ad = ca.Function("ad", [xs, fs], [out, ca.jacobian(out, xs), ca.jacobian(out, fs)])
+    for mine, ref in zip(fn(xa, cmd, tau), ad(xa, cmd)):
+        np.testing.assert_allclose(np.asarray(mine), np.asarray(ref), rtol=1e-12, atol=1e-12)
 
 
 def test_one_riccati_library_for_every_tau_of_a_substep_count():

@@ -6,7 +6,7 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from reports import motors
+from reports import figures, motors
 from reports.tables import Study, display
 
 pytestmark = pytest.mark.unit
@@ -28,7 +28,7 @@ def _study(name: str, section: str, runs, meta=None) -> Study:
                  {"section": section, "title": name, **(meta or {})})
 
 
-def test_lag_table_and_matched_divergences():
+def test_lag_table_and_matched_divergences(tmp_path):
     runs = []
     for tau in (0.03, 0.072):
         for mpc, rmse, div in (("none", 0.02 if tau < 0.04 else 3.0, float(tau > 0.04)),
@@ -37,7 +37,8 @@ def test_lag_table_and_matched_divergences():
                 runs.append(({"vehicle.motor_tau": tau, "mpc.motor": mpc}, "nominal", traj, 4.0,
                              1.0, 0, rmse, div))
     st = _study("rotorpy_lag", motors.LAG_SECTION, runs)
-    text = "\n".join(motors.lag_section(st, display([st])))
+    text = "\n".join(motors.lag_section(st, display([st]), tmp_path, figures.lag_curves))
+    assert (tmp_path / "motor_lag.png").stat().st_size > 0 and "figures/motor_lag.png" in text
     assert "| 0.07 | 300.00, 2/2 | 2.50, 0/2 |" in text and "| 0.03 | 2.00, 0/2 | 2.50, 0/2 |" in text
     assert "0 of 4 diverged (met)" in text
 
