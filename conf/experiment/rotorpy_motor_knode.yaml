@@ -29,7 +29,7 @@ meta:
   baseline: "nominal"
   primary: "knode_rotorpy"
   description: "Motor-aware KNODE-MPC against motor-aware nominal MPC and against 12-state KNODE-MPC on RotorPy at tau_m = 0.072 s and 0.03 s."
-  quick: ["vehicle.motor_tau=0.072", "traj=circle", "speed=1.0", "seed=0", "duration=4.0"]
+  quick: ["vehicle.motor_tau=0.072", "traj=circle", "speed=1.0", "seed=0", "duration=4.0", "model=nominal,knode_rotorpy"]
 
 hydra:
   sweep:
