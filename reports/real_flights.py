@@ -279,7 +279,15 @@ def fit_lines(per: pd.DataFrame, vehicle: dict) -> list[str]:
                    f"of {len(per)} flights, R^2 {per.data_motor_r2.min():.2f}-"
                    f"{per.data_motor_r2.max():.2f} (the static map alone: "
                    f"{per.data_motor_r2_static.min():.2f}-{per.data_motor_r2_static.max():.2f})"
-                   ". This is the motors' own lag, not the import's imu_lag alignment.")
+                   ". This is the motors' own lag, not the import's imu_lag alignment "
+                   "(vehicle=crazyflie_brushless carries the median tau and the delay: "
+                   "motor_tau, motor_delay). Per flight:")
+        out += ["", "| flight | tau [ms] | delay [samples of 10 ms] | R^2 | R^2, static map "
+                "alone |", "|---|---|---|---|---|"]
+        out += [f"| {flight} | {1e3 * row.data_motor_tau:.1f} | {int(round(row.data_motor_delay))}"
+                f" | {row.data_motor_r2:.3f} | {row.data_motor_r2_static:.3f} |"
+                for flight, row in per.sort_index().iterrows()]
+        out.append("")
     return out
 
 
