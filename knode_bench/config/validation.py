@@ -124,8 +124,8 @@ def validate(cfg: DictConfig, task_rules: Any = None) -> None:
         message = cross(node) if cross is not None else None
         if message:
             raise ConfigError(f"{key}.{message}" if key else message)
-    message = _motor_rule(tree) or ((_recipe_rule(cfg) or schema.cross(cfg))
-                                    if schema is not None else None)
+    message = (_motor_rule(tree) or _layout_rule(cfg, tree)
+               or ((_recipe_rule(cfg) or schema.cross(cfg)) if schema is not None else None))
     if message:
         raise ConfigError(message)
 
@@ -162,6 +162,20 @@ def _model_states(node: Any) -> int:
         if lay is not None and hasattr(lay, "nx"):
             return int(lay.nx)
     return 12
+
+
+def _layout_rule(cfg: DictConfig, tree: dict) -> str | None:
+    """tasks.closed_loop and tasks.open_loop fly the 12-state MPC: a model of another state
+    (the cascade's translational ones) is refused in one line, not deep in the OCP."""
+    model = tree.get("model")
+    if str(cfg.get("task")) not in ("closed_loop", "open_loop") or not isinstance(model, dict):
+        return None
+    n = _model_states(model)
+    if n == 12:
+        return None
+    name = model.get("name") or getattr(_target(model), "__name__", "?")
+    return (f"model={name} is invalid for tasks.{cfg.task} ({n} states: a cascade model); "
+            "allowed: a 12-state model (nominal, knode, knode_paper, gp, ...)")
 
 
 def _motor_rule(tree: dict) -> str | None:

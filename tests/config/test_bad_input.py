@@ -71,6 +71,8 @@ BAD = [
      "plant.motor_delay=0.005 is invalid; allowed: a multiple of plant.sample_dt=0.002 s"),
     ("closed_loop", ["plant.motor_tau=-1"], "plant.motor_tau=-1.0 is invalid; allowed: null or a number > 0 (s)"),
     ("closed_loop", ["mpc/motor=lagged"], "mpc/motor=lagged is not an option; allowed: first_order, none"),
+    ("closed_loop", ["model=cf_nominal"],
+     "model=TranslationalModel is invalid for tasks.closed_loop (6 states: a cascade model)"),
     ("closed_loop", ["model=cf_nominal", "mpc/motor=first_order"],
      "mpc/motor=first_order is invalid for model=TranslationalModel (not the 12-state rigid body); allowed: mpc/motor=none"),
     ("closed_loop", ["model=knode_online", "mpc/motor=first_order"],
