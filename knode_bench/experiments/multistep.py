@@ -72,7 +72,7 @@ def simulated_log(cfg: DictConfig, plant) -> tuple[str, pd.DataFrame]:
     vehicle = build(cfg, "vehicle")
     mpc = build(cfg, "mpc")(model=NominalModel(vehicle), vehicle=vehicle)
     reference = build(cfg, "traj")
-    t, x, u = record_flight(plant, mpc, reference, float(cfg.duration))
+    t, x, u, _ = record_flight(plant, mpc, reference, float(cfg.duration))
     every = max(1, int(round(float(cfg.log_dt) / plant.sample_dt)))
     t, x, u = t[::every], x[::every], u[::every]
     R = np.array(rotation_body_to_world(NUMPY, x[:, 6], x[:, 7], x[:, 8]), float)

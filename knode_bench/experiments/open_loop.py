@@ -44,7 +44,7 @@ def recorded_flight(cfg: DictConfig, fly: Callable[[], tuple]) -> tuple:
     trajectory, plant, MPC, duration) and code version; the other jobs of the same grid
     cell (every model and seed) read it from the cache (``records.cache.cached_arrays``)."""
     def make() -> dict:
-        t, x, u = fly()
+        t, x, u = fly()[:3]  # (record_flight's rotor speeds are not scored)
         return {"t": t, "x": x, "u": u}
 
     arrays = cached_arrays("flights", flight_spec(cfg), make)

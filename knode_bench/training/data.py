@@ -15,6 +15,7 @@ import json
 import logging
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 import pandas as pd
@@ -26,6 +27,7 @@ from knode_bench.config.checks import (MAX_FLIGHT_S, Rule, declare, flight_durat
 from knode_bench.evaluation.closed_loop import fly
 from knode_bench.models.physical import NominalModel
 from knode_bench.physics.motors import rotor_wrench
+from knode_bench.records.flight_log import ROTOR_SPEEDS
 from knode_bench.physics.layout import (INPUT_NAMES, QUADROTOR_LAYOUT, STATE_NAMES, Layout,
                                        layout_from_dict)
 from knode_bench.records.cache import cache_root, spec_hash
@@ -104,7 +106,8 @@ INPUT_SOURCES = ("commanded", "rotors")
 def record_flight(plant, mpc, reference, duration: float, inputs: str = "commanded"):
     """Fly and return dense (t, x, u): with ``inputs="commanded"`` u is the MPC's input
     expanded to the plant samples (ZOH); with ``"rotors"``, the wrench of the rotor speeds
-    the plant reports, averaged over each sample interval (trapezoid of its two ends)."""
+    the plant reports, averaged over each sample interval (trapezoid of its two ends).
+    :func:`flight_rotors` gives the rotor speeds of the last flight recorded this way."""
     flight = fly(plant, mpc, reference, duration)
     per = int(round(mpc.dt / plant.sample_dt))
     n = len(flight.t) * per
@@ -116,7 +119,8 @@ def record_flight(plant, mpc, reference, duration: float, inputs: str = "command
         u_dense = 0.5 * (wrench[:-1] + wrench[1:])[:n]
     else:
         u_dense = np.repeat(flight.u, per, axis=0)[:n]
-    return flight.t_dense[:n], flight.x_dense[:n], u_dense
+    return flight.t_dense[:n], flight.x_dense[:n], u_dense, (
+        None if flight.rotors_dense is None else flight.rotors_dense[:n])
 
 
 @declare(train=list_of(FLIGHT, min_length=1), validation=list_of(FLIGHT, min_length=1),
@@ -134,20 +138,27 @@ def generate(spec: DictConfig) -> pd.DataFrame:
             duration = float(f.get("duration") or spec.duration)
             log.info(f"flying {split} {reference.name} r={f.radius} m v={f.speed} m/s "
                      f"from phase {reference.phase:.2f} rad for {duration} s")
-            t, x, u = record_flight(plant, mpc, reference, duration,
-                                    str(spec.get("inputs", "commanded")))
+            t, x, u, rotors = record_flight(plant, mpc, reference, duration,
+                                            str(spec.get("inputs", "commanded")))
             rows.append(flight_frame(f"{split}{k}_{reference.name}_r{f.radius:g}_v{f.speed:g}",
-                                     split, float(f.radius), float(f.speed), t, x, u, plant))
+                                     split, float(f.radius), float(f.speed), t, x, u, plant,
+                                     rotors))
     return pd.concat(rows, ignore_index=True)
 
 
 def flight_frame(traj_id: str, split: str, radius: float, speed: float, t: np.ndarray,
-                 x: np.ndarray, u: np.ndarray, plant) -> pd.DataFrame:
+                 x: np.ndarray, u: np.ndarray, plant,
+                 rotors: Optional[np.ndarray] = None) -> pd.DataFrame:
     """One recorded flight as dataset rows: traj_id, split, radius (m), speed (m/s), t (K,)
-    s, the states x (K, 12), inputs u (K, 4) and the plant's exact derivatives."""
+    s, the states x (K, 12), inputs u (K, 4), the rotor speeds (K, 4) rad/s where the plant
+    reports them (omega1..omega4, the flight-log v2 names: records.flight_log) and the
+    plant's exact derivatives."""
     df = pd.DataFrame(x, columns=list(STATE_NAMES))
     for j, name in enumerate(INPUT_NAMES):
         df[name] = u[:, j]
+    if rotors is not None:
+        for j, name in enumerate(ROTOR_SPEEDS):
+            df[name] = rotors[:, j]
     xdot = plant.xdot(x, u)
     for j, name in enumerate(STATE_NAMES):
         df[f"dx_{name}"] = xdot[:, j]

@@ -172,10 +172,10 @@ def generate(spec: DictConfig) -> pd.DataFrame:
         mpc = instantiate(spec.mpc, _convert_="all")(model=NominalModel(vehicle), vehicle=vehicle)
         log.info(f"flying {split} {path.name} {k}: size {path.radius:.2f} m, "
                  f"{path.speed:.2f} m/s for {spec.duration} s")
-        t, x, u = record_flight(plant, mpc, path, float(spec.duration),
-                                str(spec.get("inputs", "commanded")))
+        t, x, u, rotors = record_flight(plant, mpc, path, float(spec.duration),
+                                        str(spec.get("inputs", "commanded")))
         rows.append(flight_frame(f"{split}{k}_{path.name}_r{path.radius:.3g}_v{path.speed:.3g}",
-                                 split, path.radius, path.speed, t, x, u, plant))
+                                 split, path.radius, path.speed, t, x, u, plant, rotors))
     return pd.concat(rows, ignore_index=True)
 
 

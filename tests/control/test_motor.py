@@ -153,3 +153,27 @@ def test_one_riccati_library_for_every_tau_of_a_substep_count():
     keys = [riccati_key(motor_mpc(vehicle=VehicleParams(motor_tau=t)).ocp, True, False)
             for t in (0.06, 0.1, 0.03)]
     assert keys[0] == keys[1] != keys[2]
+
+
+def test_training_data_records_the_rotor_speeds():
+    """A plant with motors: the dataset rows carry omega1..omega4 (flight-log v2 names), and
+    data.inputs=rotors makes the input columns the wrench of those speeds; without motors
+    neither (the paper's data are unchanged)."""
+    from knode_bench.physics.motors import rotor_wrench
+    from knode_bench.training.data import flight_frame, record_flight
+
+    plant = SimulatedPlant(V, DragParams(), motor_tau=0.03)
+    t, x, u, rotors = record_flight(plant, motor_mpc(), Circle(4.0, 1.0), 0.2)
+    frame = flight_frame("f", "train", 4.0, 1.0, t, x, u, plant, rotors)
+    assert rotors.shape == (len(t), 4) and list(frame.columns[-16:-12]) == [
+        "omega1", "omega2", "omega3", "omega4"]
+    _, _, u_rot, _ = record_flight(SimulatedPlant(V, DragParams(), motor_tau=0.03), motor_mpc(),
+                                   Circle(4.0, 1.0), 0.2, inputs="rotors")
+    wrench = np.asarray(rotor_wrench(rotors, V))
+    np.testing.assert_allclose(u_rot[:-1], 0.5 * (wrench[:-1] + wrench[1:]), rtol=1e-9)
+    _, _, _, none = record_flight(SimulatedPlant(V, DragParams()),
+                                  MPC(NominalModel(V), V, RTISolver()), Circle(4.0, 1.0), 0.2)
+    assert none is None
+    with pytest.raises(ValueError, match="data.inputs=rotors is invalid"):
+        record_flight(SimulatedPlant(V, DragParams()), MPC(NominalModel(V), V, RTISolver()),
+                      Circle(4.0, 1.0), 0.2, inputs="rotors")
