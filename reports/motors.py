@@ -258,8 +258,7 @@ def section(studies: Sequence[Study], show: Display, fig_dir: Optional[Path] = N
             draw: Optional[Callable] = None) -> list[str]:
     """Every motor-lag section, in the report's order (studies: one per SECTIONS entry);
     ``draw``: the lag figure's function (figures.lag_curves), written to fig_dir."""
-    by = {st.section: st for st in studies}
-    get = lambda s: by.get(s)  # noqa: E731
+    get = {st.section: st for st in studies}.get
     lines = []
     if get(SHIPPED_SECTION) is not None and get(SHIPPED_SECTION).ran:
         lines += shipped_section(get(SHIPPED_SECTION), get(REFERENCE_SECTION))

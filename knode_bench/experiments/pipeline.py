@@ -37,11 +37,11 @@ from typing import Optional, Sequence
 
 import pandas as pd
 from hydra.core.plugins import Plugins
-from hydra.core.utils import env_override
 from omegaconf import OmegaConf
 
 from knode_bench.config import CONF_DIR
 from knode_bench.config.sweep import grid_jobs
+from knode_bench.experiments.lanes import lane_environment, lane_init, lane_workers
 from knode_bench.records.progress import StudyProgress, summary_table, watch_study
 from knode_bench.records.tables import write_parquet
 
@@ -190,33 +190,6 @@ def run_study(cmd: Sequence[str], isolated: bool = False) -> tuple[int, float, f
     return code, time.perf_counter() - t0, time.time()
 
 
-def lane_workers(lanes: int, cores: Optional[int] = None) -> int:
-    """Joblib workers each of ``lanes`` lanes gets: the cores shared out, at least one."""
-    from joblib import cpu_count
-
-    return max(1, (cpu_count() if cores is None else cores) // max(1, lanes))
-
-
-# what joblib sets for its loky workers (threads per worker: cores // workers); a lane with
-# one worker runs its jobs in itself, so it needs the same limits, before its imports
-THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
-               "BLIS_NUM_THREADS", "VECLIB_MAXIMUM_THREADS", "NUMBA_NUM_THREADS",
-               "NUMEXPR_NUM_THREADS")
-
-
-def lane_environment(lanes: int, workers: int) -> contextlib.AbstractContextManager:
-    """The environment the lane processes start in (set on entry, inherited when they spawn;
-    restored after, by Hydra's ``env_override`` as for a job's ``env_set``): joblib workers
-    per lane (loky's ``LOKY_MAX_CPU_COUNT``) and, as joblib gives its workers, threads per
-    process = the cores shared out among every worker."""
-    from joblib import cpu_count
-
-    threads = str(max(1, cpu_count() // max(1, lanes * workers)))
-    values = {"LOKY_MAX_CPU_COUNT": str(workers)}
-    values.update({v: os.environ.get(v) or threads for v in THREAD_VARS})  # a user's own wins
-    return env_override(values)
-
-
 class _watched:
     """A launched study's live line (:func:`study_progress`), closed once (whichever of the
     study's end and the pipeline's comes first); the row gets its failures and the peak
@@ -244,11 +217,6 @@ class _watched:
         watch.__exit__(*exc)
         self.row.update(failures=watch.progress.failures,
                         peak_rss_mb=watch.peak_rss / 2**20)
-
-
-def _lane_init() -> None:
-    """Set up a lane process: Hydra's plugins are scanned before the sweeper is imported."""
-    Plugins.instance()
 
 
 def _all_reused(root: Path, study: StudySpec) -> bool:
@@ -285,7 +253,7 @@ def run(scope: str, root: Path, quick: bool = False, only: Optional[Sequence[str
               flush=True)
         stack.enter_context(lane_environment(lanes, workers))  # for the lanes' spawn
         pool = concurrent.futures.ProcessPoolExecutor(
-            lanes, mp_context=multiprocessing.get_context("spawn"), initializer=_lane_init)
+            lanes, mp_context=multiprocessing.get_context("spawn"), initializer=lane_init)
     running: dict[concurrent.futures.Future, tuple[int, StudySpec, dict]] = {}
 
     def finish(k: int, study: StudySpec, row: dict, code: int, seconds: float,
